@@ -1,0 +1,411 @@
+// SPDX-License-Identifier: MIT
+// pilelab simulate | demo | info
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <unistd.h>
+
+#include <omp.h>
+
+#include "apps/commands.h"
+#include "apps/config.h"
+#include "apps/json.h"
+#include "apps/terminal.h"
+#include "data/lammps_dump.h"
+#include "data/run_file.h"
+#include "data/version.h"
+#include "sim/run.h"
+#include "sim/scenario.h"
+
+namespace pilelab::apps {
+namespace fs = std::filesystem;
+
+void apply_threads(const Globals& g) {
+    if (g.threads > 0) omp_set_num_threads(g.threads);
+}
+
+namespace {
+
+std::string utc_now() {
+    std::time_t t = std::time(nullptr);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+    return buf;
+}
+
+std::string hostname() {
+    char b[256] = {0};
+    ::gethostname(b, sizeof b - 1);
+    return b;
+}
+
+std::string mm(double m) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.1f mm", 1000 * m);
+    return b;
+}
+
+std::string num(const char* f, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+void print_result(const sim::RunResult& r, const std::string& out) {
+    std::ostringstream s;
+    s << "pilelab: collapse " << (r.halted ? "halted" : "reached t_end")
+      << " at t = " << num("%.3f", r.t_end) << " s after " << r.steps
+      << " steps (dt = " << num("%.3g", r.dt) << " s) in " << num("%.1f", r.wall_s) << " s wall on "
+      << r.threads << " threads ("
+      << num("%.3g", static_cast<double>(r.n_grains) * static_cast<double>(r.steps) /
+                         std::max(r.wall_s, 1e-9))
+      << " grain-steps/s)\n";
+    s << "  grains      " << r.n_grains << " mobile + " << r.n_fixed
+      << " fixed base grains, d = " << mm(r.d_mean) << "\n";
+    s << "  column      R_i = " << mm(r.R_i) << ", H_i = " << mm(r.H_i)
+      << ", alpha = " << num("%.2f", r.alpha) << ", phi_i = " << num("%.3f", r.phi_i) << "\n";
+    s << "  run-out     R_inf = " << mm(r.R_inf) << " (mean of 8 directions:";
+    for (double x : r.radii_8) s << " " << num("%.1f", 1000 * x);
+    s << "), Rr = (R_inf - R_i)/R_i = " << num("%.3f", r.Rr) << "\n";
+    s << "              R99 = " << mm(r.R99) << ", main-mass radius R_cluster = " << mm(r.R_cluster)
+      << "\n";
+    s << "  deposit     H_inf = " << mm(r.H_inf) << ", V_cone = " << num("%.3g", r.V_cone)
+      << " m^3 (V_init = " << num("%.3g", r.V_init) << " m^3)\n";
+    s << "  times       t_max = " << num("%.4f", r.t_max) << " s (T_max = " << num("%.3f", r.T_max)
+      << "), t_f = " << (std::isnan(r.t_f) ? std::string("not halted") : num("%.4f", r.t_f) + " s")
+      << " (T_f = " << num("%.3f", r.T_f) << "), front still from " << num("%.3f", r.t_f_front)
+      << " s\n";
+    s << "  overlaps    max grain-grain " << num("%.2f", 100 * r.max_overlap_over_d)
+      << " % of d, grain-base/tube " << num("%.2f", 100 * r.max_wall_overlap_over_d) << " % of d"
+      << (r.max_overlap_over_d > 0.01 ? "  (above 1 %: raise contact.kn_N_m)" : "") << "\n";
+    s << "  written     " << out << " (ParaView: " << data::xdmf_path(out) << ")\n";
+    std::cout << s.str() << std::flush;
+}
+
+struct Prepared {
+    sim::Scenario sc;
+    sim::World world;
+    sim::FillReport fill;
+    std::string source;
+};
+
+Prepared prepare(const Config& cfg, Progress& prog) {
+    const sim::Settings& s = cfg.settings;
+    sim::PrepControl ctl;
+    ctl.progress = [&](const sim::PrepProgress& p) { prog.fill(p); };
+    ctl.stop_requested = [] { return stop_requested(); };
+    Prepared P;
+    switch (s.column.packing) {
+    case sim::PackingSource::file: {
+        sim::Packing pk;
+        data::DumpInfo info;
+        try {
+            pk = data::read_lammps_dump(s.column.file, s.column.file_units,
+                                        s.column.file_fixed_types, &info);
+        } catch (const std::runtime_error& e) {
+            throw InputError(std::string("column.file: ") + e.what());
+        }
+        const double z_ref = sim::packing_z_ref(pk, 0.0);
+        P.sc = sim::resolve_scenario(s, sim::packing_stats(pk, z_ref));
+        P.world = sim::make_world(P.sc, pk);
+        P.fill.inserted = info.atoms - info.fixed;
+        P.fill.grains = info.atoms - info.fixed;
+        P.fill.fixed = info.fixed;
+        P.source = "file " + s.column.file + " (" + info.units + ", timestep " +
+                   std::to_string(info.timestep) + ")";
+        break;
+    }
+    case sim::PackingSource::pour: {
+        P.sc = sim::resolve_scenario(s, sim::pour_stats(s));
+        P.world = sim::build_sphere_column(P.sc, ctl, &P.fill);
+        prog.done();
+        P.source = "pour (lattice insertion, settling in the tube, trimmed to H_i)";
+        break;
+    }
+    case sim::PackingSource::voronoi:
+        throw InputError("column.packing = \"voronoi\": Voronoi sphero-polyhedra are not "
+                         "available in this build yet (issue 3)");
+    }
+    return P;
+}
+
+data::RunHeader header_for(const Config& cfg, const Prepared& P, const Globals& g) {
+    data::RunHeader h;
+    h.input = cfg.echo;
+    h.provenance.version = pilelab::version();
+    h.provenance.git_revision = pilelab::git_revision();
+    h.provenance.command_line = g.command_line;
+    h.provenance.host = hostname();
+    h.provenance.started_utc = utc_now();
+    h.provenance.seed = cfg.settings.seed;
+    h.provenance.threads = omp_get_max_threads();
+    h.scenario = &P.sc;
+    h.fill = P.fill;
+    h.packing_source = P.source;
+    return h;
+}
+
+int finish_run(sim::RunStatus st, const sim::RunResult& r, const std::string& out, Progress& prog) {
+    prog.done();
+    if (st == sim::RunStatus::interrupted) {
+        std::fprintf(stderr,
+                     "pilelab: interrupted; checkpoint written to %s\n"
+                     "         continue with: pilelab simulate --resume %s\n",
+                     data::checkpoint_path(out).c_str(), out.c_str());
+        return 130;
+    }
+    print_result(r, out);
+    return 0;
+}
+
+sim::RunControl control_for(const sim::Settings& s, Progress& prog) {
+    sim::RunControl rc;
+    rc.progress = [&](const sim::RunProgress& p) { prog.run(p); };
+    rc.stop_requested = [] { return stop_requested(); };
+    rc.checkpoint_interval_wall_s = s.output.checkpoint_interval_wall_s;
+    return rc;
+}
+
+int simulate(const Config& cfg, const std::string& out, const Globals& g, bool quiet) {
+    install_stop_handlers();
+    Progress prog(quiet);
+    Prepared P;
+    try {
+        P = prepare(cfg, prog);
+    } catch (const sim::Interrupted&) {
+        prog.done();
+        std::fprintf(stderr, "pilelab: interrupted while filling the column (filling is not "
+                             "checkpointed; nothing was written)\n");
+        return 130;
+    }
+    const auto& sc = P.sc;
+    if (!quiet)
+        std::fprintf(stderr,
+                     "pilelab: %zu grains (+%zu fixed), H_i = %.1f mm, phi_i = %.3f; K_n = %.4g "
+                     "N/m (%s), dt = %.3g s = t_c/%.1f\n",
+                     P.world.particles().n_mobile,
+                     P.world.particles().size() - P.world.particles().n_mobile,
+                     1000 * sim::column_height(P.world, sc.z_ref),
+                     sim::solid_fraction(P.world, sc.settings.column.radius_m,
+                                         sim::column_height(P.world, sc.z_ref)),
+                     sc.contact.kn, sc.kn_rule.c_str(), sc.contact.dt, sc.t_c / sc.contact.dt);
+    sim::release_tube(P.world, sc);
+    data::RunFileWriter writer(out, header_for(cfg, P, g), P.world);
+    sim::RunState st = sim::begin_run(P.world, sc);
+    sim::RunResult r;
+    const auto status =
+        sim::run_collapse(P.world, sc, st, control_for(sc.settings, prog), writer, &r);
+    return finish_run(status, r, out, prog);
+}
+
+int resume(const std::string& out, const Globals& g, bool quiet) {
+    (void)g;
+    install_stop_handlers();
+    const std::string ck = data::checkpoint_path(out);
+    if (!fs::exists(ck)) {
+        if (fs::exists(out)) throw InputError(out + " has finished; there is nothing to resume");
+        throw InputError(ck + " not found: the run stopped before its first checkpoint "
+                              "(or never started); start it again");
+    }
+    data::RunFileReader ckr(ck);
+    const Config cfg = load_config_text(ckr.config_toml(), ck + ":/input/config_toml");
+    const sim::Scenario sc = sim::resolve_scenario(cfg.settings, ckr.grain_stats());
+    sim::RunState st;
+    std::string warning;
+    data::RunFileWriter writer = data::RunFileWriter::resume(out, st, &warning);
+    if (!warning.empty()) std::fprintf(stderr, "pilelab: warning: %s\n", warning.c_str());
+    sim::World w = sim::restore_world(st.world, sc);
+    if (!quiet)
+        std::fprintf(stderr, "pilelab: resuming %s at t = %.4f s (step %llu)\n", out.c_str(),
+                     w.time(), static_cast<unsigned long long>(w.step_count()));
+    Progress prog(quiet);
+    sim::RunResult r;
+    const auto status = sim::run_collapse(w, sc, st, control_for(sc.settings, prog), writer, &r);
+    return finish_run(status, r, out, prog);
+}
+
+int info(const std::string& path, bool json) {
+    std::string file = path;
+    if (!fs::exists(file)) {
+        if (fs::exists(data::checkpoint_path(path)))
+            file = data::checkpoint_path(path);
+        else if (fs::exists(data::part_path(path)))
+            file = data::part_path(path);
+        else
+            throw InputError(path + ": no such run file (nor " + data::checkpoint_path(path) + ")");
+    }
+    data::RunFileReader r(file);
+    const std::string status = r.status();
+    const auto prov = r.provenance();
+    const auto scn = r.scenario_numbers();
+    if (json) {
+        Json j;
+        j.str("file", file);
+        j.str("status", status);
+        if (status == "complete") {
+            auto res = r.results();
+            for (const char* k : {"n_grains",
+                                  "n_fixed",
+                                  "R_i",
+                                  "H_i",
+                                  "alpha",
+                                  "phi_i",
+                                  "d_mean",
+                                  "R_inf",
+                                  "R99",
+                                  "R_cluster",
+                                  "H_inf",
+                                  "Rr",
+                                  "E_max",
+                                  "t_max",
+                                  "t_f",
+                                  "t_f_front",
+                                  "T_max",
+                                  "T_f",
+                                  "V_cone",
+                                  "V_init",
+                                  "max_overlap_over_d",
+                                  "max_wall_overlap_over_d",
+                                  "dt",
+                                  "kn",
+                                  "steps",
+                                  "t_end",
+                                  "wall_s",
+                                  "neighbor_builds",
+                                  "threads"})
+                j.num(k, res.at(k));
+            j.boolean("halted", res.at("halted") != 0);
+            j.nums("radii_8", r.radii_8());
+        } else {
+            const auto st = r.checkpoint();
+            j.num("t", st.world.t);
+            j.num("steps", static_cast<double>(st.world.steps));
+            j.num("R_i", scn.at("R_i_m"));
+            j.num("dt", scn.at("dt_s"));
+        }
+        j.num("seed", std::stod(prov.at("seed")));
+        j.str("pilelab_version", prov.at("pilelab_version"));
+        j.str("git_revision", prov.at("git_revision"));
+        j.num("provenance_threads", std::stod(prov.at("threads")));
+        std::cout << j.text() << "\n";
+        return 0;
+    }
+    std::cout << file << ": " << status << "\n";
+    std::cout << "  made by pilelab " << prov.at("pilelab_version") << " ("
+              << prov.at("git_revision") << ") on " << prov.at("host") << ", "
+              << prov.at("started_utc") << ", seed " << prov.at("seed") << ", "
+              << prov.at("threads") << " threads\n";
+    std::cout << "  K_n = " << scn.at("kn_N_m") << " N/m, dt = " << scn.at("dt_s")
+              << " s, snapshots: " << r.snapshot_count() << "\n";
+    if (status == "complete") {
+        const auto res = r.results();
+        std::cout << "  R_inf = " << mm(res.at("R_inf")) << ", Rr = " << res.at("Rr")
+                  << ", R99 = " << mm(res.at("R99")) << ", R_cluster = " << mm(res.at("R_cluster"))
+                  << ", H_inf = " << mm(res.at("H_inf")) << "\n";
+        std::cout << "  t_max = " << res.at("t_max") << " s, t_f = " << res.at("t_f")
+                  << " s, T_max = " << res.at("T_max") << ", T_f = " << res.at("T_f")
+                  << ", V_cone = " << res.at("V_cone") << " m^3\n";
+        std::cout << "  " << res.at("n_grains") << " grains, alpha = " << res.at("alpha")
+                  << ", phi_i = " << res.at("phi_i") << ", max overlap "
+                  << 100 * res.at("max_overlap_over_d") << " % of d, wall " << res.at("wall_s")
+                  << " s\n";
+    } else {
+        const auto st = r.checkpoint();
+        std::cout << "  checkpoint at t = " << st.world.t << " s (step " << st.world.steps
+                  << "); continue with: pilelab simulate --resume " << path << "\n";
+    }
+    return 0;
+}
+
+std::string default_output(const std::string& config_path) {
+    return fs::path(config_path).stem().string() + ".h5";
+}
+
+} // namespace
+
+void add_simulate_commands(CLI::App& app, Globals& g) {
+    // ---- simulate
+    auto* sim_cmd = app.add_subcommand(
+        "simulate",
+        "Run a column collapse from a TOML configuration.\n"
+        "  pilelab simulate column.toml -o run.h5 --set contact.restitution=0.5\n"
+        "  pilelab simulate --resume run.h5      (continue after a kill or Ctrl-C)\n"
+        "The run writes run.h5.part while running, run.h5.ckpt at every checkpoint, and\n"
+        "run.h5 (+ run.xdmf for ParaView) when it has finished. Keys: README.md, Configuration.");
+    struct SimOpts {
+        std::string config, out, resume;
+        std::vector<std::string> sets;
+        bool quiet = false;
+    };
+    auto so = std::make_shared<SimOpts>();
+    sim_cmd->add_option("config", so->config, "configuration file (TOML)");
+    sim_cmd->add_option("-o,--output", so->out, "run file to write (default: <config stem>.h5)");
+    sim_cmd
+        ->add_option("--set", so->sets,
+                     "override a key, e.g. --set column.aspect_ratio=4 --set species[1].mu=0.3")
+        ->take_all();
+    sim_cmd->add_option("--resume", so->resume, "continue the interrupted run RUN.h5");
+    sim_cmd->add_flag("-q,--quiet", so->quiet, "no progress output");
+    sim_cmd->callback([&g, so] {
+        apply_threads(g);
+        if (!so->resume.empty()) {
+            if (!so->config.empty() || !so->sets.empty())
+                throw InputError("--resume takes the configuration from the checkpoint; do not "
+                                 "give a configuration file or --set");
+            g.exit_code = resume(so->resume, g, so->quiet);
+            return;
+        }
+        if (so->config.empty())
+            throw InputError("simulate: give a configuration file (or --resume RUN.h5); see "
+                             "pilelab simulate --help");
+        const Config cfg = load_config_file(so->config, so->sets);
+        const std::string out = so->out.empty() ? default_output(so->config) : so->out;
+        g.exit_code = simulate(cfg, out, g, so->quiet);
+    });
+
+    // ---- demo
+    auto* demo = app.add_subcommand(
+        "demo",
+        "Run the built-in example: about 3,000 spheres, alpha = 2, rough base (under 2 minutes\n"
+        "on 2 cores). --print-config shows its configuration, a starting point for your own.");
+    struct DemoOpts {
+        std::string out = "demo.h5";
+        std::vector<std::string> sets;
+        bool print = false, quiet = false;
+    };
+    auto dopt = std::make_shared<DemoOpts>();
+    demo->add_option("-o,--output", dopt->out, "run file to write")->capture_default_str();
+    demo->add_option("--set", dopt->sets, "override a key of the demo configuration")->take_all();
+    demo->add_flag("--print-config", dopt->print, "print the demo configuration and exit");
+    demo->add_flag("-q,--quiet", dopt->quiet, "no progress output");
+    demo->callback([&g, dopt] {
+        apply_threads(g);
+        if (dopt->print) {
+            std::cout << demo_config;
+            return;
+        }
+        const Config cfg = load_config_text(demo_config, "demo", dopt->sets);
+        g.exit_code = simulate(cfg, dopt->out, g, dopt->quiet);
+    });
+
+    // ---- info
+    auto* inf = app.add_subcommand(
+        "info", "Print the results and provenance of a run file (or of an interrupted run).\n"
+                "  pilelab info run.h5 --json     one JSON object, SI units, for scripts");
+    struct InfoOpts {
+        std::string path;
+        bool json = false;
+    };
+    auto io = std::make_shared<InfoOpts>();
+    inf->add_option("run", io->path, "run file")->required();
+    inf->add_flag("--json", io->json, "print one JSON object");
+    inf->callback([&g, io] {
+        apply_threads(g);
+        g.exit_code = info(io->path, io->json);
+    });
+}
+
+} // namespace pilelab::apps

@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: MIT
+// The pilelab subcommands. Each add_* registers one or more subcommands on the app; the
+// callbacks set `exit_code`. Library code throws; main() turns exceptions into messages.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace pilelab::apps {
+
+/// Bad input from the user (file, option, value): printed as is, exit code 2.
+class InputError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+struct Globals {
+    int threads = 0; ///< 0 = all cores
+    std::string command_line;
+    int exit_code = 0;
+};
+
+void add_simulate_commands(CLI::App& app, Globals& g); // simulate, demo, info
+void add_bench_command(CLI::App& app, Globals& g);     // bench
+
+/// Applies --threads (0 = leave OpenMP's default: all cores).
+void apply_threads(const Globals& g);
+
+} // namespace pilelab::apps

@@ -1,0 +1,1 @@
+# pilelab_calib: filled by its issue

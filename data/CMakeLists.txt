@@ -1,0 +1,11 @@
+# pilelab_data: HDF5 run files, packing import, experiment tables. Reads sim types.
+find_package(ZLIB REQUIRED)
+add_library(pilelab_data STATIC
+  h5.cpp
+  lammps_dump.cpp
+  run_file.cpp
+)
+add_library(pilelab::data ALIAS pilelab_data)
+target_include_directories(pilelab_data PUBLIC ${PROJECT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(pilelab_data PUBLIC pilelab_sim ${HDF5_C_LIBRARIES} ZLIB::ZLIB
+                      PRIVATE pilelab_warnings)

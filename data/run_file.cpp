@@ -1,0 +1,719 @@
+// SPDX-License-Identifier: MIT
+#include "data/run_file.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+namespace pilelab::data {
+namespace fs = std::filesystem;
+using sim::Quat;
+using sim::Vec3;
+
+namespace {
+
+std::vector<double> flat(const std::vector<Vec3>& v) {
+    std::vector<double> out(3 * v.size());
+    for (std::size_t k = 0; k < v.size(); ++k)
+        for (int c = 0; c < 3; ++c) out[3 * k + static_cast<std::size_t>(c)] = v[k][c];
+    return out;
+}
+
+std::vector<double> flat(const std::vector<Quat>& v) {
+    std::vector<double> out(4 * v.size());
+    for (std::size_t k = 0; k < v.size(); ++k) {
+        out[4 * k] = v[k].w();
+        out[4 * k + 1] = v[k].x();
+        out[4 * k + 2] = v[k].y();
+        out[4 * k + 3] = v[k].z();
+    }
+    return out;
+}
+
+std::vector<Vec3> vec3s(const std::vector<double>& v) {
+    std::vector<Vec3> out(v.size() / 3);
+    for (std::size_t k = 0; k < out.size(); ++k)
+        out[k] = Vec3(v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+    return out;
+}
+
+std::vector<Quat> quats(const std::vector<double>& v) {
+    std::vector<Quat> out(v.size() / 4);
+    for (std::size_t k = 0; k < out.size(); ++k)
+        out[k] = Quat(v[4 * k], v[4 * k + 1], v[4 * k + 2], v[4 * k + 3]);
+    return out;
+}
+
+hsize_t hs(std::size_t n) {
+    return static_cast<hsize_t>(n);
+}
+
+void fsync_path(const std::string& p) {
+    const int fd = ::open(p.c_str(), O_RDONLY);
+    if (fd >= 0) {
+        ::fsync(fd);
+        ::close(fd);
+    }
+}
+
+void atomic_rename(const std::string& from, const std::string& to) {
+    fsync_path(from);
+    if (std::rename(from.c_str(), to.c_str()) != 0)
+        throw H5Error("cannot rename " + from + " to " + to);
+    fsync_path(fs::path(to).parent_path().empty() ? "." : fs::path(to).parent_path().string());
+}
+
+void write_header(H5File& f, const RunHeader& h, const sim::World& w0) {
+    const sim::Scenario& sc = *h.scenario;
+    f.attr("/", "format", std::string("pilelab-run"));
+    f.attr("/", "format_version", std::int64_t{1});
+    f.attr("/", "status", std::string("running"));
+    f.attr("/", "units", std::string("SI: m, s, kg, J, N"));
+    f.write_string("/input/config_toml", h.input.config_toml);
+    for (const auto& [k, v] : h.input.flat) f.attr("/input", k, v);
+    const auto& pv = h.provenance;
+    f.attr("/provenance", "pilelab_version", pv.version);
+    f.attr("/provenance", "git_revision", pv.git_revision);
+    f.attr("/provenance", "command_line", pv.command_line);
+    f.attr("/provenance", "host", pv.host);
+    f.attr("/provenance", "started_utc", pv.started_utc);
+    f.attr("/provenance", "seed", static_cast<std::int64_t>(pv.seed));
+    f.attr("/provenance", "threads", static_cast<std::int64_t>(pv.threads));
+    f.attr("/provenance", "resumes", std::int64_t{0});
+
+    const auto& c = sc.contact;
+    const std::string S = "/scenario";
+    f.attr(S, "kn_N_m", c.kn);
+    f.attr(S, "kt_N_m", c.kt);
+    f.attr(S, "zeta", c.zeta);
+    f.attr(S, "restitution", sc.settings.contact.restitution);
+    f.attr(S, "damping", std::string(sim::to_string(c.damping)));
+    f.attr(S, "dt_s", c.dt);
+    f.attr(S, "t_c_s", sc.t_c);
+    f.attr(S, "dt_max_s", sc.dt_max);
+    f.attr(S, "kn_rule", sc.kn_rule);
+    f.attr(S, "d_mean_m", sc.grains.d_mean);
+    f.attr(S, "d_min_m", sc.grains.d_min);
+    f.attr(S, "d_max_m", sc.grains.d_max);
+    f.attr(S, "height_m", sc.grains.height);
+    f.attr(S, "z_ref_m", sc.z_ref);
+    f.attr(S, "plane_z_m", sc.plane_z);
+    f.attr(S, "skin_m", sc.skin);
+    f.attr(S, "keep_gap_m", sc.keep_gap);
+    f.attr(S, "base_half_width_m", sc.base_half_width);
+    f.attr(S, "R_i_m", sc.settings.column.radius_m);
+    f.attr(S, "packing_source", h.packing_source);
+    f.attr(S, "fill_inserted", static_cast<std::int64_t>(h.fill.inserted));
+    f.attr(S, "fill_steps", static_cast<std::int64_t>(h.fill.steps));
+    f.attr(S, "fill_sim_time_s", h.fill.sim_time);
+
+    // static data: mobile grains in id order, fixed grains in id order
+    const sim::Particles& p = w0.particles();
+    std::vector<std::uint32_t> gid, fid;
+    std::vector<double> gr, gm, fr;
+    std::vector<std::uint8_t> gs;
+    std::vector<std::int32_t> gsh;
+    std::vector<Vec3> fx;
+    for (std::uint32_t id = 0; id < p.size(); ++id) {
+        const std::uint32_t i = p.index_of_id[id];
+        if (i < p.n_mobile) {
+            gid.push_back(id);
+            gr.push_back(p.r[i]);
+            gm.push_back(p.m[i]);
+            gs.push_back(p.species[i]);
+            gsh.push_back(p.shape[i]);
+        } else {
+            fid.push_back(id);
+            fx.push_back(p.x[i]);
+            fr.push_back(p.r[i]);
+        }
+    }
+    f.write("/static/grains/id", gid);
+    f.write("/static/grains/radius_m", gr);
+    f.write("/static/grains/mass_kg", gm);
+    f.write("/static/grains/species", gs);
+    f.write("/static/grains/shape", gsh);
+    f.write("/static/fixed/id", fid);
+    f.write("/static/fixed/position_m", flat(fx), {hs(fx.size()), 3});
+    f.write("/static/fixed/radius_m", fr);
+    const auto& sp = sc.settings.grains.species;
+    std::vector<std::string> names;
+    std::vector<double> dens, mub, mu;
+    for (const auto& s : sp) {
+        names.push_back(s.name);
+        dens.push_back(s.density_kg_m3);
+    }
+    for (std::size_t a = 0; a < sp.size(); ++a) {
+        mub.push_back(c.friction.mu_base[a]);
+        for (std::size_t b = 0; b < sp.size(); ++b) mu.push_back(c.friction.mu[a][b]);
+    }
+    f.write_strings("/static/species/names", names);
+    f.write("/static/species/density_kg_m3", dens);
+    f.write("/static/species/mu", mu, {hs(sp.size()), hs(sp.size())});
+    f.write("/static/species/mu_base", mub);
+    f.attr("/static/species", "mu_tube", c.friction.mu_tube);
+}
+
+void create_snapshot_sets(H5File& f, std::size_t n) {
+    f.create_growing<double>("/snapshots/time_s", {}, 64);
+    f.create_growing<double>("/snapshots/position_m", {hs(n), 3}, 1);
+    f.create_growing<double>("/snapshots/orientation_wxyz", {hs(n), 4}, 1);
+    f.create_growing<double>("/snapshots/velocity_m_s", {hs(n), 3}, 1);
+    f.create_growing<double>("/snapshots/angular_velocity_rad_s", {hs(n), 3}, 1);
+}
+
+const char* snapshot_sets[] = {"/snapshots/time_s", "/snapshots/position_m",
+                               "/snapshots/orientation_wxyz", "/snapshots/velocity_m_s",
+                               "/snapshots/angular_velocity_rad_s"};
+
+void write_series(H5File& f, const std::vector<sim::Observation>& s) {
+    const std::size_t n = s.size();
+    const std::size_t np = n ? s[0].contact_fraction.size() : 0;
+    std::vector<double> t, ke, ker, rf, r99, rc, h, mo, mwo, radii, cf;
+    std::vector<std::uint64_t> ncl, con;
+    for (const auto& o : s) {
+        t.push_back(o.t);
+        ke.push_back(o.ke_mean);
+        ker.push_back(o.ke_rot_mean);
+        rf.push_back(o.r_front);
+        r99.push_back(o.r99);
+        rc.push_back(o.r_cluster);
+        h.push_back(o.h_axis);
+        mo.push_back(o.max_overlap);
+        mwo.push_back(o.max_wall_overlap);
+        radii.insert(radii.end(), o.radii.begin(), o.radii.end());
+        cf.insert(cf.end(), o.contact_fraction.begin(), o.contact_fraction.end());
+        ncl.push_back(o.n_cluster);
+        con.push_back(o.contacts);
+    }
+    const std::string T = "/timeseries/";
+    f.write(T + "time_s", t);
+    f.write(T + "ke_mean_J", ke);
+    f.write(T + "ke_rot_mean_J", ker);
+    f.write(T + "r_front_m", rf);
+    f.write(T + "radii_8_m", radii, {hs(n), 8});
+    f.write(T + "r99_m", r99);
+    f.write(T + "r_cluster_m", rc);
+    f.write(T + "h_axis_m", h);
+    f.write(T + "max_overlap_m", mo);
+    f.write(T + "max_wall_overlap_m", mwo);
+    f.write(T + "n_cluster", ncl);
+    f.write(T + "contacts", con);
+    f.write(T + "contact_fraction", cf, {hs(n), hs(np)});
+}
+
+std::vector<sim::Observation> read_series(const H5File& f, std::size_t n) {
+    const std::string T = "/timeseries/";
+    auto t = f.read<double>(T + "time_s");
+    if (t.size() < n) throw H5Error(f.path() + ": time series shorter than the checkpoint says");
+    auto ke = f.read<double>(T + "ke_mean_J");
+    auto ker = f.read<double>(T + "ke_rot_mean_J");
+    auto rf = f.read<double>(T + "r_front_m");
+    auto radii = f.read<double>(T + "radii_8_m");
+    auto r99 = f.read<double>(T + "r99_m");
+    auto rc = f.read<double>(T + "r_cluster_m");
+    auto h = f.read<double>(T + "h_axis_m");
+    auto mo = f.read<double>(T + "max_overlap_m");
+    auto mwo = f.read<double>(T + "max_wall_overlap_m");
+    auto ncl = f.read<std::uint64_t>(T + "n_cluster");
+    auto con = f.read<std::uint64_t>(T + "contacts");
+    std::vector<hsize_t> cd;
+    auto cf = f.read<double>(T + "contact_fraction", &cd);
+    const std::size_t np = cd.size() == 2 ? cd[1] : 0;
+    std::vector<sim::Observation> s(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        auto& o = s[k];
+        o.t = t[k];
+        o.ke_mean = ke[k];
+        o.ke_rot_mean = ker[k];
+        o.r_front = rf[k];
+        for (std::size_t d = 0; d < 8; ++d) o.radii[d] = radii[8 * k + d];
+        o.r99 = r99[k];
+        o.r_cluster = rc[k];
+        o.h_axis = h[k];
+        o.max_overlap = mo[k];
+        o.max_wall_overlap = mwo[k];
+        o.n_cluster = static_cast<std::uint32_t>(ncl[k]);
+        o.contacts = con[k];
+        o.contact_fraction.assign(cf.begin() + static_cast<std::ptrdiff_t>(np * k),
+                                  cf.begin() + static_cast<std::ptrdiff_t>(np * (k + 1)));
+    }
+    return s;
+}
+
+void write_state(H5File& f, const sim::RunState& st) {
+    const std::string C = "/checkpoint";
+    f.remove(C);
+    const sim::WorldState& w = st.world;
+    f.attr(C, "t_s", w.t);
+    f.attr(C, "steps", static_cast<std::int64_t>(w.steps));
+    f.attr(C, "tube_active", static_cast<std::int64_t>(w.tube.active));
+    f.attr(C, "tube_radius_m", w.tube.radius);
+    f.attr(C, "tube_rim_z_m", w.tube.rim_z);
+    f.attr(C, "tube_velocity_m_s", w.tube.velocity);
+    f.attr(C, "lifting", static_cast<std::int64_t>(w.lifting));
+    f.attr(C, "lift_rim0_m", w.lift_rim0);
+    f.attr(C, "lift_speed_m_s", w.lift_speed);
+    f.attr(C, "lift_t0_s", w.lift_t0);
+    f.attr(C, "stats_max_overlap_m", w.stats.max_overlap);
+    f.attr(C, "stats_max_wall_overlap_m", w.stats.max_wall_overlap);
+    f.attr(C, "stats_non_finite", static_cast<std::int64_t>(w.stats.non_finite));
+    f.attr(C, "e_max_J", st.e_max);
+    f.attr(C, "t_max_s", st.t_max);
+    f.attr(C, "t_f_s", st.t_f);
+    f.attr(C, "t_f_set", static_cast<std::int64_t>(st.t_f_set));
+    f.attr(C, "max_overlap_m", st.max_overlap);
+    f.attr(C, "max_wall_overlap_m", st.max_wall_overlap);
+    f.attr(C, "next_observe", static_cast<std::int64_t>(st.next_observe));
+    f.attr(C, "next_snapshot", static_cast<std::int64_t>(st.next_snapshot));
+    f.attr(C, "snapshots", static_cast<std::int64_t>(st.snapshots));
+    f.attr(C, "wall_s", st.wall_s);
+    f.attr(C, "H_i_m", st.H_i);
+    f.attr(C, "phi_i", st.phi_i);
+    f.attr(C, "n_series", static_cast<std::int64_t>(st.series.size()));
+    const std::size_t n = w.x.size();
+    f.write(C + "/mobile", w.mobile);
+    const std::pair<const char*, const std::vector<Vec3>*> v3[] = {{"/x_m", &w.x},
+                                                                   {"/v_m_s", &w.v},
+                                                                   {"/w_rad_s", &w.w},
+                                                                   {"/f_N", &w.f},
+                                                                   {"/tq_Nm", &w.tq},
+                                                                   {"/inertia_kg_m2", &w.inertia},
+                                                                   {"/xi_base_m", &w.xi_base},
+                                                                   {"/xi_tube_m", &w.xi_tube},
+                                                                   {"/mr_base_Nm", &w.mr_base},
+                                                                   {"/mr_tube_Nm", &w.mr_tube}};
+    for (const auto& [name, a] : v3) f.write(C + name, flat(*a), {hs(n), 3});
+    f.write(C + "/q_wxyz", flat(w.q), {hs(n), 4});
+    f.write(C + "/r_m", w.r);
+    f.write(C + "/m_kg", w.m);
+    f.write(C + "/species", w.species);
+    f.write(C + "/shape", w.shape);
+    std::vector<std::uint32_t> ids;
+    std::vector<Vec3> xi, mr;
+    for (const auto& p : w.pairs) {
+        ids.push_back(p.id_a);
+        ids.push_back(p.id_b);
+        xi.push_back(p.xi);
+        mr.push_back(p.mr);
+    }
+    f.write(C + "/pair_ids", ids, {hs(w.pairs.size()), 2});
+    f.write(C + "/pair_xi_m", flat(xi), {hs(w.pairs.size()), 3});
+    f.write(C + "/pair_mr_Nm", flat(mr), {hs(w.pairs.size()), 3});
+    write_series(f, st.series);
+}
+
+sim::RunState read_state(const H5File& f) {
+    const std::string C = "/checkpoint";
+    if (!f.exists(C)) throw H5Error(f.path() + ": holds no checkpoint");
+    sim::RunState st;
+    sim::WorldState& w = st.world;
+    w.t = f.attr_double(C, "t_s");
+    w.steps = static_cast<std::uint64_t>(f.attr_int(C, "steps"));
+    w.tube.active = f.attr_int(C, "tube_active") != 0;
+    w.tube.radius = f.attr_double(C, "tube_radius_m");
+    w.tube.rim_z = f.attr_double(C, "tube_rim_z_m");
+    w.tube.velocity = f.attr_double(C, "tube_velocity_m_s");
+    w.lifting = f.attr_int(C, "lifting") != 0;
+    w.lift_rim0 = f.attr_double(C, "lift_rim0_m");
+    w.lift_speed = f.attr_double(C, "lift_speed_m_s");
+    w.lift_t0 = f.attr_double(C, "lift_t0_s");
+    w.stats.max_overlap = f.attr_double(C, "stats_max_overlap_m");
+    w.stats.max_wall_overlap = f.attr_double(C, "stats_max_wall_overlap_m");
+    w.stats.non_finite = static_cast<std::uint64_t>(f.attr_int(C, "stats_non_finite"));
+    st.e_max = f.attr_double(C, "e_max_J");
+    st.t_max = f.attr_double(C, "t_max_s");
+    st.t_f = f.attr_double(C, "t_f_s");
+    st.t_f_set = f.attr_int(C, "t_f_set") != 0;
+    st.max_overlap = f.attr_double(C, "max_overlap_m");
+    st.max_wall_overlap = f.attr_double(C, "max_wall_overlap_m");
+    st.next_observe = static_cast<std::uint64_t>(f.attr_int(C, "next_observe"));
+    st.next_snapshot = static_cast<std::uint64_t>(f.attr_int(C, "next_snapshot"));
+    st.snapshots = static_cast<std::uint32_t>(f.attr_int(C, "snapshots"));
+    st.wall_s = f.attr_double(C, "wall_s");
+    st.H_i = f.attr_double(C, "H_i_m");
+    st.phi_i = f.attr_double(C, "phi_i");
+    const auto n_series = static_cast<std::size_t>(f.attr_int(C, "n_series"));
+    w.mobile = f.read<std::uint8_t>(C + "/mobile");
+    const std::pair<const char*, std::vector<Vec3>*> v3[] = {{"/x_m", &w.x},
+                                                             {"/v_m_s", &w.v},
+                                                             {"/w_rad_s", &w.w},
+                                                             {"/f_N", &w.f},
+                                                             {"/tq_Nm", &w.tq},
+                                                             {"/inertia_kg_m2", &w.inertia},
+                                                             {"/xi_base_m", &w.xi_base},
+                                                             {"/xi_tube_m", &w.xi_tube},
+                                                             {"/mr_base_Nm", &w.mr_base},
+                                                             {"/mr_tube_Nm", &w.mr_tube}};
+    for (const auto& [name, a] : v3) *a = vec3s(f.read<double>(C + name));
+    w.q = quats(f.read<double>(C + "/q_wxyz"));
+    w.r = f.read<double>(C + "/r_m");
+    w.m = f.read<double>(C + "/m_kg");
+    w.species = f.read<std::uint8_t>(C + "/species");
+    w.shape = f.read<std::int32_t>(C + "/shape");
+    const auto ids = f.read<std::uint32_t>(C + "/pair_ids");
+    const auto xi = vec3s(f.read<double>(C + "/pair_xi_m"));
+    const auto mr = vec3s(f.read<double>(C + "/pair_mr_Nm"));
+    w.pairs.resize(xi.size());
+    for (std::size_t k = 0; k < xi.size(); ++k)
+        w.pairs[k] = {ids[2 * k], ids[2 * k + 1], xi[k], mr[k]};
+    st.series = read_series(f, n_series);
+    return st;
+}
+
+void copy_group(const H5File& from, H5File& to, const char* g) {
+    if (!from.exists(g)) return;
+    to.remove(g);
+    if (H5Ocopy(from.id(), g, to.id(), g, H5P_DEFAULT, H5P_DEFAULT) < 0)
+        throw H5Error(to.path() + ": cannot copy " + g + " from " + from.path());
+}
+
+void copy_header(const H5File& from, H5File& to) {
+    for (const char* g : {"/input", "/provenance", "/scenario", "/static"}) copy_group(from, to, g);
+    to.attr("/", "format", std::string("pilelab-run"));
+    to.attr("/", "format_version", std::int64_t{1});
+    to.attr("/", "units", std::string("SI: m, s, kg, J, N"));
+}
+
+std::string utc_now() {
+    std::time_t t = std::time(nullptr);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+    return buf;
+}
+
+} // namespace
+
+std::string xdmf_path(const std::string& out) {
+    fs::path p(out);
+    return (p.parent_path() / (p.stem().string() + ".xdmf")).string();
+}
+
+void write_text_atomic(const std::string& path, const std::string& content) {
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
+        if (!o) throw H5Error("cannot write " + tmp);
+        o << content;
+        if (!o) throw H5Error("cannot write " + tmp);
+    }
+    atomic_rename(tmp, path);
+}
+
+RunFileWriter::RunFileWriter(std::string path) : path_(std::move(path)) {}
+
+RunFileWriter::RunFileWriter(std::string path, const RunHeader& header, const sim::World& w0)
+    : path_(std::move(path)) {
+    std::error_code ec;
+    fs::remove(checkpoint_path(), ec);
+    part_.emplace(part_path(), H5File::Mode::create);
+    write_header(*part_, header, w0);
+    n_grains_ = w0.particles().n_mobile;
+    create_snapshot_sets(*part_, n_grains_);
+    part_->flush();
+}
+
+RunFileWriter::RunFileWriter(RunFileWriter&& o) noexcept
+    : path_(std::move(o.path_)), part_(std::move(o.part_)), n_grains_(o.n_grains_) {
+    o.part_.reset();
+}
+
+RunFileWriter::~RunFileWriter() {
+    try {
+        if (part_) part_->flush();
+    } catch (...) {
+    }
+}
+
+RunFileWriter RunFileWriter::resume(std::string path, sim::RunState& state, std::string* warning) {
+    const std::string ck = path + ".ckpt";
+    if (!fs::exists(ck)) {
+        if (fs::exists(path)) throw H5Error(path + " has finished; there is nothing to resume");
+        throw H5Error(ck + " does not exist: the run was stopped before its first checkpoint "
+                           "(start it again)");
+    }
+    H5File ckf(ck, H5File::Mode::read);
+    state = read_state(ckf);
+    RunFileWriter w(path);
+    const std::string part = path + ".part";
+    bool ok = false;
+    try {
+        if (fs::exists(part)) {
+            w.part_.emplace(part, H5File::Mode::read_write);
+            const auto rows = w.part_->dims("/snapshots/time_s")[0];
+            for (const char* s : snapshot_sets) w.part_->truncate(s, state.snapshots);
+            if (rows < state.snapshots && warning)
+                *warning = part + " held fewer snapshots than the checkpoint; " +
+                           std::to_string(state.snapshots - rows) + " are missing";
+            ok = true;
+        }
+    } catch (const H5Error&) {
+        ok = false;
+    }
+    if (!ok) {
+        w.part_.reset();
+        w.part_.emplace(part, H5File::Mode::create);
+        copy_header(ckf, *w.part_);
+        std::size_t n = w.part_->dims("/static/grains/id")[0];
+        create_snapshot_sets(*w.part_, n);
+        if (warning)
+            *warning = part + " was missing or damaged and was recreated from " + ck +
+                       "; snapshots before the checkpoint are lost (results are complete)";
+    }
+    w.n_grains_ = w.part_->dims("/static/grains/id")[0];
+    w.part_->attr("/", "status", std::string("running"));
+    const auto resumes = w.part_->attr_int("/provenance", "resumes");
+    w.part_->attr("/provenance", "resumes", resumes + 1);
+    w.part_->attr("/provenance", "resumed_utc", utc_now());
+    w.part_->flush();
+    return w;
+}
+
+void RunFileWriter::snapshot(const sim::Snapshot& s) {
+    H5File& f = *part_;
+    f.append("/snapshots/time_s", std::vector<double>{s.t}, 1);
+    f.append("/snapshots/position_m", flat(*s.x), 1);
+    f.append("/snapshots/orientation_wxyz", flat(*s.q), 1);
+    f.append("/snapshots/velocity_m_s", flat(*s.v), 1);
+    f.append("/snapshots/angular_velocity_rad_s", flat(*s.w), 1);
+    f.flush();
+}
+
+void RunFileWriter::checkpoint(const sim::RunState& st) {
+    write_state(*part_, st);
+    part_->flush();
+    const std::string tmp = checkpoint_path() + ".tmp";
+    {
+        H5File c(tmp, H5File::Mode::create);
+        copy_header(*part_, c);
+        c.attr("/", "status", std::string("checkpoint"));
+        write_state(c, st);
+    }
+    atomic_rename(tmp, checkpoint_path());
+}
+
+void RunFileWriter::finish(const sim::RunResult& r) {
+    H5File& f = *part_;
+    const std::string R = "/results";
+    f.remove(R);
+    f.attr(R, "n_grains", static_cast<std::int64_t>(r.n_grains));
+    f.attr(R, "n_fixed", static_cast<std::int64_t>(r.n_fixed));
+    const std::pair<const char*, double> nums[] = {
+        {"R_i", r.R_i},
+        {"H_i", r.H_i},
+        {"alpha", r.alpha},
+        {"phi_i", r.phi_i},
+        {"d_mean", r.d_mean},
+        {"R_inf", r.R_inf},
+        {"R99", r.R99},
+        {"R_cluster", r.R_cluster},
+        {"H_inf", r.H_inf},
+        {"Rr", r.Rr},
+        {"E_max", r.E_max},
+        {"t_max", r.t_max},
+        {"t_f", r.t_f},
+        {"t_f_front", r.t_f_front},
+        {"T_max", r.T_max},
+        {"T_f", r.T_f},
+        {"V_cone", r.V_cone},
+        {"V_init", r.V_init},
+        {"max_overlap_over_d", r.max_overlap_over_d},
+        {"max_wall_overlap_over_d", r.max_wall_overlap_over_d},
+        {"dt", r.dt},
+        {"kn", r.kn},
+        {"t_end", r.t_end},
+        {"wall_s", r.wall_s},
+        {"stage_kick_drift_s", r.stage_times.kick_drift},
+        {"stage_broad_phase_s", r.stage_times.broad_phase},
+        {"stage_narrow_phase_s", r.stage_times.narrow_phase},
+        {"stage_gather_s", r.stage_times.gather},
+        {"stage_kick_s", r.stage_times.kick}};
+    for (const auto& [k, v] : nums) f.attr(R, k, v);
+    f.attr(R, "halted", static_cast<std::int64_t>(r.halted));
+    f.attr(R, "steps", static_cast<std::int64_t>(r.steps));
+    f.attr(R, "neighbor_builds", static_cast<std::int64_t>(r.neighbor_builds));
+    f.attr(R, "threads", static_cast<std::int64_t>(r.threads));
+    f.attr(R, "radii_8", std::vector<double>(r.radii_8.begin(), r.radii_8.end()));
+    f.attr(R, "contact_fraction", r.contact_fraction);
+    f.attr("/provenance", "finished_utc", utc_now());
+    f.attr("/", "status", std::string("complete"));
+    f.close();
+    part_.reset();
+    atomic_rename(part_path(), path_);
+    std::error_code ec;
+    fs::remove(checkpoint_path(), ec);
+    write_xdmf(path_, xdmf_path(path_));
+}
+
+// ---------------------------------------------------------------- reader
+
+RunFileReader::RunFileReader(const std::string& path) : f_(path, H5File::Mode::read) {
+    if (!f_.has_attr("/", "format") || f_.attr_string("/", "format") != "pilelab-run")
+        throw H5Error(path + ": not a pilelab run file (no format = \"pilelab-run\" attribute)");
+}
+
+std::string RunFileReader::status() const {
+    return f_.attr_string("/", "status");
+}
+
+std::string RunFileReader::config_toml() const {
+    return f_.read_string("/input/config_toml");
+}
+
+std::map<std::string, double> RunFileReader::results() const {
+    if (!f_.exists("/results"))
+        throw H5Error(f_.path() + ": has no results (status " + status() + ")");
+    std::map<std::string, double> m;
+    for (const auto& n : f_.attr_names("/results")) {
+        if (n == "radii_8" || n == "contact_fraction") continue;
+        H5Id o(H5Oopen(f_.id(), "/results", H5P_DEFAULT));
+        H5Id a(H5Aopen(o.get(), n.c_str(), H5P_DEFAULT));
+        H5Id t(H5Aget_type(a.get()));
+        m[n] = H5Tget_class(t.get()) == H5T_INTEGER
+                   ? static_cast<double>(f_.attr_int("/results", n))
+                   : f_.attr_double("/results", n);
+    }
+    return m;
+}
+
+std::vector<double> RunFileReader::radii_8() const {
+    return f_.attr_doubles("/results", "radii_8");
+}
+
+std::map<std::string, std::string> RunFileReader::provenance() const {
+    std::map<std::string, std::string> m;
+    for (const auto& n : f_.attr_names("/provenance")) {
+        H5Id o(H5Oopen(f_.id(), "/provenance", H5P_DEFAULT));
+        H5Id a(H5Aopen(o.get(), n.c_str(), H5P_DEFAULT));
+        H5Id t(H5Aget_type(a.get()));
+        m[n] = H5Tget_class(t.get()) == H5T_STRING ? f_.attr_string("/provenance", n)
+                                                   : std::to_string(f_.attr_int("/provenance", n));
+    }
+    return m;
+}
+
+std::map<std::string, double> RunFileReader::scenario_numbers() const {
+    std::map<std::string, double> m;
+    for (const auto& n : f_.attr_names("/scenario")) {
+        H5Id o(H5Oopen(f_.id(), "/scenario", H5P_DEFAULT));
+        H5Id a(H5Aopen(o.get(), n.c_str(), H5P_DEFAULT));
+        H5Id t(H5Aget_type(a.get()));
+        const auto cls = H5Tget_class(t.get());
+        if (cls == H5T_FLOAT) m[n] = f_.attr_double("/scenario", n);
+        if (cls == H5T_INTEGER) m[n] = static_cast<double>(f_.attr_int("/scenario", n));
+    }
+    return m;
+}
+
+sim::GrainStats RunFileReader::grain_stats() const {
+    sim::GrainStats g;
+    g.d_mean = f_.attr_double("/scenario", "d_mean_m");
+    g.d_min = f_.attr_double("/scenario", "d_min_m");
+    g.d_max = f_.attr_double("/scenario", "d_max_m");
+    g.height = f_.attr_double("/scenario", "height_m");
+    g.z_ref = f_.attr_double("/scenario", "z_ref_m");
+    return g;
+}
+
+std::size_t RunFileReader::snapshot_count() const {
+    return f_.exists("/snapshots/time_s") ? f_.dims("/snapshots/time_s")[0] : 0;
+}
+
+std::vector<double> RunFileReader::snapshot_times() const {
+    return f_.read<double>("/snapshots/time_s");
+}
+
+std::vector<Vec3> RunFileReader::snapshot_positions(std::size_t k) const {
+    if (k >= snapshot_count())
+        throw H5Error(f_.path() + ": snapshot " + std::to_string(k) + " out of range (file has " +
+                      std::to_string(snapshot_count()) + ")");
+    return vec3s(f_.read_rows<double>("/snapshots/position_m", k, 1));
+}
+
+std::vector<Quat> RunFileReader::snapshot_orientations(std::size_t k) const {
+    if (k >= snapshot_count())
+        throw H5Error(f_.path() + ": snapshot " + std::to_string(k) + " out of range");
+    return quats(f_.read_rows<double>("/snapshots/orientation_wxyz", k, 1));
+}
+
+std::vector<double> RunFileReader::grain_radii() const {
+    return f_.read<double>("/static/grains/radius_m");
+}
+std::vector<std::uint8_t> RunFileReader::grain_species() const {
+    return f_.read<std::uint8_t>("/static/grains/species");
+}
+std::vector<Vec3> RunFileReader::fixed_positions() const {
+    return vec3s(f_.read<double>("/static/fixed/position_m"));
+}
+std::vector<double> RunFileReader::fixed_radii() const {
+    return f_.read<double>("/static/fixed/radius_m");
+}
+std::vector<std::string> RunFileReader::species_names() const {
+    return f_.read_strings("/static/species/names");
+}
+std::vector<double> RunFileReader::series(const std::string& name) const {
+    return f_.read<double>("/timeseries/" + name);
+}
+sim::RunState RunFileReader::checkpoint() const {
+    return read_state(f_);
+}
+
+void write_xdmf(const std::string& h5_path, const std::string& xdmf_out) {
+    RunFileReader r(h5_path);
+    const auto times = r.snapshot_times();
+    const std::size_t n = r.grain_radii().size();
+    const std::size_t nf = r.fixed_radii().size();
+    const std::size_t S = times.size();
+    const std::string h5 = fs::path(h5_path).filename().string();
+    std::ostringstream x;
+    x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+      << "<Xdmf Version=\"2.0\">\n <Domain>\n"
+      << "  <Grid Name=\"grains\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    auto slab = [&](std::size_t s, const char* set, int cols) {
+        std::ostringstream o;
+        o << "      <DataItem ItemType=\"HyperSlab\" Dimensions=\"" << n << " " << cols
+          << "\" Type=\"HyperSlab\">\n"
+          << "       <DataItem Dimensions=\"3 3\" Format=\"XML\">" << s << " 0 0 1 1 1 1 " << n
+          << " " << cols << "</DataItem>\n"
+          << "       <DataItem Dimensions=\"" << S << " " << n << " " << cols
+          << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":" << set
+          << "</DataItem>\n      </DataItem>\n";
+        return o.str();
+    };
+    for (std::size_t s = 0; s < S; ++s) {
+        x << "   <Grid Name=\"t" << s << "\" GridType=\"Uniform\">\n"
+          << "    <Time Value=\"" << times[s] << "\" />\n"
+          << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" />\n"
+          << "    <Geometry GeometryType=\"XYZ\">\n"
+          << slab(s, "/snapshots/position_m", 3) << "    </Geometry>\n"
+          << "    <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+          << "      <DataItem Dimensions=\"" << n
+          << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5
+          << ":/static/grains/radius_m</DataItem>\n    </Attribute>\n"
+          << "    <Attribute Name=\"species\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+          << "      <DataItem Dimensions=\"" << n
+          << "\" NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">" << h5
+          << ":/static/grains/species</DataItem>\n    </Attribute>\n"
+          << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"
+          << slab(s, "/snapshots/velocity_m_s", 3) << "    </Attribute>\n   </Grid>\n";
+    }
+    x << "  </Grid>\n";
+    if (nf > 0)
+        x << "  <Grid Name=\"base\" GridType=\"Uniform\">\n"
+          << "   <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << nf << "\" />\n"
+          << "   <Geometry GeometryType=\"XYZ\">\n    <DataItem Dimensions=\"" << nf
+          << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5
+          << ":/static/fixed/position_m</DataItem>\n   </Geometry>\n"
+          << "   <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+          << "    <DataItem Dimensions=\"" << nf
+          << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5
+          << ":/static/fixed/radius_m</DataItem>\n   </Attribute>\n  </Grid>\n";
+    x << " </Domain>\n</Xdmf>\n";
+    write_text_atomic(xdmf_out, x.str());
+}
+
+} // namespace pilelab::data

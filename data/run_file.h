@@ -1,0 +1,121 @@
+// SPDX-License-Identifier: MIT
+// The HDF5 run file (layout: data/README.md). RunFileWriter is the sim::RunSink that writes it:
+//   <out>.part   the file being written (input, provenance, scenario, static data, snapshots);
+//   <out>.ckpt   the latest checkpoint, a complete standalone file written to a temporary name
+//                and renamed, so a crash at any moment leaves a readable checkpoint;
+//   <out>        appears only when the run has finished (the .part file renamed), with the
+//                final checkpoint, time series and results; <out-stem>.xdmf opens it in ParaView.
+// RunFileReader reads finished files (and .part / .ckpt files) for info, render and resume.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "data/h5.h"
+#include "sim/run.h"
+#include "sim/scenario.h"
+
+namespace pilelab::data {
+
+/// The configuration as the user gave it (after --set overrides), as text and as flat keys.
+struct InputEcho {
+    std::string config_toml;
+    std::vector<std::pair<std::string, std::string>> flat; ///< "grains.diameter_m" -> "0.002"
+};
+
+struct Provenance {
+    std::string version, git_revision, command_line, host, started_utc;
+    std::uint64_t seed = 0;
+    int threads = 1;
+};
+
+struct RunHeader {
+    InputEcho input;
+    Provenance provenance;
+    const sim::Scenario* scenario = nullptr;
+    sim::FillReport fill;
+    std::string packing_source;
+};
+
+class RunFileWriter final : public sim::RunSink {
+public:
+    /// Starts `path`.part with the header and the static data of the world at the release.
+    RunFileWriter(std::string path, const RunHeader& header, const sim::World& w0);
+    /// Continues an interrupted run: reads `path`.ckpt into `state` and reopens (or, if damaged,
+    /// recreates) `path`.part, dropping snapshots written after the checkpoint.
+    static RunFileWriter resume(std::string path, sim::RunState& state, std::string* warning);
+    ~RunFileWriter() override;
+    RunFileWriter(RunFileWriter&&) noexcept;
+    RunFileWriter& operator=(RunFileWriter&&) = delete;
+    RunFileWriter(const RunFileWriter&) = delete;
+    RunFileWriter& operator=(const RunFileWriter&) = delete;
+
+    void observe(const sim::Observation&) override {}
+    void snapshot(const sim::Snapshot& s) override;
+    void checkpoint(const sim::RunState& st) override;
+    void finish(const sim::RunResult& r) override;
+
+    const std::string& path() const { return path_; }
+    std::string part_path() const { return path_ + ".part"; }
+    std::string checkpoint_path() const { return path_ + ".ckpt"; }
+
+private:
+    explicit RunFileWriter(std::string path);
+    std::string path_;
+    std::optional<H5File> part_;
+    std::size_t n_grains_ = 0;
+};
+
+/// The paths a run writes (for tools that look for them).
+inline std::string part_path(const std::string& out) {
+    return out + ".part";
+}
+inline std::string checkpoint_path(const std::string& out) {
+    return out + ".ckpt";
+}
+std::string xdmf_path(const std::string& out);
+
+/// Reading run files.
+class RunFileReader {
+public:
+    explicit RunFileReader(const std::string& path);
+    const std::string& path() const { return f_.path(); }
+    H5File& file() { return f_; }
+    std::string status() const; ///< "running", "complete", "checkpoint"
+    std::string config_toml() const;
+    /// Results as name -> value (SI); radii_8 is returned by radii_8().
+    std::map<std::string, double> results() const;
+    std::vector<double> radii_8() const;
+    std::map<std::string, std::string> provenance() const;
+    std::map<std::string, double> scenario_numbers() const;
+    /// Grain statistics the scenario was resolved from (for resume).
+    sim::GrainStats grain_stats() const;
+    std::size_t snapshot_count() const;
+    std::vector<double> snapshot_times() const;
+    /// Mobile grains of snapshot k: positions (m), orientations (w, x, y, z).
+    std::vector<sim::Vec3> snapshot_positions(std::size_t k) const;
+    std::vector<sim::Quat> snapshot_orientations(std::size_t k) const;
+    std::vector<double> grain_radii() const;
+    std::vector<std::uint8_t> grain_species() const;
+    std::vector<sim::Vec3> fixed_positions() const;
+    std::vector<double> fixed_radii() const;
+    std::vector<std::string> species_names() const;
+    /// One time-series column ("time_s", "r_front_m", ...).
+    std::vector<double> series(const std::string& name) const;
+    /// The latest checkpoint in the file.
+    sim::RunState checkpoint() const;
+
+private:
+    mutable H5File f_;
+};
+
+/// Writes the XDMF sidecar that lets ParaView open the snapshots of `h5_path`.
+void write_xdmf(const std::string& h5_path, const std::string& xdmf_out);
+
+/// Writes `content` to `path` atomically (temporary file in the same folder, then rename).
+void write_text_atomic(const std::string& path, const std::string& content);
+
+} // namespace pilelab::data

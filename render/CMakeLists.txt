@@ -1,0 +1,1 @@
+# pilelab_render: filled by its issue

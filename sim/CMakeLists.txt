@@ -1,0 +1,14 @@
+# pilelab_sim: the DEM engine. Knows Eigen, voro++, OpenMP and the standard library only.
+add_library(pilelab_sim STATIC
+  contact_law.cpp
+  neighbor_list.cpp
+  observables.cpp
+  particles.cpp
+  run.cpp
+  scenario.cpp
+  settings.cpp
+  world.cpp
+)
+add_library(pilelab::sim ALIAS pilelab_sim)
+target_include_directories(pilelab_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pilelab_sim PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE pilelab_warnings)

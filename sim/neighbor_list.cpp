@@ -1,0 +1,260 @@
+// SPDX-License-Identifier: MIT
+#include "sim/neighbor_list.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <omp.h>
+
+namespace pilelab::sim {
+namespace {
+
+constexpr std::int64_t key_offset = std::int64_t{1} << 20;
+constexpr std::uint64_t key_mask = (std::uint64_t{1} << 21) - 1;
+
+inline std::uint64_t pack(std::int64_t ix, std::int64_t iy, std::int64_t iz) {
+    return (static_cast<std::uint64_t>(ix + key_offset) & key_mask) |
+           ((static_cast<std::uint64_t>(iy + key_offset) & key_mask) << 21) |
+           ((static_cast<std::uint64_t>(iz + key_offset) & key_mask) << 42);
+}
+
+inline std::uint64_t mix(std::uint64_t k) { // splitmix64 finaliser
+    k ^= k >> 30;
+    k *= 0xbf58476d1ce4e5b9ULL;
+    k ^= k >> 27;
+    k *= 0x94d049bb133111ebULL;
+    k ^= k >> 31;
+    return k;
+}
+
+/// Contiguous block of [0, n) handled by thread t of nt (same split for any caller).
+inline std::pair<std::size_t, std::size_t> block(std::size_t n, int t, int nt) {
+    return {n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt),
+            n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt)};
+}
+
+} // namespace
+
+void NeighborList::configure(double skin, double keep_gap) {
+    skin_ = skin;
+    keep_gap_ = keep_gap;
+}
+
+bool NeighborList::needs_rebuild(const Particles& p) const {
+    if (x_ref_.size() != p.n_mobile || builds_ == 0) return true;
+    const double lim = 0.5 * (skin_ - keep_gap_);
+    const double lim2 = lim * lim;
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.n_mobile);
+    int moved = 0;
+#pragma omp parallel for schedule(static) reduction(| : moved)
+    for (std::ptrdiff_t i = 0; i < n; ++i)
+        moved |= static_cast<int>((p.x[i] - x_ref_[i]).squaredNorm() > lim2);
+    return moved != 0;
+}
+
+void NeighborList::rebuild(Particles& p, bool sort) {
+    extract_history(p);
+    double rmax = 0;
+    for (double r : p.r) rmax = std::max(rmax, r);
+    cell_ = 2.0 * rmax + skin_;
+    bin(p);
+    if (sort) {
+        sort_mobile(p);
+        bin(p);
+    }
+    build_pairs(p);
+    build_reverse(p);
+    apply_history(p);
+    x_ref_.assign(p.x.begin(), p.x.begin() + static_cast<std::ptrdiff_t>(p.n_mobile));
+    ++builds_;
+}
+
+void NeighborList::extract_history(const Particles& p) {
+    hist_.clear();
+    for (std::size_t k = 0; k < first.size(); ++k) {
+        const bool has_xi = xi[k].squaredNorm() != 0.0;
+        const bool has_mr = mr[k].squaredNorm() != 0.0;
+        if (has_xi || has_mr) hist_.push_back({p.id[first[k]], p.id[second[k]], xi[k], mr[k]});
+    }
+    // Rows are ordered by storage index, so sort by id_a (stable: id_b order within a row kept).
+    std::stable_sort(hist_.begin(), hist_.end(),
+                     [](const PairHistory& a, const PairHistory& b) { return a.id_a < b.id_a; });
+    hist_begin_.assign(p.size() + 1, 0);
+    for (const auto& h : hist_) ++hist_begin_[h.id_a + 1];
+    std::partial_sum(hist_begin_.begin(), hist_begin_.end(), hist_begin_.begin());
+}
+
+void NeighborList::bin(const Particles& p) {
+    const std::size_t n = p.size();
+    key_.resize(n);
+    const double inv = 1.0 / cell_;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec3& x = p.x[i];
+        key_[i] = pack(static_cast<std::int64_t>(std::floor(x.x() * inv)),
+                       static_cast<std::int64_t>(std::floor(x.y() * inv)),
+                       static_cast<std::int64_t>(std::floor(x.z() * inv)));
+    }
+    std::uint64_t buckets = 64;
+    while (buckets < 2 * n) buckets <<= 1;
+    hash_mask_ = buckets - 1;
+    bucket_begin_.assign(buckets + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) ++bucket_begin_[(mix(key_[i]) & hash_mask_) + 1];
+    std::partial_sum(bucket_begin_.begin(), bucket_begin_.end(), bucket_begin_.begin());
+    bucket_items_.resize(n);
+    std::vector<std::uint32_t> fill(bucket_begin_.begin(), bucket_begin_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+        bucket_items_[fill[mix(key_[i]) & hash_mask_]++] = static_cast<std::uint32_t>(i);
+}
+
+void NeighborList::sort_mobile(Particles& p) {
+    std::vector<std::uint32_t> perm(p.n_mobile);
+    std::iota(perm.begin(), perm.end(), 0u);
+    std::sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t b) {
+        return key_[a] != key_[b] ? key_[a] < key_[b] : p.id[a] < p.id[b];
+    });
+    p.permute_mobile(perm);
+}
+
+void NeighborList::build_pairs(const Particles& p) {
+    const std::size_t n = p.size();
+    const std::size_t n_mobile = p.n_mobile;
+    const int nt = omp_get_max_threads();
+    thread_pairs_.resize(static_cast<std::size_t>(nt));
+    thread_counts_.resize(static_cast<std::size_t>(nt));
+    row_begin.assign(n + 1, 0);
+    const double skin = skin_;
+
+#pragma omp parallel num_threads(nt)
+    {
+        const int t = omp_get_thread_num();
+        auto [lo, hi] = block(n, t, nt);
+        auto& out = thread_pairs_[static_cast<std::size_t>(t)];
+        out.clear();
+        std::vector<std::uint32_t> row;
+        for (std::size_t a = lo; a < hi; ++a) {
+            row.clear();
+            const std::uint64_t ka = key_[a];
+            const std::int64_t cx = static_cast<std::int64_t>(ka & key_mask) - key_offset;
+            const std::int64_t cy = static_cast<std::int64_t>((ka >> 21) & key_mask) - key_offset;
+            const std::int64_t cz = static_cast<std::int64_t>((ka >> 42) & key_mask) - key_offset;
+            const std::uint32_t ida = p.id[a];
+            const bool a_fixed = a >= n_mobile;
+            const Vec3 xa = p.x[a];
+            const double ra = p.r[a];
+            for (std::int64_t dz = -1; dz <= 1; ++dz)
+                for (std::int64_t dy = -1; dy <= 1; ++dy)
+                    for (std::int64_t dx = -1; dx <= 1; ++dx) {
+                        const std::uint64_t c = pack(cx + dx, cy + dy, cz + dz);
+                        const std::uint64_t b = mix(c) & hash_mask_;
+                        for (std::uint32_t s = bucket_begin_[b]; s < bucket_begin_[b + 1]; ++s) {
+                            const std::uint32_t j = bucket_items_[s];
+                            if (key_[j] != c || p.id[j] <= ida) continue;
+                            if (a_fixed && j >= n_mobile) continue;
+                            const double cut = ra + p.r[j] + skin;
+                            if ((xa - p.x[j]).squaredNorm() < cut * cut) row.push_back(j);
+                        }
+                    }
+            // order by partner id (rows are short: insertion sort)
+            for (std::size_t u = 1; u < row.size(); ++u) {
+                const std::uint32_t v = row[u];
+                std::size_t w = u;
+                while (w > 0 && p.id[row[w - 1]] > p.id[v]) {
+                    row[w] = row[w - 1];
+                    --w;
+                }
+                row[w] = v;
+            }
+            row_begin[a + 1] = static_cast<std::uint32_t>(row.size());
+            out.insert(out.end(), row.begin(), row.end());
+        }
+    }
+    std::partial_sum(row_begin.begin(), row_begin.end(), row_begin.begin());
+    const std::size_t np = row_begin[n];
+    first.resize(np);
+    second.resize(np);
+#pragma omp parallel num_threads(nt)
+    {
+        const int t = omp_get_thread_num();
+        auto [lo, hi] = block(n, t, nt);
+        const auto& out = thread_pairs_[static_cast<std::size_t>(t)];
+        std::copy(out.begin(), out.end(), second.begin() + row_begin[lo]);
+        for (std::size_t a = lo; a < hi; ++a)
+            for (std::uint32_t k = row_begin[a]; k < row_begin[a + 1]; ++k)
+                first[k] = static_cast<std::uint32_t>(a);
+    }
+}
+
+void NeighborList::build_reverse(const Particles& p) {
+    const std::size_t n = p.size();
+    rev_begin.assign(n + 1, 0);
+    for (std::uint32_t j : second) ++rev_begin[j + 1];
+    std::partial_sum(rev_begin.begin(), rev_begin.end(), rev_begin.begin());
+    rev_pair.resize(second.size());
+    std::vector<std::uint32_t> fill(rev_begin.begin(), rev_begin.end() - 1);
+    for (std::size_t k = 0; k < second.size(); ++k)
+        rev_pair[fill[second[k]]++] = static_cast<std::uint32_t>(k);
+    // order each reverse row by the id of the first particle
+    const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < nn; ++i) {
+        std::uint32_t* b = rev_pair.data() + rev_begin[i];
+        std::uint32_t* e = rev_pair.data() + rev_begin[i + 1];
+        for (std::uint32_t* u = b + 1; u < e; ++u) {
+            const std::uint32_t v = *u;
+            std::uint32_t* w = u;
+            while (w > b && p.id[first[*(w - 1)]] > p.id[first[v]]) {
+                *w = *(w - 1);
+                --w;
+            }
+            *w = v;
+        }
+    }
+}
+
+void NeighborList::apply_history(const Particles& p) {
+    const std::size_t np = first.size();
+    xi.assign(np, Vec3::Zero());
+    mr.assign(np, Vec3::Zero());
+    if (hist_.empty()) return;
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t a = 0; a < n; ++a) {
+        const std::uint32_t ida = p.id[a];
+        std::uint32_t h = hist_begin_[ida];
+        const std::uint32_t he = hist_begin_[ida + 1];
+        for (std::uint32_t k = row_begin[a]; k < row_begin[a + 1] && h < he; ++k) {
+            const std::uint32_t idb = p.id[second[k]];
+            while (h < he && hist_[h].id_b < idb) ++h;
+            if (h < he && hist_[h].id_b == idb) {
+                xi[k] = hist_[h].xi;
+                mr[k] = hist_[h].mr;
+                ++h;
+            }
+        }
+    }
+}
+
+std::vector<PairHistory> NeighborList::history(const Particles& p) const {
+    std::vector<PairHistory> h;
+    for (std::size_t k = 0; k < first.size(); ++k)
+        if (xi[k].squaredNorm() != 0.0 || mr[k].squaredNorm() != 0.0)
+            h.push_back({p.id[first[k]], p.id[second[k]], xi[k], mr[k]});
+    std::sort(h.begin(), h.end(), [](const PairHistory& a, const PairHistory& b) {
+        return a.id_a != b.id_a ? a.id_a < b.id_a : a.id_b < b.id_b;
+    });
+    return h;
+}
+
+void NeighborList::set_history(const Particles& p, const std::vector<PairHistory>& h) {
+    hist_ = h;
+    std::sort(hist_.begin(), hist_.end(), [](const PairHistory& a, const PairHistory& b) {
+        return a.id_a != b.id_a ? a.id_a < b.id_a : a.id_b < b.id_b;
+    });
+    hist_begin_.assign(p.size() + 1, 0);
+    for (const auto& e : hist_) ++hist_begin_[e.id_a + 1];
+    std::partial_sum(hist_begin_.begin(), hist_begin_.end(), hist_begin_.begin());
+    apply_history(p);
+}
+
+} // namespace pilelab::sim

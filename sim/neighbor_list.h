@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: MIT
+// Broad phase: a cell list (spatial hash of cubic cells, so the cost is O(N) however far grains
+// roll) feeding a Verlet pair list with a skin. The list holds every pair (a, b) with
+// |x_a - x_b| < r_a + r_b + skin at build time, owned by the particle with the smaller stable id
+// and sorted by the partner's id. It is rebuilt when any mobile grain has moved more than
+// (skin - keep_gap) / 2, so that every pair closer than keep_gap (surface to surface) is always
+// listed. Pairs of two fixed grains are never listed.
+//
+// Determinism: each row and each reverse row is ordered by stable id, so the gather order of
+// forces depends neither on the storage order, the thread count nor on when the list was built.
+// Contact history is carried across rebuilds by (id, id) and lives in per-pair arrays.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "sim/particles.h"
+#include "sim/types.h"
+
+namespace pilelab::sim {
+
+/// History of one touching pair, keyed by stable ids (id_a < id_b).
+struct PairHistory {
+    std::uint32_t id_a = 0, id_b = 0;
+    Vec3 xi = Vec3::Zero(); ///< tangential displacement (m)
+    Vec3 mr = Vec3::Zero(); ///< rolling torque on a (N m)
+};
+
+class NeighborList {
+public:
+    /// skin: Verlet skin (m); keep_gap: surface gap below which a pair is always listed (m).
+    void configure(double skin, double keep_gap);
+
+    /// Rebuilds the list. History of touching pairs is carried over. If `sort` is set the mobile
+    /// grains are first re-ordered along the cells (better cache use).
+    void rebuild(Particles& p, bool sort);
+
+    /// True once any mobile grain moved more than (skin - keep_gap)/2 since the last build.
+    bool needs_rebuild(const Particles& p) const;
+
+    /// Touching-pair history in canonical order (by id_a, then id_b), for checkpoints.
+    std::vector<PairHistory> history(const Particles& p) const;
+    /// Installs history (from a checkpoint) for the pairs present in the current list.
+    void set_history(const Particles& p, const std::vector<PairHistory>& h);
+
+    std::size_t size() const { return first.size(); }
+    double skin() const { return skin_; }
+    double keep_gap() const { return keep_gap_; }
+    std::uint64_t builds() const { return builds_; }
+
+    // Pair arrays (index k = pair). first[k] has the smaller id.
+    std::vector<std::uint32_t> first, second;
+    std::vector<Vec3> xi; ///< tangential history (m)
+    std::vector<Vec3> mr; ///< rolling-resistance history, torque on first (N m)
+    // Per-particle rows: pairs [row_begin[i], row_begin[i+1]) have first == i.
+    std::vector<std::uint32_t> row_begin;
+    // Reverse rows: rev_pair[rev_begin[i] .. rev_begin[i+1]) are the pairs with second == i,
+    // ordered by the id of their first particle.
+    std::vector<std::uint32_t> rev_begin, rev_pair;
+
+private:
+    void extract_history(const Particles& p);
+    void sort_mobile(Particles& p);
+    void bin(const Particles& p);
+    void build_pairs(const Particles& p);
+    void build_reverse(const Particles& p);
+    void apply_history(const Particles& p);
+
+    double skin_ = 0, keep_gap_ = 0, cell_ = 0;
+    std::uint64_t builds_ = 0;
+    std::vector<Vec3> x_ref_;
+    // cell binning scratch
+    std::vector<std::uint64_t> key_;
+    std::vector<std::uint32_t> bucket_begin_, bucket_items_;
+    std::uint64_t hash_mask_ = 0;
+    // history carried over a rebuild, indexed by id of the first particle
+    std::vector<std::uint32_t> hist_begin_;
+    std::vector<PairHistory> hist_;
+    // per-thread row buffers
+    std::vector<std::vector<std::uint32_t>> thread_pairs_;
+    std::vector<std::vector<std::uint32_t>> thread_counts_;
+};
+
+} // namespace pilelab::sim

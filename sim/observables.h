@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: MIT
+// What a run measures (physics.md section 3), computed from a World at one instant.
+//
+// Definitions (all radii from the tube axis x = y = 0, heights from z_ref):
+//  - main mass: the largest cluster of mobile grains connected by surface gaps < cluster_gap
+//    (0.02 d, the peers' 0.004 cm); grains that bounced or rolled away are not in it;
+//  - front radius r_k, k = 0..7: along the ray at 45k degrees (counter-clockwise from +x), the
+//    farthest point of the main mass seen from above (ray against each grain's disc), as a ruler
+//    or a photo measures it; r_front = mean of the eight;
+//  - R99: the radius R + r_p holding 99 % of all mobile grains; R_cluster: max R + r_p of the
+//    main mass (the peers' R_pile);
+//  - h_axis: max z + r_p - z_ref of mobile grains with R < axis_radius (0.2 R_i, at least d);
+//  - E: (translational + rotational) kinetic energy divided by the number of mobile grains;
+//  - P_ij: fraction of touching mobile grain pairs whose species are {i, j}, upper triangle
+//    order (11, 12, ..., 1n, 22, ...).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "sim/world.h"
+
+namespace pilelab::sim {
+
+struct Observation {
+    double t = 0;           ///< time after release (s)
+    double ke_mean = 0;     ///< mean kinetic energy per grain, translational + rotational (J)
+    double ke_rot_mean = 0; ///< rotational part (J)
+    std::array<double, 8> radii{};        ///< front radius in the 8 directions (m)
+    double r_front = 0;                   ///< mean of radii (m)
+    double r99 = 0;                       ///< (m)
+    double r_cluster = 0;                 ///< (m)
+    double h_axis = 0;                    ///< (m)
+    std::uint32_t n_cluster = 0;          ///< grains in the main mass
+    std::uint64_t contacts = 0;           ///< touching mobile grain pairs
+    std::vector<double> contact_fraction; ///< P_ij, upper triangle (-)
+    double max_overlap = 0;      ///< largest grain-grain overlap since the previous sample (m)
+    double max_wall_overlap = 0; ///< largest grain-wall / base-grain overlap since then (m)
+};
+
+struct ObserverConfig {
+    double R_i = 0;         ///< column radius (m)
+    double z_ref = 0;       ///< height reference (m)
+    double cluster_gap = 0; ///< surface gap that connects grains (m)
+    double axis_radius = 0; ///< h_axis uses grains closer than this to the axis (m)
+    int n_species = 1;
+};
+
+class Observer {
+public:
+    explicit Observer(const ObserverConfig& c) : c_(c) {}
+    /// Measures the world now; overlaps come from (and reset) the world's step statistics.
+    Observation observe(World& w);
+    const ObserverConfig& config() const { return c_; }
+
+private:
+    std::uint32_t find(std::uint32_t a);
+    ObserverConfig c_;
+    std::vector<std::uint32_t> parent_, size_;
+    std::vector<double> extent_;
+};
+
+/// Index of species pair (a, b) in the upper-triangle order of Observation::contact_fraction.
+inline int pair_index(int a, int b, int n) {
+    if (a > b) std::swap(a, b);
+    return a * n - a * (a - 1) / 2 + (b - a);
+}
+
+} // namespace pilelab::sim

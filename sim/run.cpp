@@ -1,0 +1,292 @@
+// SPDX-License-Identifier: MIT
+#include "sim/run.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <omp.h>
+
+namespace pilelab::sim {
+
+WorldState save_state(const World& w) {
+    const Particles& p = w.particles();
+    const std::size_t n = p.size();
+    WorldState s;
+    s.t = w.time();
+    s.steps = w.step_count();
+    s.tube = w.tube();
+    w.lift_parameters(s.lifting, s.lift_rim0, s.lift_speed, s.lift_t0);
+    s.stats = w.stats();
+    s.mobile.resize(n);
+    for (auto* a : {&s.x, &s.v, &s.w, &s.f, &s.tq, &s.inertia, &s.xi_base, &s.xi_tube, &s.mr_base,
+                    &s.mr_tube})
+        a->resize(n);
+    s.q.resize(n);
+    s.r.resize(n);
+    s.m.resize(n);
+    s.species.resize(n);
+    s.shape.resize(n);
+    for (std::uint32_t id = 0; id < n; ++id) {
+        const std::uint32_t i = p.index_of_id[id];
+        s.mobile[id] = i < p.n_mobile ? 1 : 0;
+        s.x[id] = p.x[i];
+        s.v[id] = p.v[i];
+        s.w[id] = p.w[i];
+        s.f[id] = p.f[i];
+        s.tq[id] = p.tq[i];
+        s.inertia[id] = p.inertia[i];
+        s.xi_base[id] = p.xi_base[i];
+        s.xi_tube[id] = p.xi_tube[i];
+        s.mr_base[id] = p.mr_base[i];
+        s.mr_tube[id] = p.mr_tube[i];
+        s.q[id] = p.q[i];
+        s.r[id] = p.r[i];
+        s.m[id] = p.m[i];
+        s.species[id] = p.species[i];
+        s.shape[id] = p.shape[i];
+    }
+    s.pairs = w.neighbors().history(p);
+    return s;
+}
+
+World restore_world(const WorldState& s, const Scenario& sc) {
+    const std::size_t n = s.x.size();
+    Particles p;
+    p.resize(n);
+    std::size_t out = 0;
+    auto put = [&](std::uint32_t id) {
+        p.x[out] = s.x[id];
+        p.v[out] = s.v[id];
+        p.w[out] = s.w[id];
+        p.f[out] = s.f[id];
+        p.tq[out] = s.tq[id];
+        p.inertia[out] = s.inertia[id];
+        p.inv_inertia[out] = s.mobile[id] ? Vec3(s.inertia[id].cwiseInverse()) : Vec3::Zero();
+        p.xi_base[out] = s.xi_base[id];
+        p.xi_tube[out] = s.xi_tube[id];
+        p.mr_base[out] = s.mr_base[id];
+        p.mr_tube[out] = s.mr_tube[id];
+        p.q[out] = s.q[id];
+        p.r[out] = s.r[id];
+        p.m[out] = s.m[id];
+        p.inv_m[out] = s.mobile[id] ? 1.0 / s.m[id] : 0.0;
+        p.species[out] = s.species[id];
+        p.shape[out] = s.shape[id];
+        p.id[out] = id;
+        ++out;
+    };
+    for (std::uint32_t id = 0; id < n; ++id)
+        if (s.mobile[id]) put(id);
+    p.n_mobile = out;
+    for (std::uint32_t id = 0; id < n; ++id)
+        if (!s.mobile[id]) put(id);
+    World w(std::move(p), sc.contact, sc.plane_z, sc.skin, sc.keep_gap);
+    w.set_sort_every(sc.settings.neighbor.sort_every);
+    w.tube() = s.tube;
+    if (s.lifting) w.set_tube_lift(s.lift_rim0, s.lift_speed, s.lift_t0);
+    w.set_time(s.t);
+    w.set_step_count(s.steps);
+    w.restore_contacts(s.pairs, s.stats);
+    return w;
+}
+
+RunState begin_run(const World& w, const Scenario& sc) {
+    RunState st;
+    st.H_i = column_height(w, sc.z_ref);
+    st.phi_i = solid_fraction(w, sc.settings.column.radius_m, st.H_i);
+    return st;
+}
+
+double front_halt_time(const std::vector<Observation>& series, double tol) {
+    if (series.empty()) return std::numeric_limits<double>::quiet_NaN();
+    const double fin = series.back().r_front;
+    std::size_t k = series.size();
+    while (k > 0 && std::abs(series[k - 1].r_front - fin) <= tol) --k;
+    return k < series.size() ? series[k].t : series.back().t;
+}
+
+namespace {
+
+Snapshot make_snapshot(const World& w, std::uint32_t index, std::vector<Vec3>& x,
+                       std::vector<Quat>& q, std::vector<Vec3>& v, std::vector<Vec3>& om) {
+    const Particles& p = w.particles();
+    x.clear();
+    q.clear();
+    v.clear();
+    om.clear();
+    for (std::uint32_t id = 0; id < p.size(); ++id) {
+        const std::uint32_t i = p.index_of_id[id];
+        if (i >= p.n_mobile) continue;
+        x.push_back(p.x[i]);
+        q.push_back(p.q[i]);
+        v.push_back(p.v[i]);
+        om.push_back(p.w[i]);
+    }
+    Snapshot s;
+    s.index = index;
+    s.t = w.time();
+    s.x = &x;
+    s.q = &q;
+    s.v = &v;
+    s.w = &om;
+    return s;
+}
+
+} // namespace
+
+RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunControl& ctl,
+                       RunSink& sink, RunResult* result) {
+    const Settings& s = sc.settings;
+    const double dt = w.dt();
+    const double R_i = s.column.radius_m;
+    const double d = sc.grains.d_mean;
+    const auto obs_every = std::max<std::uint64_t>(
+        1, static_cast<std::uint64_t>(std::llround(s.output.observe_interval_s / dt)));
+    const std::uint64_t snap_every =
+        s.output.snapshot_interval_s > 0
+            ? std::max<std::uint64_t>(obs_every, static_cast<std::uint64_t>(std::llround(
+                                                     s.output.snapshot_interval_s / dt)))
+            : 0;
+    const auto step_end = static_cast<std::uint64_t>(std::llround(s.time.t_end_s / dt));
+
+    ObserverConfig oc;
+    oc.R_i = R_i;
+    oc.z_ref = sc.z_ref;
+    oc.cluster_gap = sc.keep_gap;
+    oc.axis_radius = std::max(0.2 * R_i, d);
+    oc.n_species = static_cast<int>(s.grains.species.size());
+    Observer observer(oc);
+    std::vector<Vec3> sx, sv, sw;
+    std::vector<Quat> sq;
+
+    auto record = [&](const Observation& o) {
+        st.series.push_back(o);
+        st.max_overlap = std::max(st.max_overlap, o.max_overlap);
+        st.max_wall_overlap = std::max(st.max_wall_overlap, o.max_wall_overlap);
+        if (o.ke_mean > st.e_max) {
+            st.e_max = o.ke_mean;
+            st.t_max = o.t;
+            st.t_f_set = false;
+        } else if (!st.t_f_set && o.t > st.t_max &&
+                   o.ke_mean < s.time.halt_ke_fraction * st.e_max) {
+            st.t_f = o.t;
+            st.t_f_set = true;
+        }
+        sink.observe(o);
+    };
+
+    if (st.series.empty()) { // fresh start at the release
+        w.reset_stats();
+        w.prime();
+        record(observer.observe(w));
+        sink.snapshot(make_snapshot(w, st.snapshots++, sx, sq, sv, sw));
+        st.next_observe = w.step_count() + obs_every;
+        st.next_snapshot = snap_every ? w.step_count() + snap_every : 0;
+    }
+
+    const double wall0 = omp_get_wtime();
+    const double wall_before = st.wall_s;
+    const double t0 = w.time();
+    double last_ckpt = wall0, last_progress = 0;
+    w.reset_stage_times();
+    const std::uint64_t builds0 = w.neighbors().builds();
+    bool done = false, observed_last = true, snap_last = true;
+    auto halting = [&] { return s.time.stop_when_halted && st.t_f_set; };
+
+    while (!done && w.step_count() < step_end) {
+        if (ctl.stop_requested && ctl.stop_requested()) {
+            st.wall_s = wall_before + (omp_get_wtime() - wall0);
+            st.world = save_state(w);
+            sink.checkpoint(st);
+            return RunStatus::interrupted;
+        }
+        w.step();
+        const std::uint64_t k = w.step_count();
+        observed_last = snap_last = false;
+        if (k == st.next_observe) {
+            record(observer.observe(w));
+            st.next_observe += obs_every;
+            observed_last = true;
+            if (halting() && w.time() >= st.t_f + s.time.halt_extra_s - 0.5 * dt) done = true;
+        }
+        if (snap_every && k == st.next_snapshot) {
+            sink.snapshot(make_snapshot(w, st.snapshots++, sx, sq, sv, sw));
+            st.next_snapshot += snap_every;
+            snap_last = true;
+        }
+        if ((k & 63) == 0 || done) {
+            const double now = omp_get_wtime();
+            if (observed_last && now - last_ckpt >= ctl.checkpoint_interval_wall_s && !done) {
+                st.wall_s = wall_before + (now - wall0);
+                st.world = save_state(w);
+                sink.checkpoint(st);
+                last_ckpt = omp_get_wtime();
+            }
+            if (ctl.progress && (now - last_progress >= 0.25 || done)) {
+                last_progress = now;
+                RunProgress pr;
+                pr.t = w.time();
+                pr.t_end = s.time.t_end_s;
+                pr.wall_s = wall_before + (now - wall0);
+                const double t_goal = halting()
+                                          ? std::min(st.t_f + s.time.halt_extra_s, s.time.t_end_s)
+                                          : s.time.t_end_s;
+                const double rate = (w.time() - t0) / std::max(now - wall0, 1e-9);
+                pr.eta_s = rate > 0 ? std::max(t_goal - w.time(), 0.0) / rate : 0.0;
+                pr.fraction = std::clamp(w.time() / t_goal, 0.0, 1.0);
+                pr.ke_mean = st.series.back().ke_mean;
+                pr.r_front = st.series.back().r_front;
+                pr.halting = halting();
+                ctl.progress(pr);
+            }
+        }
+    }
+    if (!observed_last) record(observer.observe(w));
+    if (!snap_last) sink.snapshot(make_snapshot(w, st.snapshots++, sx, sq, sv, sw));
+    st.wall_s = wall_before + (omp_get_wtime() - wall0);
+    st.world = save_state(w);
+
+    RunResult r;
+    const Observation& last = st.series.back();
+    r.n_grains = w.particles().n_mobile;
+    r.n_fixed = w.particles().size() - w.particles().n_mobile;
+    r.R_i = R_i;
+    r.H_i = st.H_i;
+    r.alpha = st.H_i / R_i;
+    r.phi_i = st.phi_i;
+    r.d_mean = d;
+    r.R_inf = last.r_front;
+    r.radii_8 = last.radii;
+    r.R99 = last.r99;
+    r.R_cluster = last.r_cluster;
+    r.H_inf = last.h_axis;
+    r.Rr = (r.R_inf - R_i) / R_i;
+    r.E_max = st.e_max;
+    r.t_max = st.t_max;
+    r.t_f = st.t_f_set ? st.t_f : std::numeric_limits<double>::quiet_NaN();
+    r.t_f_front = front_halt_time(st.series, 0.5 * d);
+    const double tscale = std::sqrt(R_i / g_earth);
+    r.T_max = r.t_max / tscale;
+    r.T_f = r.t_f / tscale;
+    r.V_cone = pi / 3.0 * r.R_inf * r.R_inf * r.H_inf;
+    r.V_init = pi * R_i * R_i * r.H_i;
+    r.halted = st.t_f_set;
+    r.max_overlap_over_d = st.max_overlap / d;
+    r.max_wall_overlap_over_d = st.max_wall_overlap / d;
+    r.dt = dt;
+    r.kn = sc.contact.kn;
+    r.steps = w.step_count();
+    r.t_end = w.time();
+    r.wall_s = st.wall_s;
+    r.contact_fraction = last.contact_fraction;
+    r.neighbor_builds = w.neighbors().builds() - builds0;
+    r.stage_times = w.stage_times();
+    r.threads = omp_get_max_threads();
+    sink.checkpoint(st);
+    sink.finish(r);
+    if (result) *result = r;
+    return RunStatus::finished;
+}
+
+} // namespace pilelab::sim

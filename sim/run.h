@@ -1,0 +1,132 @@
+// SPDX-License-Identifier: MIT
+// The collapse driver: steps a World from the release of the tube until the flow has stopped
+// (or t_end), samples observables, hands snapshots and checkpoints to a sink, and reports the
+// results of physics.md section 3. The sink is an interface: data/ writes HDF5, tests keep
+// things in memory. A checkpoint (RunState) holds everything needed to continue bitwise
+// identically.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "sim/neighbor_list.h"
+#include "sim/observables.h"
+#include "sim/scenario.h"
+#include "sim/world.h"
+
+namespace pilelab::sim {
+
+/// Complete dynamic state of a World, per stable id (canonical: independent of storage order).
+struct WorldState {
+    double t = 0;
+    std::uint64_t steps = 0;
+    Tube tube;
+    bool lifting = false;
+    double lift_rim0 = 0, lift_speed = 0, lift_t0 = 0;
+    std::vector<std::uint8_t> mobile; ///< 1 = mobile grain, 0 = fixed
+    std::vector<Vec3> x, v, w, f, tq, inertia, xi_base, xi_tube, mr_base, mr_tube;
+    std::vector<Quat> q;
+    std::vector<double> r, m;
+    std::vector<std::uint8_t> species;
+    std::vector<std::int32_t> shape;
+    std::vector<PairHistory> pairs;
+    StepStats stats; ///< overlap maxima since the last observation
+};
+
+WorldState save_state(const World& w);
+/// Rebuilds a World from a state with the scenario's contact parameters.
+World restore_world(const WorldState& s, const Scenario& sc);
+
+/// Results of a run (SI). Definitions: observables.h and sim/README.md.
+struct RunResult {
+    std::uint64_t n_grains = 0, n_fixed = 0;
+    double R_i = 0, H_i = 0, alpha = 0, phi_i = 0, d_mean = 0;
+    double R_inf = 0;                ///< mean front radius of the final pile (m)
+    std::array<double, 8> radii_8{}; ///< final front radius in the 8 directions (m)
+    double R99 = 0, R_cluster = 0;   ///< (m)
+    double H_inf = 0;                ///< deposit height at the axis (m)
+    double Rr = 0;                   ///< (R_inf - R_i) / R_i (-)
+    double E_max = 0;                ///< peak mean kinetic energy per grain (J)
+    double t_max = 0;                ///< time of E_max (s)
+    double t_f = 0;                  ///< halt time: E < halt_ke_fraction * E_max (s); NaN if never
+    double t_f_front = 0;            ///< front halt: r_front stays within d/2 of R_inf after it (s)
+    double T_max = 0, T_f = 0;       ///< t / sqrt(R_i / g) (-)
+    double V_cone = 0, V_init = 0;   ///< (m^3)
+    bool halted = false;             ///< the flow stopped before t_end
+    double max_overlap_over_d = 0;   ///< largest grain-grain overlap / d_mean (-)
+    double max_wall_overlap_over_d = 0; ///< largest grain-base/tube overlap / d_mean (-)
+    double dt = 0, kn = 0;
+    std::uint64_t steps = 0;
+    double t_end = 0;                     ///< simulated time reached (s)
+    double wall_s = 0;                    ///< wall time of the collapse (s)
+    std::vector<double> contact_fraction; ///< final P_ij
+    std::uint64_t neighbor_builds = 0;
+    StageTimes stage_times;
+    int threads = 1;
+};
+
+/// Driver state that a checkpoint carries besides the world.
+struct RunState {
+    WorldState world;
+    std::vector<Observation> series;
+    double e_max = 0, t_max = 0, t_f = 0;
+    bool t_f_set = false;
+    double max_overlap = 0, max_wall_overlap = 0;      ///< over the run so far (m)
+    std::uint64_t next_observe = 0, next_snapshot = 0; ///< step numbers
+    std::uint32_t snapshots = 0;                       ///< snapshots written so far
+    double wall_s = 0;                                 ///< wall time spent so far (s)
+    double H_i = 0, phi_i = 0;                         ///< initial column (m, -)
+};
+
+/// A snapshot of the mobile grains, in id order.
+struct Snapshot {
+    std::uint32_t index = 0;
+    double t = 0;
+    const std::vector<Vec3>* x = nullptr;
+    const std::vector<Quat>* q = nullptr;
+    const std::vector<Vec3>* v = nullptr;
+    const std::vector<Vec3>* w = nullptr;
+};
+
+/// Receives what a run produces. Every method may throw to abort the run.
+class RunSink {
+public:
+    virtual ~RunSink() = default;
+    virtual void observe(const Observation&) {}
+    virtual void snapshot(const Snapshot&) {}
+    virtual void checkpoint(const RunState&) {}
+    virtual void finish(const RunResult&) {}
+};
+
+struct RunProgress {
+    double t = 0, t_end = 0; ///< simulated time now and at most (s)
+    double eta_s = 0;        ///< estimated wall seconds left (s)
+    double wall_s = 0;       ///< wall seconds so far (s)
+    double ke_mean = 0;      ///< (J)
+    double r_front = 0;      ///< (m)
+    double fraction = 0;     ///< progress 0..1
+    bool halting = false;    ///< the flow has stopped; finishing the extra time
+};
+
+struct RunControl {
+    std::function<void(const RunProgress&)> progress; ///< called about every 0.25 s of wall time
+    std::function<bool()> stop_requested;             ///< polled every step
+    double checkpoint_interval_wall_s = 60.0;
+};
+
+enum class RunStatus { finished, interrupted };
+
+/// Runs the collapse. `state` is the state to continue from (a checkpoint) or a fresh state from
+/// `begin_run`. Returns interrupted (after writing a checkpoint) when a stop was requested.
+RunStatus run_collapse(World& w, const Scenario& sc, RunState& state, const RunControl& ctl,
+                       RunSink& sink, RunResult* result);
+
+/// Fresh driver state for a world at the release (t = 0).
+RunState begin_run(const World& w, const Scenario& sc);
+
+/// Front halt time: first sample after which r_front stays within tol of its final value.
+double front_halt_time(const std::vector<Observation>& series, double tol);
+
+} // namespace pilelab::sim

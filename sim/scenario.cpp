@@ -1,0 +1,357 @@
+// SPDX-License-Identifier: MIT
+#include "sim/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "sim/random.h"
+
+namespace pilelab::sim {
+
+double auto_kn(double density, double height, double d_mean) {
+    return 900.0 * density * g_earth * height * d_mean;
+}
+
+double default_base_half_width(double R_i, double H_i) {
+    return R_i * (2.0 + 2.5 * std::sqrt(std::max(H_i / R_i, 0.0)));
+}
+
+Scenario resolve_scenario(const Settings& s, const GrainStats& g) {
+    s.validate();
+    Scenario sc;
+    sc.settings = s;
+    sc.grains = g;
+    const auto& sp = s.grains.species;
+    double rho_max = 0, rho_min = 1e300;
+    for (const auto& x : sp)
+        if (x.number_fraction > 0) {
+            rho_max = std::max(rho_max, x.density_kg_m3);
+            rho_min = std::min(rho_min, x.density_kg_m3);
+        }
+    ContactParams& c = sc.contact;
+    if (std::isnan(s.contact.kn_N_m)) {
+        c.kn = auto_kn(rho_max, g.height, g.d_mean);
+        std::ostringstream os;
+        os << "auto: K_n = 900 rho g H_i d = 900 * " << rho_max << " * " << g_earth << " * "
+           << g.height << " * " << g.d_mean;
+        sc.kn_rule = os.str();
+    } else {
+        c.kn = s.contact.kn_N_m;
+        sc.kn_rule = "given (contact.kn_N_m)";
+    }
+    const double kt_ratio = std::isnan(s.contact.kt_over_kn)
+                                ? (s.grains.shape == GrainShape::sphere ? 2.0 / 7.0 : 0.5)
+                                : s.contact.kt_over_kn;
+    c.kt = kt_ratio * c.kn;
+    c.zeta = damping_ratio(s.contact.restitution);
+    c.damping = s.contact.damping;
+    if (c.damping == DampingModel::gamma) {
+        c.gamma_n = s.contact.gamma_n_per_s;
+        c.gamma_t = s.contact.gamma_t_per_s;
+        c.wall_gamma_n = s.contact.wall_gamma_n_per_s;
+        c.wall_gamma_t = s.contact.wall_gamma_t_per_s;
+    }
+    c.lever_full_radius = s.contact.lever_arm_full_radius;
+    c.rolling = s.contact.rolling;
+    c.mu_roll = s.contact.mu_roll;
+    c.friction = make_friction_table(s.grains, s.tube.mu);
+
+    // lightest grain: a sphere of the smallest diameter and density (polyhedra: set by builder)
+    sc.m_min = rho_min * pi / 6.0 * g.d_min * g.d_min * g.d_min;
+    sc.t_c = contact_time(c.kn, 0.5 * sc.m_min);
+    sc.dt_max = sc.t_c / 5.0;
+    if (std::isnan(s.time.dt_s)) {
+        c.dt = sc.t_c / 20.0;
+    } else {
+        if (s.time.dt_s > sc.dt_max) {
+            std::ostringstream os;
+            os << "dt = " << s.time.dt_s << " s does not resolve the contacts: the lightest pair "
+               << "(d = " << g.d_min << " m) has t_c = pi/sqrt(K_n/m_e) = " << sc.t_c
+               << " s with K_n = " << c.kn
+               << " N/m; the largest allowed dt is t_c/5 = " << sc.dt_max
+               << " s (default t_c/20 = " << sc.t_c / 20 << " s)";
+            throw SettingsError("time.dt_s", os.str());
+        }
+        c.dt = s.time.dt_s;
+    }
+    sc.plane_z = 0.0;
+    sc.z_ref = g.z_ref;
+    sc.skin = s.neighbor.skin_over_d * g.d_mean;
+    sc.keep_gap = 0.02 * g.d_mean;
+    sc.base_half_width = std::isnan(s.base.half_width_m)
+                             ? default_base_half_width(s.column.radius_m, g.height)
+                             : s.base.half_width_m;
+    return sc;
+}
+
+Packing make_rough_base(double half_width, double coverage, double d_min, double d_max,
+                        double plane_z, std::uint64_t seed) {
+    Rng rng(seed);
+    Packing pk;
+    const double L = half_width;
+    const double cell = d_max;
+    const auto nc = static_cast<std::int64_t>(std::ceil(2 * L / cell)) + 1;
+    std::vector<std::vector<std::uint32_t>> grid(static_cast<std::size_t>(nc * nc));
+    const double target = coverage * 4 * L * L;
+    double covered = 0;
+    const double d_mean = 0.5 * (d_min + d_max);
+    const auto max_tries =
+        static_cast<std::uint64_t>(200.0 * target / (pi * 0.25 * d_mean * d_mean)) + 1000;
+    for (std::uint64_t tries = 0; covered < target && tries < max_tries; ++tries) {
+        const double r = 0.5 * rng.uniform(d_min, d_max);
+        const double x = rng.uniform(-L + r, L - r), y = rng.uniform(-L + r, L - r);
+        const auto ci = static_cast<std::int64_t>((x + L) / cell);
+        const auto cj = static_cast<std::int64_t>((y + L) / cell);
+        bool ok = true;
+        for (std::int64_t a = std::max<std::int64_t>(ci - 1, 0);
+             ok && a <= std::min(ci + 1, nc - 1); ++a)
+            for (std::int64_t b = std::max<std::int64_t>(cj - 1, 0);
+                 ok && b <= std::min(cj + 1, nc - 1); ++b)
+                for (std::uint32_t k : grid[static_cast<std::size_t>(a * nc + b)]) {
+                    const double dx = pk.x[k].x() - x, dy = pk.x[k].y() - y;
+                    const double s = pk.r[k] + r + 1e-6;
+                    if (dx * dx + dy * dy < s * s) {
+                        ok = false;
+                        break;
+                    }
+                }
+        if (!ok) continue;
+        grid[static_cast<std::size_t>(ci * nc + cj)].push_back(
+            static_cast<std::uint32_t>(pk.x.size()));
+        pk.x.emplace_back(x, y, plane_z + r);
+        pk.r.push_back(r);
+        pk.fixed.push_back(1);
+        pk.species.push_back(0);
+        covered += pi * r * r;
+    }
+    pk.source = "rough base (random sequential addition)";
+    return pk;
+}
+
+namespace {
+
+/// Species index for each of n grains: exact counts by largest remainder, shuffled.
+std::vector<int> assign_species(std::size_t n, const std::vector<SpeciesSettings>& sp, Rng& rng) {
+    double total = 0;
+    for (const auto& s : sp) total += s.number_fraction;
+    std::vector<std::size_t> count(sp.size());
+    std::vector<std::pair<double, std::size_t>> rem;
+    std::size_t used = 0;
+    for (std::size_t k = 0; k < sp.size(); ++k) {
+        const double want = static_cast<double>(n) * sp[k].number_fraction / total;
+        count[k] = static_cast<std::size_t>(std::floor(want));
+        used += count[k];
+        rem.emplace_back(-(want - std::floor(want)), k);
+    }
+    std::stable_sort(rem.begin(), rem.end());
+    for (std::size_t k = 0; used < n; ++k, ++used) ++count[rem[k % rem.size()].second];
+    std::vector<int> out;
+    out.reserve(n);
+    for (std::size_t k = 0; k < sp.size(); ++k)
+        out.insert(out.end(), count[k], static_cast<int>(k));
+    rng.shuffle(out);
+    return out;
+}
+
+double rms_speed(const World& w) {
+    const auto& p = w.particles();
+    double s = 0;
+    for (std::size_t i = 0; i < p.n_mobile; ++i) s += p.v[i].squaredNorm();
+    return p.n_mobile ? std::sqrt(s / static_cast<double>(p.n_mobile)) : 0.0;
+}
+
+/// Steps until the rms speed is below `target` (checked every 500 steps, after t_min).
+void settle(World& w, double target, double t_min, std::uint64_t min_steps, double t_max,
+            const std::string& stage, const PrepControl& ctl, FillReport* rep) {
+    const double t0 = w.time();
+    std::uint64_t steps = 0;
+    for (;;) {
+        for (int k = 0; k < 500; ++k) w.step();
+        steps += 500;
+        const double v = rms_speed(w);
+        if (ctl.progress) ctl.progress({stage, w.time() - t0, v, target, w.particles().n_mobile});
+        if (ctl.stop_requested && ctl.stop_requested()) throw Interrupted();
+        if (w.time() - t0 >= t_min && steps >= min_steps && v < target) break;
+        if (w.time() - t0 > t_max) {
+            std::ostringstream os;
+            os << "the column did not settle: rms speed " << v << " m/s after " << t_max << " s of "
+               << stage << " (target " << target << " m/s)";
+            throw SettingsError("column.settle_speed_m_s", os.str());
+        }
+    }
+    if (rep) {
+        rep->sim_time += w.time() - t0;
+        rep->steps += steps;
+    }
+}
+
+} // namespace
+
+World make_world(const Scenario& sc, const Packing& pk) {
+    const Settings& s = sc.settings;
+    Rng rng(mix_seed(s.seed, 0x5bec1e5ULL));
+    std::vector<std::size_t> mobile, fixed;
+    for (std::size_t k = 0; k < pk.x.size(); ++k) (pk.fixed[k] ? fixed : mobile).push_back(k);
+    std::vector<int> assigned = assign_species(mobile.size(), s.grains.species, rng);
+    Particles p;
+    p.resize(pk.x.size());
+    p.n_mobile = mobile.size();
+    std::size_t out = 0;
+    auto put = [&](std::size_t k, int species) {
+        const double r = pk.r[k];
+        const double rho = s.grains.species[static_cast<std::size_t>(species)].density_kg_m3;
+        const double m = rho * 4.0 / 3.0 * pi * r * r * r;
+        const double I = 0.4 * m * r * r;
+        p.x[out] = pk.x[k];
+        p.r[out] = r;
+        p.m[out] = m;
+        p.inv_m[out] = 1.0 / m;
+        p.inertia[out] = Vec3::Constant(I);
+        p.inv_inertia[out] = Vec3::Constant(1.0 / I);
+        p.species[out] = static_cast<std::uint8_t>(species);
+        p.id[out] = static_cast<std::uint32_t>(k);
+        ++out;
+    };
+    for (std::size_t a = 0; a < mobile.size(); ++a) {
+        const int given = pk.species[mobile[a]];
+        put(mobile[a], given >= 0 ? given : assigned[a]);
+    }
+    for (std::size_t k : fixed) put(k, std::max(pk.species[k], 0));
+    World w(std::move(p), sc.contact, sc.plane_z, sc.skin, sc.keep_gap);
+    w.set_sort_every(s.neighbor.sort_every);
+    w.tube().active = true;
+    w.tube().radius = s.column.radius_m;
+    w.tube().rim_z = sc.plane_z - 1.0;
+    return w;
+}
+
+World build_sphere_column(const Scenario& sc, const PrepControl& ctl, FillReport* report) {
+    const Settings& s = sc.settings;
+    const double R = s.column.radius_m, H = s.column.height_m;
+    const double d = s.grains.diameter_m, p = s.grains.polydispersity;
+    const double d_min = d * (1 - p), d_max = d * (1 + p);
+    Packing pk;
+    double z_top_base = sc.plane_z;
+    if (s.base.kind == BaseKind::rough) {
+        pk = make_rough_base(sc.base_half_width, s.base.coverage, d_min, d_max, sc.plane_z,
+                             mix_seed(s.seed, 0xba5eULL));
+        for (std::size_t k = 0; k < pk.x.size(); ++k)
+            z_top_base = std::max(z_top_base, pk.x[k].z() + pk.r[k]);
+    }
+    const double z_ref = sc.z_ref;
+    // lattice insertion inside the tube, enough grains for ~1.12 H at a solid fraction of 0.6
+    Rng rng(mix_seed(s.seed, 0xf111ULL));
+    const double v_mean = pi / 6.0 * d * d * d * (1 + p * p);
+    const auto n_target = static_cast<std::size_t>(std::ceil(1.12 * 0.6 * pi * R * R * H / v_mean));
+    const double a = 1.07 * d_max;
+    const double r_in = R - 0.55 * d_max;
+    const auto nl = static_cast<int>(std::floor(r_in / a));
+    std::size_t inserted = 0;
+    for (int iz = 0; inserted < n_target; ++iz) {
+        const double z = z_top_base + 0.55 * d_max + iz * a;
+        for (int ix = -nl; ix <= nl; ++ix)
+            for (int iy = -nl; iy <= nl; ++iy) {
+                const double x = ix * a + rng.uniform(-0.025, 0.025) * d;
+                const double y = iy * a + rng.uniform(-0.025, 0.025) * d;
+                if (std::hypot(ix * a, iy * a) >= r_in) continue;
+                pk.x.emplace_back(x, y, z);
+                pk.r.push_back(0.5 * rng.uniform(d_min, d_max));
+                pk.fixed.push_back(0);
+                pk.species.push_back(-1);
+                ++inserted;
+            }
+        if (iz > 100000) throw SettingsError("column.radius_m", "no lattice site fits the tube");
+    }
+    pk.source = "pour: lattice insertion and settling in the tube";
+    World w = make_world(sc, pk);
+    w.prime();
+    FillReport rep;
+    rep.inserted = inserted;
+    double z_top = z_top_base;
+    for (std::size_t k = 0; k < pk.x.size(); ++k) z_top = std::max(z_top, pk.x[k].z());
+    const double t_fall = std::sqrt(2.0 * (z_top - z_ref) / g_earth);
+    const double target = s.column.settle_speed_m_s;
+    settle(w, 2 * target, t_fall, 0, 10.0 + 5 * t_fall, "settling", ctl, &rep);
+    w.remove_mobile_if([&](std::size_t i) { return w.particles().x[i].z() > z_ref + H; });
+    settle(w, target, 0.0, 2500, 10.0, "settling after trim", ctl, &rep);
+    rep.grains = w.particles().n_mobile;
+    rep.fixed = w.particles().size() - w.particles().n_mobile;
+    rep.H_i = column_height(w, z_ref);
+    rep.phi_i = solid_fraction(w, R, rep.H_i);
+    if (report) *report = rep;
+    w.set_time(0.0);
+    w.set_step_count(0);
+    return w;
+}
+
+GrainStats pour_stats(const Settings& s) {
+    GrainStats g;
+    const double d = s.grains.diameter_m, p = s.grains.polydispersity;
+    g.d_mean = d;
+    g.d_min = d * (1 - p);
+    g.d_max = d * (1 + p);
+    g.height = s.column.height_m;
+    // the rough layer's mean top is the mean diameter (grains resting on the plane at z = 0)
+    g.z_ref = s.base.kind == BaseKind::rough ? d : 0.0;
+    return g;
+}
+
+GrainStats packing_stats(const Packing& pk, double z_ref) {
+    GrainStats g;
+    g.z_ref = z_ref;
+    double sum = 0;
+    std::size_t n = 0;
+    g.d_min = 1e300;
+    double top = z_ref;
+    for (std::size_t k = 0; k < pk.x.size(); ++k) {
+        if (pk.fixed[k]) continue;
+        const double dd = 2 * pk.r[k];
+        sum += dd;
+        ++n;
+        g.d_min = std::min(g.d_min, dd);
+        g.d_max = std::max(g.d_max, dd);
+        top = std::max(top, pk.x[k].z() + pk.r[k]);
+    }
+    g.d_mean = n ? sum / static_cast<double>(n) : 0.0;
+    g.height = top - z_ref;
+    return g;
+}
+
+double packing_z_ref(const Packing& pk, double plane_z) {
+    double s = 0;
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < pk.x.size(); ++k)
+        if (pk.fixed[k]) {
+            s += pk.x[k].z() + pk.r[k];
+            ++n;
+        }
+    return n ? s / static_cast<double>(n) : plane_z;
+}
+
+void release_tube(World& w, const Scenario& sc) {
+    const double v = sc.settings.tube.lift_speed_m_s;
+    if (v <= 0) {
+        w.tube().active = false;
+    } else {
+        w.tube().active = true;
+        w.set_tube_lift(sc.plane_z, v, w.time());
+        w.tube().rim_z = sc.plane_z;
+    }
+}
+
+double column_height(const World& w, double z_ref) {
+    const auto& p = w.particles();
+    double top = z_ref;
+    for (std::size_t i = 0; i < p.n_mobile; ++i) top = std::max(top, p.x[i].z() + p.r[i]);
+    return top - z_ref;
+}
+
+double solid_fraction(const World& w, double R_i, double H_i) {
+    const auto& p = w.particles();
+    double v = 0;
+    for (std::size_t i = 0; i < p.n_mobile; ++i) v += 4.0 / 3.0 * pi * std::pow(p.r[i], 3);
+    return v / (pi * R_i * R_i * H_i);
+}
+
+} // namespace pilelab::sim

@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: MIT
+// From settings to a ready World: resolved contact parameters (automatic stiffness, time step
+// check), the sphere column builder (rough base, lattice insertion, settling inside the tube,
+// trimming to H_i) and import of a given packing.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sim/contact_law.h"
+#include "sim/settings.h"
+#include "sim/world.h"
+
+namespace pilelab::sim {
+
+/// Grains as a file or a builder gives them (SI). species[i] < 0 means "assign by fraction".
+struct Packing {
+    std::vector<Vec3> x;
+    std::vector<double> r;
+    std::vector<std::uint8_t> fixed;
+    std::vector<int> species;
+    std::string source; ///< where it came from (file name), for provenance
+};
+
+/// Grain-size facts a scenario is resolved from.
+struct GrainStats {
+    double d_mean = 0, d_min = 0, d_max = 0; ///< mobile grains (m)
+    double height = 0;                       ///< column height H_i the stiffness is sized for (m)
+    double z_ref = 0;                        ///< level heights are measured from (m)
+};
+
+/// Grain statistics of a column to be poured (from the settings).
+GrainStats pour_stats(const Settings& s);
+
+/// Resolved parameters of a run (everything derived from Settings, SI).
+struct Scenario {
+    Settings settings;
+    ContactParams contact;
+    GrainStats grains;
+    double m_min = 0;           ///< lightest mobile grain (kg)
+    double t_c = 0;             ///< contact time of the lightest pair (s)
+    double dt_max = 0;          ///< largest accepted time step, t_c / 5 (s)
+    double plane_z = 0;         ///< the flat base plane (m)
+    double z_ref = 0;           ///< level heights are measured from: top of the rough layer (m)
+    double base_half_width = 0; ///< rough base extent (m)
+    double skin = 0;            ///< Verlet skin (m)
+    double keep_gap = 0;        ///< pairs closer than this are always listed (m): cluster gap
+    std::string kn_rule;        ///< how K_n was chosen, for the run file
+};
+
+/// Resolves contact parameters and checks the time step (throws SettingsError with the largest
+/// allowed dt when time.dt_s is too large).
+Scenario resolve_scenario(const Settings& s, const GrainStats& g);
+/// The automatic normal stiffness (N/m): K_n = 900 rho g H d, which keeps the largest overlap at
+/// about 1 % of d (calibrated on the LAMMPS peer runs, see sim/README.md).
+double auto_kn(double density, double height, double d_mean);
+/// Default half width of the rough base (m): R_i (2 + 2.5 sqrt(alpha)) covers the final pile.
+double default_base_half_width(double R_i, double H_i);
+
+/// Progress of a long preparation stage (column filling).
+struct PrepProgress {
+    std::string stage;   ///< "settling", "trimming", ...
+    double sim_time = 0; ///< simulated time in this stage (s)
+    double v_rms = 0;    ///< rms grain speed (m/s)
+    double target = 0;   ///< speed at which the stage ends (m/s)
+    std::size_t grains = 0;
+};
+struct PrepControl {
+    std::function<void(const PrepProgress&)> progress;
+    std::function<bool()> stop_requested; ///< polled; true aborts with Interrupted
+};
+/// Thrown when a stop was requested during preparation.
+struct Interrupted : std::runtime_error {
+    Interrupted() : std::runtime_error("interrupted") {}
+};
+
+/// What the builder did.
+struct FillReport {
+    std::size_t inserted = 0, grains = 0, fixed = 0;
+    double H_i = 0;      ///< final column height above z_ref (m)
+    double phi_i = 0;    ///< solid fraction of the column (-)
+    double sim_time = 0; ///< simulated settling time (s)
+    std::uint64_t steps = 0;
+};
+
+/// Random monolayer of fixed spheres resting on the plane (random sequential addition).
+Packing make_rough_base(double half_width, double coverage, double d_min, double d_max,
+                        double plane_z, std::uint64_t seed);
+
+/// Fills the tube with spheres, settles them, trims to H_i and settles again. Returns the world
+/// at t = 0 with the tube in place (call release_tube before the collapse).
+World build_sphere_column(const Scenario& sc, const PrepControl& ctl, FillReport* report);
+
+/// World from a given packing (fixed grains included); species < 0 are assigned by fraction.
+World make_world(const Scenario& sc, const Packing& pk);
+
+/// Grain-size statistics of a packing's mobile grains; height from z_ref.
+GrainStats packing_stats(const Packing& pk, double z_ref);
+/// Level heights are measured from: mean top of the fixed grains, or the plane if none.
+double packing_z_ref(const Packing& pk, double plane_z);
+
+/// Removes the tube at t = 0 (lift speed 0) or starts lifting it.
+void release_tube(World& w, const Scenario& sc);
+
+/// Column height above z_ref (max z + r of the mobile grains) and solid fraction in R_i.
+double column_height(const World& w, double z_ref);
+double solid_fraction(const World& w, double R_i, double H_i);
+
+} // namespace pilelab::sim

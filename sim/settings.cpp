@@ -1,0 +1,192 @@
+// SPDX-License-Identifier: MIT
+#include "sim/settings.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace pilelab::sim {
+namespace {
+
+std::string num(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+}
+
+void require(bool ok, const std::string& key, const std::string& what) {
+    if (!ok) throw SettingsError(key, what);
+}
+
+void positive(double v, const std::string& key, const std::string& unit) {
+    require(std::isfinite(v) && v > 0, key,
+            "must be a positive number (" + unit + "), got " + num(v));
+}
+
+void non_negative(double v, const std::string& key, const std::string& unit) {
+    require(std::isfinite(v) && v >= 0, key, "must be >= 0 (" + unit + "), got " + num(v));
+}
+
+void friction(double v, const std::string& key) {
+    require(std::isfinite(v) && v >= 0 && v <= 10, key,
+            "friction coefficient must be in [0, 10], got " + num(v));
+}
+
+} // namespace
+
+void Settings::validate() const {
+    // grains
+    positive(grains.diameter_m, "grains.diameter_m", "m");
+    require(std::isfinite(grains.polydispersity) && grains.polydispersity >= 0 &&
+                grains.polydispersity < 1,
+            "grains.polydispersity", "must be in [0, 1), got " + num(grains.polydispersity));
+    if (grains.shape == GrainShape::voronoi)
+        require(grains.sphero_radius_over_d > 0 && grains.sphero_radius_over_d <= 0.12,
+                "grains.sphero_radius_over_d",
+                "must be in (0, 0.12] (Voronoi cells are too thin to erode further), got " +
+                    num(grains.sphero_radius_over_d));
+    require(!grains.species.empty(), "species", "at least one [[species]] is required");
+    require(grains.species.size() <= 16, "species", "at most 16 species are supported");
+    double total = 0;
+    for (std::size_t i = 0; i < grains.species.size(); ++i) {
+        const auto& s = grains.species[i];
+        const std::string k = "species[" + std::to_string(i + 1) + "].";
+        non_negative(s.number_fraction, k + "number_fraction", "-");
+        total += s.number_fraction;
+        positive(s.density_kg_m3, k + "density_kg_m3", "kg/m^3");
+        friction(s.mu, k + "mu");
+        friction(s.mu_base, k + "mu_base");
+    }
+    require(total > 0, "species.number_fraction", "the number fractions must not all be zero");
+    for (const auto& p : grains.friction_pairs) {
+        const int n = static_cast<int>(grains.species.size());
+        require(p.a >= 0 && p.a < n && p.b >= 0 && p.b < n,
+                "friction.mu_" + std::to_string(p.a + 1) + std::to_string(p.b + 1),
+                "names a species that does not exist (there are " + std::to_string(n) + ")");
+        friction(p.mu, "friction.mu_" + std::to_string(p.a + 1) + std::to_string(p.b + 1));
+    }
+
+    // contact
+    if (!std::isnan(contact.kn_N_m)) positive(contact.kn_N_m, "contact.kn_N_m", "N/m");
+    if (!std::isnan(contact.kt_over_kn))
+        require(std::isfinite(contact.kt_over_kn) && contact.kt_over_kn > 0 &&
+                    contact.kt_over_kn <= 2,
+                "contact.kt_over_kn", "must be in (0, 2], got " + num(contact.kt_over_kn));
+    require(std::isfinite(contact.restitution) && contact.restitution > 0 &&
+                contact.restitution <= 1,
+            "contact.restitution", "must be in (0, 1], got " + num(contact.restitution));
+    if (contact.damping == DampingModel::gamma) {
+        const char* keys[] = {"contact.gamma_n_per_s", "contact.gamma_t_per_s",
+                              "contact.wall_gamma_n_per_s", "contact.wall_gamma_t_per_s"};
+        const double vals[] = {contact.gamma_n_per_s, contact.gamma_t_per_s,
+                               contact.wall_gamma_n_per_s, contact.wall_gamma_t_per_s};
+        for (int i = 0; i < 4; ++i) {
+            require(!std::isnan(vals[i]), keys[i], "is required when contact.damping = \"gamma\"");
+            non_negative(vals[i], keys[i], "1/s");
+        }
+    }
+    if (contact.rolling == RollingModel::epsd) {
+        require(grains.shape == GrainShape::sphere, "contact.rolling",
+                "rolling resistance is a model for spheres; polyhedra resist rolling by shape");
+        friction(contact.mu_roll, "contact.mu_roll");
+        require(contact.mu_roll > 0, "contact.mu_roll",
+                "must be > 0 when contact.rolling = \"epsd\"");
+    }
+
+    // column
+    positive(column.radius_m, "column.radius_m", "m");
+    if (column.packing != PackingSource::file) {
+        positive(column.height_m, "column.height_m", "m");
+        require(column.radius_m > 1.5 * grains.diameter_m, "column.radius_m",
+                "must exceed 1.5 grain diameters (" + num(1.5 * grains.diameter_m) + " m), got " +
+                    num(column.radius_m));
+        require(column.height_m >= grains.diameter_m, "column.height_m",
+                "must be at least one grain diameter (" + num(grains.diameter_m) + " m), got " +
+                    num(column.height_m));
+    } else {
+        require(!column.file.empty(), "column.file", "is required when column.packing = \"file\"");
+        require(
+            column.file_units.empty() || column.file_units == "si" || column.file_units == "cgs",
+            "column.file_units", "must be \"si\" or \"cgs\", got \"" + column.file_units + "\"");
+    }
+    if (column.packing == PackingSource::voronoi || grains.shape == GrainShape::voronoi) {
+        require(grains.shape == GrainShape::voronoi && column.packing == PackingSource::voronoi,
+                "column.packing",
+                "Voronoi grains need column.packing = \"voronoi\" and "
+                "grains.shape = \"voronoi\" together");
+        require(column.solid_fraction > 0.3 && column.solid_fraction <= 1.0,
+                "column.solid_fraction",
+                "must be in (0.3, 1] for a Voronoi column, got " + num(column.solid_fraction));
+    }
+    positive(column.settle_speed_m_s, "column.settle_speed_m_s", "m/s");
+
+    // base
+    require(std::isfinite(base.coverage) && base.coverage > 0.05 && base.coverage <= 0.6,
+            "base.coverage",
+            "must be in (0.05, 0.6] (random sequential addition jams near 0.55), got " +
+                num(base.coverage));
+    if (!std::isnan(base.half_width_m)) {
+        positive(base.half_width_m, "base.half_width_m", "m");
+        require(base.half_width_m > column.radius_m, "base.half_width_m",
+                "must be larger than the column radius " + num(column.radius_m) + " m");
+    }
+
+    // tube
+    non_negative(tube.lift_speed_m_s, "tube.lift_speed_m_s", "m/s");
+    friction(tube.mu, "tube.mu");
+
+    // time
+    if (!std::isnan(time.dt_s)) positive(time.dt_s, "time.dt_s", "s");
+    positive(time.t_end_s, "time.t_end_s", "s");
+    require(time.halt_ke_fraction > 0 && time.halt_ke_fraction < 1, "time.halt_ke_fraction",
+            "must be in (0, 1), got " + num(time.halt_ke_fraction));
+    non_negative(time.halt_extra_s, "time.halt_extra_s", "s");
+
+    // output
+    positive(output.observe_interval_s, "output.observe_interval_s", "s");
+    non_negative(output.snapshot_interval_s, "output.snapshot_interval_s", "s");
+    positive(output.checkpoint_interval_wall_s, "output.checkpoint_interval_wall_s", "s");
+
+    // neighbour list
+    require(neighbor.skin_over_d > 0.01 && neighbor.skin_over_d <= 2, "neighbor.skin_over_d",
+            "must be in (0.01, 2], got " + num(neighbor.skin_over_d));
+    require(neighbor.sort_every >= 0, "neighbor.sort_every", "must be >= 0 (0 = never)");
+}
+
+const char* to_string(GrainShape s) {
+    return s == GrainShape::sphere ? "sphere" : "voronoi";
+}
+const char* to_string(BaseKind b) {
+    return b == BaseKind::flat ? "flat" : "rough";
+}
+const char* to_string(PackingSource p) {
+    switch (p) {
+    case PackingSource::pour:
+        return "pour";
+    case PackingSource::file:
+        return "file";
+    case PackingSource::voronoi:
+        return "voronoi";
+    }
+    return "?";
+}
+const char* to_string(DampingModel d) {
+    return d == DampingModel::restitution ? "restitution" : "gamma";
+}
+const char* to_string(RollingModel r) {
+    return r == RollingModel::none ? "none" : "epsd";
+}
+const char* to_string(FrictionRule f) {
+    switch (f) {
+    case FrictionRule::harmonic:
+        return "harmonic";
+    case FrictionRule::arithmetic:
+        return "arithmetic";
+    case FrictionRule::min:
+        return "min";
+    case FrictionRule::max:
+        return "max";
+    }
+    return "?";
+}
+
+} // namespace pilelab::sim

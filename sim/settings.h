@@ -1,0 +1,138 @@
+// SPDX-License-Identifier: MIT
+// Plain settings structs for a column-collapse run. Field names are the TOML keys (section.key),
+// units are in the names or beside each field. `Settings::validate()` throws SettingsError naming
+// the first bad key. Nothing here parses text: apps/ and data/ fill these structs.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "sim/types.h"
+
+namespace pilelab::sim {
+
+enum class GrainShape { sphere, voronoi };
+enum class BaseKind { flat, rough };
+enum class PackingSource { pour, file, voronoi };
+/// How the normal (and tangential) damping is set.
+/// restitution: physics.md 2.2, gamma_n from e with the pair's reduced mass, no tangential damping.
+/// gamma: LAMMPS gran/hooke/history form, F_damp = -m_eff * gamma * v with fixed gamma_n, gamma_t
+///        (per second) and a separate pair for walls; the Coulomb cap then bounds spring + damper.
+enum class DampingModel { restitution, gamma };
+/// Rolling resistance for spheres. none (default, physics.md 2.2) or epsd: the elastic-plastic
+/// spring of Ai et al. (2011, Powder Technol. 206:269), model C without the viscous part
+/// (LIGGGHTS "epsd2"): k_r = 2.25 k_n mu_r^2 R*^2, |M_r| <= mu_r R* |F_n|.
+enum class RollingModel { none, epsd };
+/// Friction between unlike species when not given explicitly.
+enum class FrictionRule { harmonic, arithmetic, min, max };
+
+inline constexpr double unset = std::numeric_limits<double>::quiet_NaN();
+
+struct SpeciesSettings {
+    std::string name = "grain";
+    double number_fraction = 1.0;  ///< share of the grains by number (-); normalised over species
+    double density_kg_m3 = 2650.0; ///< solid density (kg/m^3)
+    double mu = 0.4;               ///< friction against grains of the same species, mu_ii (-)
+    double mu_base = 0.4;          ///< friction against the base, mu_w (-)
+};
+
+/// An explicit friction coefficient between two species (0-based indices).
+struct FrictionPair {
+    int a = 0;
+    int b = 1;
+    double mu = 0.4; ///< (-)
+};
+
+struct GrainSettings {
+    GrainShape shape = GrainShape::sphere;
+    double diameter_m = 0.002;   ///< mean grain diameter d (m); Voronoi: cell size 1/(cells per m)
+    double polydispersity = 0.1; ///< spheres: d uniform in [d(1-p), d(1+p)] (-)
+    double sphero_radius_over_d = 0.05; ///< Voronoi: rounding radius R_s / d (-)
+    std::vector<SpeciesSettings> species{SpeciesSettings{}};
+    FrictionRule friction_rule = FrictionRule::harmonic;
+    std::vector<FrictionPair> friction_pairs; ///< explicit mu_ij overriding the rule
+};
+
+struct ContactSettings {
+    double kn_N_m = unset;     ///< normal stiffness K_n (N/m); unset = automatic (see README)
+    double kt_over_kn = unset; ///< K_t / K_n (-); unset = 2/7 for spheres, 0.5 for polyhedra
+    double restitution = 0.1;  ///< normal coefficient of restitution e in (0, 1] (-)
+    DampingModel damping = DampingModel::restitution;
+    double gamma_n_per_s = unset;      ///< damping=gamma: grain-grain gamma_n (1/s)
+    double gamma_t_per_s = unset;      ///< damping=gamma: grain-grain gamma_t (1/s)
+    double wall_gamma_n_per_s = unset; ///< damping=gamma: grain-wall gamma_n (1/s)
+    double wall_gamma_t_per_s = unset; ///< damping=gamma: grain-wall gamma_t (1/s)
+    /// Lever arm of sphere contacts: false = to the contact point (r - delta/2, physics.md),
+    /// true = the full radius (LAMMPS gran styles).
+    bool lever_arm_full_radius = false;
+    RollingModel rolling = RollingModel::none;
+    double mu_roll = 0.0; ///< rolling friction coefficient mu_r (-), used when rolling = epsd
+};
+
+struct ColumnSettings {
+    double radius_m = 0.025; ///< tube (column) radius R_i (m)
+    double height_m = 0.05;  ///< target fill height H_i above the base (m)
+    PackingSource packing = PackingSource::pour;
+    std::string file;       ///< packing=file: LAMMPS custom dump (id type radius x y z ...)
+    std::string file_units; ///< packing=file: "si" or "cgs" ("" = taken from ITEM: UNITS)
+    std::vector<int> file_fixed_types{2}; ///< packing=file: atom types that are fixed base grains
+    double solid_fraction = 0.8;          ///< voronoi: target solid fraction after removal (-)
+    double settle_speed_m_s = 1e-3; ///< pour: settling ends when rms speed is below this (m/s)
+};
+
+struct BaseSettings {
+    BaseKind kind = BaseKind::rough;
+    double coverage = 0.5;       ///< rough: area fraction covered by the fixed grains (-)
+    double half_width_m = unset; ///< rough: the fixed layer covers |x|,|y| < half_width (m)
+};
+
+struct TubeSettings {
+    /// Speed at which the tube is lifted (m/s); 0 = removed instantaneously at t = 0.
+    double lift_speed_m_s = 0.0;
+    double mu = 0.4; ///< grain-tube friction (-)
+};
+
+struct TimeSettings {
+    double dt_s = unset;            ///< time step (s); unset = t_c / 20
+    double t_end_s = 1.0;           ///< longest simulated time after release (s)
+    bool stop_when_halted = true;   ///< end early once the flow has stopped (see README: t_f)
+    double halt_ke_fraction = 1e-3; ///< t_f: first time after t_max with E < this * E_max (-)
+    double halt_extra_s = 0.05;     ///< keep running this long after t_f before stopping (s)
+};
+
+struct OutputSettings {
+    double observe_interval_s = 1e-3;  ///< time-series sampling interval (s of simulated time)
+    double snapshot_interval_s = 0.01; ///< snapshot interval (s); 0 = initial and final only
+    double checkpoint_interval_wall_s = 60.0; ///< checkpoint every this many wall seconds (s)
+};
+
+struct NeighborSettings {
+    double skin_over_d = 0.2; ///< Verlet skin / mean diameter (-)
+    int sort_every = 20;      ///< spatially re-sort the grains every this many list rebuilds
+};
+
+struct Settings {
+    GrainSettings grains;
+    ContactSettings contact;
+    ColumnSettings column;
+    BaseSettings base;
+    TubeSettings tube;
+    TimeSettings time;
+    OutputSettings output;
+    NeighborSettings neighbor;
+    std::uint64_t seed = 1; ///< seeds every random choice of the run (packing, species)
+
+    /// Throws SettingsError naming the first key that is out of range or inconsistent.
+    void validate() const;
+};
+
+const char* to_string(GrainShape);
+const char* to_string(BaseKind);
+const char* to_string(PackingSource);
+const char* to_string(DampingModel);
+const char* to_string(RollingModel);
+const char* to_string(FrictionRule);
+
+} // namespace pilelab::sim

@@ -1,0 +1,441 @@
+// SPDX-License-Identifier: MIT
+#include "sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <omp.h>
+
+namespace pilelab::sim {
+namespace {
+
+/// Scoped accumulation of wall time into one stage counter.
+class StageTimer {
+public:
+    explicit StageTimer(double& acc) : acc_(acc), t0_(omp_get_wtime()) {}
+    ~StageTimer() { acc_ += omp_get_wtime() - t0_; }
+    StageTimer(const StageTimer&) = delete;
+    StageTimer& operator=(const StageTimer&) = delete;
+
+private:
+    double& acc_;
+    double t0_;
+};
+
+/// Friction of a pair: the species matrix between grains, the base friction when one of the
+/// two is a fixed base grain (it is the base).
+inline double pair_friction(const FrictionTable& ft, const Particles& p, std::uint32_t i,
+                            std::uint32_t j) {
+    if (j >= p.n_mobile) return ft.mu_base[p.species[i]];
+    if (i >= p.n_mobile) return ft.mu_base[p.species[j]];
+    return ft.mu[p.species[i]][p.species[j]];
+}
+
+} // namespace
+
+World::World(Particles particles, const ContactParams& contact, double base_z, double skin,
+             double keep_gap)
+    : p_(std::move(particles)), c_(contact), base_z_(base_z) {
+    const bool infinite_fixed = c_.damping == DampingModel::restitution;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+        const bool fixed = i >= p_.n_mobile;
+        p_.inv_m_contact[i] = fixed && infinite_fixed ? 0.0 : 1.0 / p_.m[i];
+        if (fixed) {
+            p_.inv_m[i] = 0.0;
+            p_.inv_inertia[i].setZero();
+            p_.v[i].setZero();
+            p_.w[i].setZero();
+        }
+    }
+    p_.rebuild_index_of_id();
+    nl_.configure(skin, keep_gap);
+}
+
+void World::set_tube_lift(double rim0, double speed, double t_start) {
+    lift_rim0_ = rim0;
+    lift_speed_ = speed;
+    lift_t0_ = t_start;
+    lifting_ = true;
+    tube_.velocity = speed;
+}
+
+void World::restore_contacts(const std::vector<PairHistory>& pairs, const StepStats& stats) {
+    nl_.rebuild(p_, false);
+    nl_.set_history(p_, pairs);
+    stats_ = stats;
+    rebuild_needed_ = false;
+}
+
+void World::prime() {
+    rebuild_needed_ = true;
+    broad_phase();
+    narrow_phase();
+    gather();
+}
+
+void World::step() {
+    kick_drift();
+    t_ += c_.dt;
+    ++steps_;
+    move_walls();
+    broad_phase();
+    narrow_phase();
+    gather();
+    kick();
+}
+
+void World::kick_drift() {
+    StageTimer st(times_.kick_drift);
+    const double dt = c_.dt, h = 0.5 * c_.dt;
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.n_mobile);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+        p_.v[i] += (h * p_.inv_m[i]) * p_.f[i];
+        p_.x[i] += dt * p_.v[i];
+        p_.w[i] += h * p_.tq[i].cwiseProduct(p_.inv_inertia[i]);
+    }
+}
+
+void World::move_walls() {
+    if (lifting_) tube_.rim_z = lift_rim0_ + lift_speed_ * (t_ - lift_t0_);
+}
+
+void World::broad_phase() {
+    StageTimer st(times_.broad_phase);
+    if (!rebuild_needed_ && !nl_.needs_rebuild(p_)) return;
+    const bool sort =
+        sort_every_ > 0 && rebuilds_since_sort_ % static_cast<std::uint64_t>(sort_every_) == 0;
+    nl_.rebuild(p_, sort);
+    ++rebuilds_since_sort_;
+    rebuild_needed_ = false;
+}
+
+void World::narrow_phase() {
+    StageTimer st(times_.narrow_phase);
+    const bool roll = c_.rolling == RollingModel::epsd;
+    if (c_.damping == DampingModel::restitution) {
+        if (c_.lever_full_radius)
+            roll ? narrow_phase_impl<DampingModel::restitution, true, true>()
+                 : narrow_phase_impl<DampingModel::restitution, true, false>();
+        else
+            roll ? narrow_phase_impl<DampingModel::restitution, false, true>()
+                 : narrow_phase_impl<DampingModel::restitution, false, false>();
+    } else {
+        if (c_.lever_full_radius)
+            roll ? narrow_phase_impl<DampingModel::gamma, true, true>()
+                 : narrow_phase_impl<DampingModel::gamma, true, false>();
+        else
+            roll ? narrow_phase_impl<DampingModel::gamma, false, true>()
+                 : narrow_phase_impl<DampingModel::gamma, false, false>();
+    }
+}
+
+void World::gather() {
+    StageTimer st(times_.gather);
+    const bool roll = c_.rolling == RollingModel::epsd;
+    if (c_.damping == DampingModel::restitution) {
+        if (c_.lever_full_radius)
+            roll ? gather_impl<DampingModel::restitution, true, true>()
+                 : gather_impl<DampingModel::restitution, true, false>();
+        else
+            roll ? gather_impl<DampingModel::restitution, false, true>()
+                 : gather_impl<DampingModel::restitution, false, false>();
+    } else {
+        if (c_.lever_full_radius)
+            roll ? gather_impl<DampingModel::gamma, true, true>()
+                 : gather_impl<DampingModel::gamma, true, false>();
+        else
+            roll ? gather_impl<DampingModel::gamma, false, true>()
+                 : gather_impl<DampingModel::gamma, false, false>();
+    }
+}
+
+template <DampingModel D, bool FullLever, bool Rolling>
+void World::narrow_phase_impl() {
+    const std::size_t np = nl_.size();
+    pf_.resize(np);
+    pt1_.resize(np);
+    pt2_.resize(np);
+    touch_.resize(np);
+    const double dt = c_.dt, kn = c_.kn, kt = c_.kt, zeta = c_.zeta;
+    const double gn = c_.gamma_n, gt = c_.gamma_t, mu_r = c_.mu_roll;
+    const FrictionTable& ftab = c_.friction;
+    const std::size_t n_mobile = p_.n_mobile;
+    const std::uint32_t* first = nl_.first.data();
+    const std::uint32_t* second = nl_.second.data();
+    Vec3* xi = nl_.xi.data();
+    Vec3* mr = nl_.mr.data();
+    const Vec3* x = p_.x.data();
+    const Vec3* v = p_.v.data();
+    const Vec3* w = p_.w.data();
+    const double* r = p_.r.data();
+    const double* inv_mc = p_.inv_m_contact.data();
+    double max_ov = 0, max_wall_ov = 0;
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(np);
+
+#pragma omp parallel for schedule(static) reduction(max : max_ov, max_wall_ov)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+        const std::uint32_t i = first[k], j = second[k];
+        const Vec3 d = x[i] - x[j];
+        const double rsq = d.squaredNorm();
+        const double rs = r[i] + r[j];
+        if (rsq >= rs * rs) {
+            xi[k].setZero();
+            if constexpr (Rolling) mr[k].setZero();
+            pf_[k].setZero();
+            pt1_[k].setZero();
+            pt2_[k].setZero();
+            touch_[k] = 0;
+            continue;
+        }
+        const double dist = std::sqrt(rsq);
+        const Vec3 nrm = d / dist;
+        const double delta = rs - dist;
+        const double ai = FullLever ? r[i] : r[i] - 0.5 * delta;
+        const double aj = FullLever ? r[j] : r[j] - 0.5 * delta;
+        const Vec3 vrel = v[i] - v[j] + nrm.cross(ai * w[i] + aj * w[j]);
+        const double vn = vrel.dot(nrm);
+        const Vec3 vt = vrel - vn * nrm;
+        const double m_eff = 1.0 / (inv_mc[i] + inv_mc[j]);
+        double fn;
+        Vec3 ft;
+        const double mu = pair_friction(ftab, p_, i, j);
+        if constexpr (D == DampingModel::restitution) {
+            fn = normal_force(kn, delta, damping_coefficient_restitution(kn, m_eff, zeta), vn);
+            ft = tangential_force_spec(xi[k], nrm, vt, dt, kt, mu * std::abs(fn));
+        } else {
+            fn = normal_force(kn, delta, m_eff * gn, vn);
+            ft = tangential_force_gamma(xi[k], nrm, vt, dt, kt, m_eff * gt, mu * std::abs(fn));
+        }
+        const Vec3 nxft = nrm.cross(ft);
+        Vec3 t1 = -ai * nxft;
+        Vec3 t2 = -aj * nxft;
+        if constexpr (Rolling) {
+            const double r_eff = r[i] * r[j] / rs;
+            rolling_torque(mr[k], nrm, w[i] - w[j], dt, kn, mu_r, r_eff, std::abs(fn));
+            t1 += mr[k];
+            t2 -= mr[k];
+        }
+        pf_[k] = fn * nrm + ft;
+        pt1_[k] = t1;
+        pt2_[k] = t2;
+        touch_[k] = 1;
+        if (j >= n_mobile || i >= n_mobile)
+            max_wall_ov = std::max(max_wall_ov, delta);
+        else
+            max_ov = std::max(max_ov, delta);
+    }
+    stats_.max_overlap = std::max(stats_.max_overlap, max_ov);
+    stats_.max_wall_overlap = std::max(stats_.max_wall_overlap, max_wall_ov);
+}
+
+template <DampingModel D, bool FullLever, bool Rolling>
+void World::gather_impl() {
+    const double dt = c_.dt, kn = c_.kn, kt = c_.kt, zeta = c_.zeta;
+    const double wgn = c_.wall_gamma_n, wgt = c_.wall_gamma_t, mu_r = c_.mu_roll;
+    const FrictionTable& ftab = c_.friction;
+    const double plane = base_z_;
+    const Tube tube = tube_;
+    const std::uint32_t* row_begin = nl_.row_begin.data();
+    const std::uint32_t* rev_begin = nl_.rev_begin.data();
+    const std::uint32_t* rev_pair = nl_.rev_pair.data();
+    double max_wall_ov = 0;
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.n_mobile);
+
+    // One grain against one wall: the same law as between grains with the wall's mass infinite.
+    auto wall = [&](std::ptrdiff_t i, const Vec3& nrm, double delta, const Vec3& v_wall, double mu,
+                    Vec3& io_xi, Vec3& io_mr, Vec3& io_f, Vec3& io_t) {
+        const double ri = p_.r[i];
+        const double a = FullLever ? ri : ri - 0.5 * delta;
+        const Vec3 vrel = p_.v[i] + a * nrm.cross(p_.w[i]) - v_wall;
+        const double vn = vrel.dot(nrm);
+        const Vec3 vt = vrel - vn * nrm;
+        const double m_eff = p_.m[i];
+        double fn;
+        Vec3 ft;
+        if constexpr (D == DampingModel::restitution) {
+            fn = normal_force(kn, delta, damping_coefficient_restitution(kn, m_eff, zeta), vn);
+            ft = tangential_force_spec(io_xi, nrm, vt, dt, kt, mu * std::abs(fn));
+        } else {
+            fn = normal_force(kn, delta, m_eff * wgn, vn);
+            ft = tangential_force_gamma(io_xi, nrm, vt, dt, kt, m_eff * wgt, mu * std::abs(fn));
+        }
+        io_f += fn * nrm + ft;
+        io_t -= a * nrm.cross(ft);
+        if constexpr (Rolling) {
+            rolling_torque(io_mr, nrm, p_.w[i], dt, kn, mu_r, ri, std::abs(fn));
+            io_t += io_mr;
+        } else {
+            (void)io_mr;
+        }
+    };
+
+#pragma omp parallel for schedule(static) reduction(max : max_wall_ov)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+        // pairs in which i is second (partners with smaller ids), then first: id order
+        for (std::uint32_t s = rev_begin[i]; s < rev_begin[i + 1]; ++s) {
+            const std::uint32_t k = rev_pair[s];
+            f -= pf_[k];
+            t += pt2_[k];
+        }
+        for (std::uint32_t k = row_begin[i]; k < row_begin[i + 1]; ++k) {
+            f += pf_[k];
+            t += pt1_[k];
+        }
+        const Vec3& x = p_.x[i];
+        const double ri = p_.r[i];
+        const std::uint8_t s = p_.species[i];
+        // flat base plane z = plane, normal +z
+        const double db = ri - (x.z() - plane);
+        if (db > 0) {
+            max_wall_ov = std::max(max_wall_ov, db);
+            wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[s], p_.xi_base[i], p_.mr_base[i],
+                 f, t);
+        } else {
+            p_.xi_base[i].setZero();
+            if constexpr (Rolling) p_.mr_base[i].setZero();
+        }
+        // tube: the inner cylinder above the rim, the rim circle below it
+        bool touching_tube = false;
+        if (tube.active) {
+            const double rho = std::hypot(x.x(), x.y());
+            if (rho > 0) {
+                const Vec3 u(x.x() / rho, x.y() / rho, 0.0);
+                const Vec3 vw(0.0, 0.0, tube.velocity);
+                if (x.z() >= tube.rim_z) {
+                    const double dc = rho + ri - tube.radius;
+                    if (dc > 0) {
+                        max_wall_ov = std::max(max_wall_ov, dc);
+                        wall(i, -u, dc, vw, ftab.mu_tube, p_.xi_tube[i], p_.mr_tube[i], f, t);
+                        touching_tube = true;
+                    }
+                } else {
+                    const Vec3 rim(tube.radius * u.x(), tube.radius * u.y(), tube.rim_z);
+                    const Vec3 dv = x - rim;
+                    const double dist = dv.norm();
+                    if (dist < ri && dist > 0) {
+                        max_wall_ov = std::max(max_wall_ov, ri - dist);
+                        wall(i, dv / dist, ri - dist, vw, ftab.mu_tube, p_.xi_tube[i],
+                             p_.mr_tube[i], f, t);
+                        touching_tube = true;
+                    }
+                }
+            }
+        }
+        if (!touching_tube) {
+            p_.xi_tube[i].setZero();
+            if constexpr (Rolling) p_.mr_tube[i].setZero();
+        }
+        f.z() -= p_.m[i] * g_earth;
+        p_.f[i] = f;
+        p_.tq[i] = t;
+    }
+    stats_.max_wall_overlap = std::max(stats_.max_wall_overlap, max_wall_ov);
+}
+
+void World::kick() {
+    StageTimer st(times_.kick);
+    const double h = 0.5 * c_.dt;
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.n_mobile);
+    std::uint64_t bad = 0;
+#pragma omp parallel for schedule(static) reduction(+ : bad)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+        p_.v[i] += (h * p_.inv_m[i]) * p_.f[i];
+        p_.w[i] += h * p_.tq[i].cwiseProduct(p_.inv_inertia[i]);
+        bad += p_.x[i].allFinite() ? 0 : 1;
+    }
+    stats_.non_finite += bad;
+}
+
+std::uint64_t World::touching_pairs() const {
+    std::uint64_t c = 0;
+    for (std::uint8_t t : touch_) c += t;
+    return c;
+}
+
+Energy World::energy() const {
+    Energy e;
+    for (std::size_t i = 0; i < p_.n_mobile; ++i) {
+        e.kinetic_translational += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
+        const Vec3 wb = p_.q[i].conjugate() * p_.w[i];
+        e.kinetic_rotational += 0.5 * wb.cwiseProduct(wb).dot(p_.inertia[i]);
+        e.gravitational += p_.m[i] * g_earth * p_.x[i].z();
+        const double db = p_.r[i] - (p_.x[i].z() - base_z_);
+        if (db > 0) e.elastic += 0.5 * c_.kn * db * db + 0.5 * c_.kt * p_.xi_base[i].squaredNorm();
+        if (tube_.active) {
+            const double dc = std::hypot(p_.x[i].x(), p_.x[i].y()) + p_.r[i] - tube_.radius;
+            if (dc > 0 && p_.x[i].z() >= tube_.rim_z)
+                e.elastic += 0.5 * c_.kn * dc * dc + 0.5 * c_.kt * p_.xi_tube[i].squaredNorm();
+        }
+    }
+    for (std::size_t k = 0; k < nl_.size(); ++k) {
+        const std::uint32_t i = nl_.first[k], j = nl_.second[k];
+        const double delta = p_.r[i] + p_.r[j] - (p_.x[i] - p_.x[j]).norm();
+        if (delta > 0)
+            e.elastic += 0.5 * c_.kn * delta * delta + 0.5 * c_.kt * nl_.xi[k].squaredNorm();
+    }
+    return e;
+}
+
+void World::remove_mobile(const std::vector<char>& drop) {
+    std::vector<PairHistory> hist = nl_.history(p_);
+    const std::size_t n = p_.size();
+    // survivors keep their relative id order; ids are renumbered 0..n'-1
+    std::vector<std::int64_t> new_id(n, -1);
+    std::vector<std::uint32_t> by_id(n);
+    for (std::size_t k = 0; k < n; ++k) by_id[p_.id[k]] = static_cast<std::uint32_t>(k);
+    std::uint32_t next = 0;
+    for (std::size_t id = 0; id < n; ++id)
+        if (!drop[by_id[id]]) new_id[id] = next++;
+    Particles q;
+    q.resize(next);
+    std::size_t out = 0;
+    auto copy = [&](std::size_t k) {
+        q.x[out] = p_.x[k];
+        q.v[out] = p_.v[k];
+        q.w[out] = p_.w[k];
+        q.f[out] = p_.f[k];
+        q.tq[out] = p_.tq[k];
+        q.r[out] = p_.r[k];
+        q.inv_m[out] = p_.inv_m[k];
+        q.inv_m_contact[out] = p_.inv_m_contact[k];
+        q.inv_inertia[out] = p_.inv_inertia[k];
+        q.q[out] = p_.q[k];
+        q.species[out] = p_.species[k];
+        q.id[out] = static_cast<std::uint32_t>(new_id[p_.id[k]]);
+        q.shape[out] = p_.shape[k];
+        q.m[out] = p_.m[k];
+        q.inertia[out] = p_.inertia[k];
+        q.xi_base[out] = p_.xi_base[k];
+        q.xi_tube[out] = p_.xi_tube[k];
+        q.mr_base[out] = p_.mr_base[k];
+        q.mr_tube[out] = p_.mr_tube[k];
+        ++out;
+    };
+    std::size_t mobile = 0;
+    for (std::size_t k = 0; k < p_.n_mobile; ++k)
+        if (!drop[k]) {
+            copy(k);
+            ++mobile;
+        }
+    for (std::size_t k = p_.n_mobile; k < n; ++k) copy(k);
+    q.n_mobile = mobile;
+    q.rebuild_index_of_id();
+    std::vector<PairHistory> kept;
+    for (auto h : hist)
+        if (new_id[h.id_a] >= 0 && new_id[h.id_b] >= 0) {
+            h.id_a = static_cast<std::uint32_t>(new_id[h.id_a]);
+            h.id_b = static_cast<std::uint32_t>(new_id[h.id_b]);
+            kept.push_back(h);
+        }
+    p_ = std::move(q);
+    const double skin = nl_.skin(), gap = nl_.keep_gap();
+    nl_ = NeighborList{};
+    nl_.configure(skin, gap);
+    nl_.rebuild(p_, false);
+    nl_.set_history(p_, kept);
+    rebuild_needed_ = false;
+}
+
+} // namespace pilelab::sim

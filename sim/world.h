@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: MIT
+// The simulation state and one time step. A step is a short list of named stages:
+//   kick_drift      first half of velocity Verlet (v += dt/2 a; x += dt v; w += dt/2 alpha)
+//   move_walls      tube rim height for a lifting tube
+//   broad_phase     rebuild the Verlet list if any grain moved more than the skin allows
+//   narrow_phase    pair contacts -> per-pair forces and torques (contact law, history)
+//   gather          per-particle sum over its pairs in id order, walls, gravity
+//   kick            second half of velocity Verlet
+// Per-pair results go to pair-indexed arrays and are summed per particle in a fixed order, so a
+// run gives bitwise the same numbers with any number of OpenMP threads.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "sim/contact_law.h"
+#include "sim/neighbor_list.h"
+#include "sim/particles.h"
+#include "sim/types.h"
+
+namespace pilelab::sim {
+
+/// The confining tube: a vertical cylinder about the z axis, open at the bottom rim.
+struct Tube {
+    bool active = false;
+    double radius = 0;   ///< inner radius (m)
+    double rim_z = 0;    ///< height of the lower rim (m); grains below it are free
+    double velocity = 0; ///< upward speed of the tube (m/s), enters the relative velocity
+};
+
+/// Counters a step leaves behind (reset by `reset_stats()`); never thrown from the loop.
+struct StepStats {
+    double max_overlap = 0;       ///< largest grain-grain overlap since the reset (m)
+    double max_wall_overlap = 0;  ///< largest grain-wall overlap since the reset (m)
+    std::uint64_t non_finite = 0; ///< grains whose position became NaN/inf (should stay 0)
+};
+
+/// Wall-clock seconds spent in each stage (accumulated).
+struct StageTimes {
+    double kick_drift = 0, broad_phase = 0, narrow_phase = 0, gather = 0, kick = 0;
+    double total() const { return kick_drift + broad_phase + narrow_phase + gather + kick; }
+};
+
+/// Energy budget (J).
+struct Energy {
+    double kinetic_translational = 0, kinetic_rotational = 0, gravitational = 0, elastic = 0;
+    double total() const {
+        return kinetic_translational + kinetic_rotational + gravitational + elastic;
+    }
+};
+
+class World {
+public:
+    World() = default;
+    World(Particles particles, const ContactParams& contact, double base_z, double skin,
+          double keep_gap);
+
+    /// Advances one time step.
+    void step();
+    /// Computes forces for the current state (needed once before the first step).
+    void prime();
+
+    Particles& particles() { return p_; }
+    const Particles& particles() const { return p_; }
+    const NeighborList& neighbors() const { return nl_; }
+    NeighborList& neighbors() { return nl_; }
+    const ContactParams& contact() const { return c_; }
+    Tube& tube() { return tube_; }
+    const Tube& tube() const { return tube_; }
+    double base_z() const { return base_z_; }
+    double time() const { return t_; }
+    void set_time(double t) { t_ = t; }
+    std::uint64_t step_count() const { return steps_; }
+    void set_step_count(std::uint64_t s) { steps_ = s; }
+    double dt() const { return c_.dt; }
+    /// Lift the tube at `speed` from time t_start: rim_z(t) = rim0 + speed (t - t_start).
+    void set_tube_lift(double rim0, double speed, double t_start);
+
+    const StepStats& stats() const { return stats_; }
+    void reset_stats() { stats_ = {}; }
+    const StageTimes& stage_times() const { return times_; }
+    void reset_stage_times() { times_ = {}; }
+    /// Number of touching grain pairs at the last force evaluation.
+    std::uint64_t touching_pairs() const;
+
+    /// Energy budget of the mobile grains; elastic = normal springs of touching pairs and walls.
+    Energy energy() const;
+
+    /// Removes mobile grains for which `drop(storage index)` is true (between steps).
+    template <class F>
+    void remove_mobile_if(F drop);
+
+    /// Forces the next step to rebuild the neighbour list (after state edits).
+    void invalidate_neighbors() { rebuild_needed_ = true; }
+
+    /// Lift parameters (for checkpoints).
+    void lift_parameters(bool& lifting, double& rim0, double& speed, double& t0) const {
+        lifting = lifting_;
+        rim0 = lift_rim0_;
+        speed = lift_speed_;
+        t0 = lift_t0_;
+    }
+    /// Rebuilds the pair list for the current positions and installs contact history and step
+    /// statistics from a checkpoint; forces f and tq must already be the checkpoint's.
+    void restore_contacts(const std::vector<PairHistory>& pairs, const StepStats& stats);
+
+private:
+    void kick_drift();
+    void move_walls();
+    void broad_phase();
+    void narrow_phase();
+    void gather();
+    void kick();
+    template <DampingModel D, bool FullLever, bool Rolling>
+    void narrow_phase_impl();
+    template <DampingModel D, bool FullLever, bool Rolling>
+    void gather_impl();
+    void remove_mobile(const std::vector<char>& drop);
+
+    Particles p_;
+    NeighborList nl_;
+    ContactParams c_;
+    Tube tube_;
+    double base_z_ = 0;
+    double t_ = 0;
+    std::uint64_t steps_ = 0;
+    double lift_rim0_ = 0, lift_speed_ = 0, lift_t0_ = 0;
+    bool lifting_ = false;
+    bool rebuild_needed_ = true;
+    std::uint64_t rebuilds_since_sort_ = 0;
+    int sort_every_ = 20;
+
+    // per-pair results of narrow_phase (force on first, torque on first and second)
+    std::vector<Vec3> pf_, pt1_, pt2_;
+    std::vector<std::uint8_t> touch_;
+    StepStats stats_;
+    StageTimes times_;
+
+public:
+    void set_sort_every(int n) { sort_every_ = n; }
+};
+
+template <class F>
+void World::remove_mobile_if(F drop) {
+    std::vector<char> d(p_.size(), 0);
+    for (std::size_t i = 0; i < p_.n_mobile; ++i) d[i] = drop(i) ? 1 : 0;
+    remove_mobile(d);
+}
+
+} // namespace pilelab::sim

@@ -1,0 +1,1 @@
+# pilelab_vision: filled by its issue
