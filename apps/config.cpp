@@ -419,7 +419,7 @@ mu = 0.4                  # grain-grain friction
 mu_base = 0.4             # grain-base friction
 
 [contact]
-kn_N_m = "auto"           # 900 rho g H_i d: largest overlap about 1 % of d
+kn_N_m = "auto"           # 2000 rho g H_i d: largest overlap below 1 % of d
 restitution = 0.1
 
 [column]

@@ -291,16 +291,21 @@ void write_state(H5File& f, const sim::RunState& st) {
     f.write(C + "/q_wxyz", flat(w.q), {hs(n), 4});
     f.write(C + "/r_m", w.r);
     f.write(C + "/m_kg", w.m);
+    f.write(C + "/fn_base_N", w.fn_base);
+    f.write(C + "/fn_tube_N", w.fn_tube);
     f.write(C + "/species", w.species);
     f.write(C + "/shape", w.shape);
     std::vector<std::uint32_t> ids;
     std::vector<Vec3> xi, mr;
+    std::vector<double> pfn;
     for (const auto& p : w.pairs) {
         ids.push_back(p.id_a);
         ids.push_back(p.id_b);
         xi.push_back(p.xi);
         mr.push_back(p.mr);
+        pfn.push_back(p.fn);
     }
+    f.write(C + "/pair_fn_N", pfn);
     f.write(C + "/pair_ids", ids, {hs(w.pairs.size()), 2});
     f.write(C + "/pair_xi_m", flat(xi), {hs(w.pairs.size()), 3});
     f.write(C + "/pair_mr_Nm", flat(mr), {hs(w.pairs.size()), 3});
@@ -353,14 +358,17 @@ sim::RunState read_state(const H5File& f) {
     w.q = quats(f.read<double>(C + "/q_wxyz"));
     w.r = f.read<double>(C + "/r_m");
     w.m = f.read<double>(C + "/m_kg");
+    w.fn_base = f.read<double>(C + "/fn_base_N");
+    w.fn_tube = f.read<double>(C + "/fn_tube_N");
     w.species = f.read<std::uint8_t>(C + "/species");
     w.shape = f.read<std::int32_t>(C + "/shape");
     const auto ids = f.read<std::uint32_t>(C + "/pair_ids");
     const auto xi = vec3s(f.read<double>(C + "/pair_xi_m"));
     const auto mr = vec3s(f.read<double>(C + "/pair_mr_Nm"));
+    const auto pfn = f.read<double>(C + "/pair_fn_N");
     w.pairs.resize(xi.size());
     for (std::size_t k = 0; k < xi.size(); ++k)
-        w.pairs[k] = {ids[2 * k], ids[2 * k + 1], xi[k], mr[k]};
+        w.pairs[k] = {ids[2 * k], ids[2 * k + 1], xi[k], mr[k], pfn[k]};
     st.series = read_series(f, n_series);
     return st;
 }

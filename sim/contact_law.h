@@ -7,6 +7,7 @@
 // on i (j receives the opposite).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <vector>
@@ -64,6 +65,51 @@ inline double normal_force(double kn, double delta, double c_n, double vn) {
 /// model gamma_n = 2 zeta sqrt(K_n / m_e), so c_n = 2 zeta sqrt(K_n m_e).
 inline double damping_coefficient_restitution(double kn, double m_eff, double zeta) {
     return 2.0 * zeta * std::sqrt(kn * m_eff);
+}
+
+/// Velocity-Verlet discretisation of the spring-dashpot (restitution model).
+///
+/// A contact force evaluated at step n+1 acts on the velocities over the window
+/// [t_{n+1} - dt/2, t_{n+1} + dt/2] (two half kicks). The spring-dashpot force jumps at the first
+/// and last instant of a contact (the dashpot term does not vanish at delta = 0), so taking it at
+/// the step point makes the restitution wrong by 10-30 % at dt = t_c/20, depending on where in a
+/// step the contact starts and ends. pilelab instead averages the force of physics.md 2.2 exactly
+/// over the part of the window in which the (linearly moving) overlap is positive, with the
+/// dashpot velocity estimated at t_{n+1} semi-implicitly. Mid-contact this is the usual force;
+/// binary impacts then give the configured e within 1 % at dt = t_c/20 (tests/sim/test_impacts).
+
+/// Normal velocity v_n (positive = separating) expected at t_{n+1}, from the half-step value,
+/// the pair's previous relative normal acceleration a_n and this contact's own change of force:
+/// v (1 + c dt / 2m) = v_half + dt/2 (a_n + (K delta - F_prev) / m). In a static contact
+/// (a_n = 0, F_prev = K delta) it is v_half; in a binary impact it is the implicit trapezoid.
+inline double dashpot_velocity(double vn_half, double a_n, double kn, double delta, double f_prev,
+                               double c_n, double m_eff, double dt) {
+    const double h = 0.5 * dt;
+    const double spring = kn * (delta > 0 ? delta : 0.0);
+    return (vn_half + h * (a_n + (spring - f_prev) / m_eff)) / (1.0 + h * c_n / m_eff);
+}
+
+/// Result of the window average: the force (N, positive = repulsive) and the time within the
+/// window during which the bodies overlap (s; 0 = no contact in this step).
+struct WindowForce {
+    double fn = 0;
+    double contact_time = 0;
+};
+
+/// Average of F_n = K delta(s) - c_n v_n over s in [-dt/2, dt/2] where delta(s) = delta - v_n s > 0.
+inline WindowForce normal_force_window(double kn, double c_n, double delta, double vn, double dt) {
+    const double u = -vn; // d delta / dt
+    double lo = -0.5 * dt, hi = 0.5 * dt;
+    if (u > 0)
+        lo = std::max(lo, -delta / u);
+    else if (u < 0)
+        hi = std::min(hi, -delta / u);
+    else if (delta <= 0)
+        return {};
+    if (hi <= lo) return {};
+    const double len = hi - lo;
+    const double impulse = kn * (delta * len + 0.5 * u * (hi * hi - lo * lo)) + c_n * u * len;
+    return {impulse / dt, len};
 }
 
 /// Tangential spring with Coulomb cap (physics.md 2.2). io_xi is the contact's accumulated

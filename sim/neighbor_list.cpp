@@ -73,9 +73,7 @@ void NeighborList::rebuild(Particles& p, bool sort) {
 void NeighborList::extract_history(const Particles& p) {
     hist_.clear();
     for (std::size_t k = 0; k < first.size(); ++k) {
-        const bool has_xi = xi[k].squaredNorm() != 0.0;
-        const bool has_mr = mr[k].squaredNorm() != 0.0;
-        if (has_xi || has_mr) hist_.push_back({p.id[first[k]], p.id[second[k]], xi[k], mr[k]});
+        if (active(k)) hist_.push_back({p.id[first[k]], p.id[second[k]], xi[k], mr[k], fn[k]});
     }
     // Rows are ordered by storage index, so sort by id_a (stable: id_b order within a row kept).
     std::stable_sort(hist_.begin(), hist_.end(),
@@ -216,6 +214,7 @@ void NeighborList::apply_history(const Particles& p) {
     const std::size_t np = first.size();
     xi.assign(np, Vec3::Zero());
     mr.assign(np, Vec3::Zero());
+    fn.assign(np, 0.0);
     if (hist_.empty()) return;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
 #pragma omp parallel for schedule(static)
@@ -229,6 +228,7 @@ void NeighborList::apply_history(const Particles& p) {
             if (h < he && hist_[h].id_b == idb) {
                 xi[k] = hist_[h].xi;
                 mr[k] = hist_[h].mr;
+                fn[k] = hist_[h].fn;
                 ++h;
             }
         }
@@ -238,8 +238,7 @@ void NeighborList::apply_history(const Particles& p) {
 std::vector<PairHistory> NeighborList::history(const Particles& p) const {
     std::vector<PairHistory> h;
     for (std::size_t k = 0; k < first.size(); ++k)
-        if (xi[k].squaredNorm() != 0.0 || mr[k].squaredNorm() != 0.0)
-            h.push_back({p.id[first[k]], p.id[second[k]], xi[k], mr[k]});
+        if (active(k)) h.push_back({p.id[first[k]], p.id[second[k]], xi[k], mr[k], fn[k]});
     std::sort(h.begin(), h.end(), [](const PairHistory& a, const PairHistory& b) {
         return a.id_a != b.id_a ? a.id_a < b.id_a : a.id_b < b.id_b;
     });

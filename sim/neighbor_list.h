@@ -24,6 +24,7 @@ struct PairHistory {
     std::uint32_t id_a = 0, id_b = 0;
     Vec3 xi = Vec3::Zero(); ///< tangential displacement (m)
     Vec3 mr = Vec3::Zero(); ///< rolling torque on a (N m)
+    double fn = 0;          ///< normal force of the last step (N), for the dashpot estimate
 };
 
 class NeighborList {
@@ -44,6 +45,10 @@ public:
     void set_history(const Particles& p, const std::vector<PairHistory>& h);
 
     std::size_t size() const { return first.size(); }
+    /// A pair carries history (it was in contact at the last step).
+    bool active(std::size_t k) const {
+        return fn[k] != 0.0 || xi[k].squaredNorm() != 0.0 || mr[k].squaredNorm() != 0.0;
+    }
     double skin() const { return skin_; }
     double keep_gap() const { return keep_gap_; }
     std::uint64_t builds() const { return builds_; }
@@ -52,6 +57,7 @@ public:
     std::vector<std::uint32_t> first, second;
     std::vector<Vec3> xi; ///< tangential history (m)
     std::vector<Vec3> mr; ///< rolling-resistance history, torque on first (N m)
+    std::vector<double> fn; ///< normal force of the last step (N); 0 = not in contact
     // Per-particle rows: pairs [row_begin[i], row_begin[i+1]) have first == i.
     std::vector<std::uint32_t> row_begin;
     // Reverse rows: rev_pair[rev_begin[i] .. rev_begin[i+1]) are the pairs with second == i,

@@ -23,6 +23,8 @@ void Particles::resize(std::size_t n) {
     xi_tube.resize(n, Vec3::Zero());
     mr_base.resize(n, Vec3::Zero());
     mr_tube.resize(n, Vec3::Zero());
+    fn_base.resize(n, 0.0);
+    fn_tube.resize(n, 0.0);
 }
 
 namespace {
@@ -39,7 +41,7 @@ void Particles::permute_mobile(const std::vector<std::uint32_t>& perm) {
     for (auto* a :
          {&x, &v, &w, &f, &tq, &inv_inertia, &inertia, &xi_base, &xi_tube, &mr_base, &mr_tube})
         apply(*a, perm, t3);
-    for (auto* a : {&r, &inv_m, &inv_m_contact, &m}) apply(*a, perm, t1);
+    for (auto* a : {&r, &inv_m, &inv_m_contact, &m, &fn_base, &fn_tube}) apply(*a, perm, t1);
     std::vector<Quat> tqq;
     apply(q, perm, tqq);
     std::vector<std::uint8_t> ts;

@@ -25,6 +25,8 @@ WorldState save_state(const World& w) {
     s.q.resize(n);
     s.r.resize(n);
     s.m.resize(n);
+    s.fn_base.resize(n);
+    s.fn_tube.resize(n);
     s.species.resize(n);
     s.shape.resize(n);
     for (std::uint32_t id = 0; id < n; ++id) {
@@ -43,6 +45,8 @@ WorldState save_state(const World& w) {
         s.q[id] = p.q[i];
         s.r[id] = p.r[i];
         s.m[id] = p.m[i];
+        s.fn_base[id] = p.fn_base[i];
+        s.fn_tube[id] = p.fn_tube[i];
         s.species[id] = p.species[i];
         s.shape[id] = p.shape[i];
     }
@@ -70,6 +74,8 @@ World restore_world(const WorldState& s, const Scenario& sc) {
         p.q[out] = s.q[id];
         p.r[out] = s.r[id];
         p.m[out] = s.m[id];
+        p.fn_base[out] = s.fn_base[id];
+        p.fn_tube[out] = s.fn_tube[id];
         p.inv_m[out] = s.mobile[id] ? 1.0 / s.m[id] : 0.0;
         p.species[out] = s.species[id];
         p.shape[out] = s.shape[id];

@@ -28,7 +28,7 @@ struct WorldState {
     std::vector<std::uint8_t> mobile; ///< 1 = mobile grain, 0 = fixed
     std::vector<Vec3> x, v, w, f, tq, inertia, xi_base, xi_tube, mr_base, mr_tube;
     std::vector<Quat> q;
-    std::vector<double> r, m;
+    std::vector<double> r, m, fn_base, fn_tube;
     std::vector<std::uint8_t> species;
     std::vector<std::int32_t> shape;
     std::vector<PairHistory> pairs;

@@ -10,7 +10,7 @@
 namespace pilelab::sim {
 
 double auto_kn(double density, double height, double d_mean) {
-    return 900.0 * density * g_earth * height * d_mean;
+    return 2000.0 * density * g_earth * height * d_mean;
 }
 
 double default_base_half_width(double R_i, double H_i) {
@@ -33,7 +33,7 @@ Scenario resolve_scenario(const Settings& s, const GrainStats& g) {
     if (std::isnan(s.contact.kn_N_m)) {
         c.kn = auto_kn(rho_max, g.height, g.d_mean);
         std::ostringstream os;
-        os << "auto: K_n = 900 rho g H_i d = 900 * " << rho_max << " * " << g_earth << " * "
+        os << "auto: K_n = 2000 rho g H_i d = 2000 * " << rho_max << " * " << g_earth << " * "
            << g.height << " * " << g.d_mean;
         sc.kn_rule = os.str();
     } else {

@@ -68,6 +68,9 @@ void World::restore_contacts(const std::vector<PairHistory>& pairs, const StepSt
 
 void World::prime() {
     rebuild_needed_ = true;
+    double v2max = 0;
+    for (std::size_t i = 0; i < p_.n_mobile; ++i) v2max = std::max(v2max, p_.v[i].squaredNorm());
+    vmax_ = 2.0 * std::sqrt(v2max);
     broad_phase();
     narrow_phase();
     gather();
@@ -88,12 +91,15 @@ void World::kick_drift() {
     StageTimer st(times_.kick_drift);
     const double dt = c_.dt, h = 0.5 * c_.dt;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.n_mobile);
-#pragma omp parallel for schedule(static)
+    double v2max = 0;
+#pragma omp parallel for schedule(static) reduction(max : v2max)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
         p_.v[i] += (h * p_.inv_m[i]) * p_.f[i];
         p_.x[i] += dt * p_.v[i];
         p_.w[i] += h * p_.tq[i].cwiseProduct(p_.inv_inertia[i]);
+        v2max = std::max(v2max, p_.v[i].squaredNorm());
     }
+    vmax_ = 2.0 * std::sqrt(v2max); // bound on the relative speed of two grains
 }
 
 void World::move_walls() {
@@ -165,11 +171,16 @@ void World::narrow_phase_impl() {
     const std::uint32_t* second = nl_.second.data();
     Vec3* xi = nl_.xi.data();
     Vec3* mr = nl_.mr.data();
+    double* fprev = nl_.fn.data();
     const Vec3* x = p_.x.data();
     const Vec3* v = p_.v.data();
     const Vec3* w = p_.w.data();
+    const Vec3* f = p_.f.data();
     const double* r = p_.r.data();
+    const double* inv_m = p_.inv_m.data();
     const double* inv_mc = p_.inv_m_contact.data();
+    // restitution model: pairs approaching within this gap may touch during the step's window
+    const double margin = D == DampingModel::restitution ? 1.05 * vmax_ * dt : 0.0;
     double max_ov = 0, max_wall_ov = 0;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(np);
 
@@ -179,34 +190,53 @@ void World::narrow_phase_impl() {
         const Vec3 d = x[i] - x[j];
         const double rsq = d.squaredNorm();
         const double rs = r[i] + r[j];
-        if (rsq >= rs * rs) {
+        const double reach = rs + margin;
+        auto none = [&] {
             xi[k].setZero();
             if constexpr (Rolling) mr[k].setZero();
+            fprev[k] = 0.0;
             pf_[k].setZero();
             pt1_[k].setZero();
             pt2_[k].setZero();
             touch_[k] = 0;
+        };
+        if (rsq >= reach * reach) {
+            none();
             continue;
         }
         const double dist = std::sqrt(rsq);
         const Vec3 nrm = d / dist;
         const double delta = rs - dist;
-        const double ai = FullLever ? r[i] : r[i] - 0.5 * delta;
-        const double aj = FullLever ? r[j] : r[j] - 0.5 * delta;
+        const double dpos = delta > 0 ? delta : 0.0;
+        const double ai = FullLever ? r[i] : r[i] - 0.5 * dpos;
+        const double aj = FullLever ? r[j] : r[j] - 0.5 * dpos;
         const Vec3 vrel = v[i] - v[j] + nrm.cross(ai * w[i] + aj * w[j]);
         const double vn = vrel.dot(nrm);
         const Vec3 vt = vrel - vn * nrm;
         const double m_eff = 1.0 / (inv_mc[i] + inv_mc[j]);
+        const double mu = pair_friction(ftab, p_, i, j);
         double fn;
         Vec3 ft;
-        const double mu = pair_friction(ftab, p_, i, j);
         if constexpr (D == DampingModel::restitution) {
-            fn = normal_force(kn, delta, damping_coefficient_restitution(kn, m_eff, zeta), vn);
-            ft = tangential_force_spec(xi[k], nrm, vt, dt, kt, mu * std::abs(fn));
+            const double c_n = damping_coefficient_restitution(kn, m_eff, zeta);
+            const double a_n = (inv_m[i] * f[i] - inv_m[j] * f[j]).dot(nrm);
+            const double v_est = dashpot_velocity(vn, a_n, kn, delta, fprev[k], c_n, m_eff, dt);
+            const WindowForce wf = normal_force_window(kn, c_n, delta, v_est, dt);
+            if (wf.contact_time <= 0) {
+                none();
+                continue;
+            }
+            fn = wf.fn;
+            ft = tangential_force_spec(xi[k], nrm, vt, wf.contact_time, kt, mu * std::abs(fn));
         } else {
+            if (delta <= 0) {
+                none();
+                continue;
+            }
             fn = normal_force(kn, delta, m_eff * gn, vn);
             ft = tangential_force_gamma(xi[k], nrm, vt, dt, kt, m_eff * gt, mu * std::abs(fn));
         }
+        fprev[k] = fn;
         const Vec3 nxft = nrm.cross(ft);
         Vec3 t1 = -ai * nxft;
         Vec3 t2 = -aj * nxft;
@@ -219,11 +249,11 @@ void World::narrow_phase_impl() {
         pf_[k] = fn * nrm + ft;
         pt1_[k] = t1;
         pt2_[k] = t2;
-        touch_[k] = 1;
+        touch_[k] = delta > 0 ? 1 : 0;
         if (j >= n_mobile || i >= n_mobile)
-            max_wall_ov = std::max(max_wall_ov, delta);
+            max_wall_ov = std::max(max_wall_ov, dpos);
         else
-            max_ov = std::max(max_ov, delta);
+            max_ov = std::max(max_ov, dpos);
     }
     stats_.max_overlap = std::max(stats_.max_overlap, max_ov);
     stats_.max_wall_overlap = std::max(stats_.max_wall_overlap, max_wall_ov);
@@ -239,14 +269,18 @@ void World::gather_impl() {
     const std::uint32_t* row_begin = nl_.row_begin.data();
     const std::uint32_t* rev_begin = nl_.rev_begin.data();
     const std::uint32_t* rev_pair = nl_.rev_pair.data();
+    const double margin = D == DampingModel::restitution ? 1.05 * vmax_ * 0.5 * dt : 0.0;
     double max_wall_ov = 0;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.n_mobile);
 
-    // One grain against one wall: the same law as between grains with the wall's mass infinite.
-    auto wall = [&](std::ptrdiff_t i, const Vec3& nrm, double delta, const Vec3& v_wall, double mu,
-                    Vec3& io_xi, Vec3& io_mr, Vec3& io_f, Vec3& io_t) {
+    // One grain against one wall: the grain-grain law with an infinitely heavy, moving wall.
+    // Returns false (and clears the history) when there is no contact in this step.
+    auto wall = [&](std::ptrdiff_t i, const Vec3& nrm, double delta, const Vec3& v_wall,
+                    double mu, Vec3& io_xi, Vec3& io_mr, double& io_fprev, const Vec3& f_old,
+                    Vec3& io_f, Vec3& io_t) {
         const double ri = p_.r[i];
-        const double a = FullLever ? ri : ri - 0.5 * delta;
+        const double dpos = delta > 0 ? delta : 0.0;
+        const double a = FullLever ? ri : ri - 0.5 * dpos;
         const Vec3 vrel = p_.v[i] + a * nrm.cross(p_.w[i]) - v_wall;
         const double vn = vrel.dot(nrm);
         const Vec3 vt = vrel - vn * nrm;
@@ -254,12 +288,19 @@ void World::gather_impl() {
         double fn;
         Vec3 ft;
         if constexpr (D == DampingModel::restitution) {
-            fn = normal_force(kn, delta, damping_coefficient_restitution(kn, m_eff, zeta), vn);
-            ft = tangential_force_spec(io_xi, nrm, vt, dt, kt, mu * std::abs(fn));
+            const double c_n = damping_coefficient_restitution(kn, m_eff, zeta);
+            const double a_n = p_.inv_m[i] * f_old.dot(nrm);
+            const double v_est = dashpot_velocity(vn, a_n, kn, delta, io_fprev, c_n, m_eff, dt);
+            const WindowForce wf = normal_force_window(kn, c_n, delta, v_est, dt);
+            if (wf.contact_time <= 0) return false;
+            fn = wf.fn;
+            ft = tangential_force_spec(io_xi, nrm, vt, wf.contact_time, kt, mu * std::abs(fn));
         } else {
+            if (delta <= 0) return false;
             fn = normal_force(kn, delta, m_eff * wgn, vn);
             ft = tangential_force_gamma(io_xi, nrm, vt, dt, kt, m_eff * wgt, mu * std::abs(fn));
         }
+        io_fprev = fn;
         io_f += fn * nrm + ft;
         io_t -= a * nrm.cross(ft);
         if constexpr (Rolling) {
@@ -268,6 +309,12 @@ void World::gather_impl() {
         } else {
             (void)io_mr;
         }
+        return true;
+    };
+    auto clear = [](Vec3& xi, Vec3& mr, double& fp) {
+        xi.setZero();
+        mr.setZero();
+        fp = 0.0;
     };
 
 #pragma omp parallel for schedule(static) reduction(max : max_wall_ov)
@@ -284,18 +331,16 @@ void World::gather_impl() {
             t += pt1_[k];
         }
         const Vec3& x = p_.x[i];
+        const Vec3 f_old = p_.f[i];
         const double ri = p_.r[i];
         const std::uint8_t s = p_.species[i];
         // flat base plane z = plane, normal +z
         const double db = ri - (x.z() - plane);
-        if (db > 0) {
+        if (db > -margin && wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[s],
+                                 p_.xi_base[i], p_.mr_base[i], p_.fn_base[i], f_old, f, t))
             max_wall_ov = std::max(max_wall_ov, db);
-            wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[s], p_.xi_base[i], p_.mr_base[i],
-                 f, t);
-        } else {
-            p_.xi_base[i].setZero();
-            if constexpr (Rolling) p_.mr_base[i].setZero();
-        }
+        else
+            clear(p_.xi_base[i], p_.mr_base[i], p_.fn_base[i]);
         // tube: the inner cylinder above the rim, the rim circle below it
         bool touching_tube = false;
         if (tube.active) {
@@ -305,29 +350,24 @@ void World::gather_impl() {
                 const Vec3 vw(0.0, 0.0, tube.velocity);
                 if (x.z() >= tube.rim_z) {
                     const double dc = rho + ri - tube.radius;
-                    if (dc > 0) {
-                        max_wall_ov = std::max(max_wall_ov, dc);
-                        wall(i, -u, dc, vw, ftab.mu_tube, p_.xi_tube[i], p_.mr_tube[i], f, t);
-                        touching_tube = true;
-                    }
+                    if (dc > -margin)
+                        touching_tube = wall(i, -u, dc, vw, ftab.mu_tube, p_.xi_tube[i],
+                                             p_.mr_tube[i], p_.fn_tube[i], f_old, f, t);
+                    if (touching_tube) max_wall_ov = std::max(max_wall_ov, dc);
                 } else {
                     const Vec3 rim(tube.radius * u.x(), tube.radius * u.y(), tube.rim_z);
                     const Vec3 dv = x - rim;
                     const double dist = dv.norm();
-                    if (dist < ri && dist > 0) {
-                        max_wall_ov = std::max(max_wall_ov, ri - dist);
-                        wall(i, dv / dist, ri - dist, vw, ftab.mu_tube, p_.xi_tube[i],
-                             p_.mr_tube[i], f, t);
-                        touching_tube = true;
-                    }
+                    if (dist < ri + margin && dist > 0)
+                        touching_tube = wall(i, dv / dist, ri - dist, vw, ftab.mu_tube,
+                                             p_.xi_tube[i], p_.mr_tube[i], p_.fn_tube[i], f_old,
+                                             f, t);
+                    if (touching_tube) max_wall_ov = std::max(max_wall_ov, ri - dist);
                 }
             }
         }
-        if (!touching_tube) {
-            p_.xi_tube[i].setZero();
-            if constexpr (Rolling) p_.mr_tube[i].setZero();
-        }
-        f.z() -= p_.m[i] * g_earth;
+        if (!touching_tube) clear(p_.xi_tube[i], p_.mr_tube[i], p_.fn_tube[i]);
+        f.z() -= p_.m[i] * gravity_;
         p_.f[i] = f;
         p_.tq[i] = t;
     }
@@ -360,7 +400,7 @@ Energy World::energy() const {
         e.kinetic_translational += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
         const Vec3 wb = p_.q[i].conjugate() * p_.w[i];
         e.kinetic_rotational += 0.5 * wb.cwiseProduct(wb).dot(p_.inertia[i]);
-        e.gravitational += p_.m[i] * g_earth * p_.x[i].z();
+        e.gravitational += p_.m[i] * gravity_ * p_.x[i].z();
         const double db = p_.r[i] - (p_.x[i].z() - base_z_);
         if (db > 0) e.elastic += 0.5 * c_.kn * db * db + 0.5 * c_.kt * p_.xi_base[i].squaredNorm();
         if (tube_.active) {
@@ -411,6 +451,8 @@ void World::remove_mobile(const std::vector<char>& drop) {
         q.xi_tube[out] = p_.xi_tube[k];
         q.mr_base[out] = p_.mr_base[k];
         q.mr_tube[out] = p_.mr_tube[k];
+        q.fn_base[out] = p_.fn_base[k];
+        q.fn_tube[out] = p_.fn_tube[k];
         ++out;
     };
     std::size_t mobile = 0;

@@ -130,6 +130,8 @@ private:
     bool rebuild_needed_ = true;
     std::uint64_t rebuilds_since_sort_ = 0;
     int sort_every_ = 20;
+    double gravity_ = g_earth;
+    double vmax_ = 0; ///< bound on relative grain speed this step (m/s)
 
     // per-pair results of narrow_phase (force on first, torque on first and second)
     std::vector<Vec3> pf_, pt1_, pt2_;
@@ -139,6 +141,9 @@ private:
 
 public:
     void set_sort_every(int n) { sort_every_ = n; }
+    /// Gravitational acceleration along -z (m/s^2); g_earth unless a test changes it.
+    void set_gravity(double g) { gravity_ = g; }
+    double gravity() const { return gravity_; }
 };
 
 template <class F>
