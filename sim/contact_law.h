@@ -96,7 +96,8 @@ struct WindowForce {
     double contact_time = 0;
 };
 
-/// Average of F_n = K delta(s) - c_n v_n over s in [-dt/2, dt/2] where delta(s) = delta - v_n s > 0.
+/// Average of F_n = K delta(s) - c_n v_n over s in [-dt/2, dt/2] where delta(s) = delta - v_n s >
+/// 0.
 inline WindowForce normal_force_window(double kn, double c_n, double delta, double vn, double dt) {
     const double u = -vn; // d delta / dt
     double lo = -0.5 * dt, hi = 0.5 * dt;

@@ -55,8 +55,8 @@ public:
 
     // Pair arrays (index k = pair). first[k] has the smaller id.
     std::vector<std::uint32_t> first, second;
-    std::vector<Vec3> xi; ///< tangential history (m)
-    std::vector<Vec3> mr; ///< rolling-resistance history, torque on first (N m)
+    std::vector<Vec3> xi;   ///< tangential history (m)
+    std::vector<Vec3> mr;   ///< rolling-resistance history, torque on first (N m)
     std::vector<double> fn; ///< normal force of the last step (N); 0 = not in contact
     // Per-particle rows: pairs [row_begin[i], row_begin[i+1]) have first == i.
     std::vector<std::uint32_t> row_begin;

@@ -35,8 +35,8 @@ struct Particles {
     std::vector<Vec3> xi_tube;              ///< tangential history against the tube (m)
     std::vector<Vec3> mr_base;              ///< rolling-resistance torque history, base (N m)
     std::vector<Vec3> mr_tube;              ///< rolling-resistance torque history, tube (N m)
-    std::vector<double> fn_base; ///< normal force against the base at the last step (N)
-    std::vector<double> fn_tube; ///< normal force against the tube at the last step (N)
+    std::vector<double> fn_base;            ///< normal force against the base at the last step (N)
+    std::vector<double> fn_tube;            ///< normal force against the tube at the last step (N)
     std::vector<std::uint32_t> index_of_id; ///< storage index of each stable id
 
     std::size_t n_mobile = 0;

@@ -221,14 +221,17 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
             st.next_snapshot += snap_every;
             snap_last = true;
         }
-        if ((k & 63) == 0 || done) {
+        if (observed_last && !done) {
             const double now = omp_get_wtime();
-            if (observed_last && now - last_ckpt >= ctl.checkpoint_interval_wall_s && !done) {
+            if (now - last_ckpt >= ctl.checkpoint_interval_wall_s) {
                 st.wall_s = wall_before + (now - wall0);
                 st.world = save_state(w);
                 sink.checkpoint(st);
                 last_ckpt = omp_get_wtime();
             }
+        }
+        if ((k & 63) == 0 || done) {
+            const double now = omp_get_wtime();
             if (ctl.progress && (now - last_progress >= 0.25 || done)) {
                 last_progress = now;
                 RunProgress pr;

@@ -53,8 +53,8 @@ struct Scenario {
 /// Resolves contact parameters and checks the time step (throws SettingsError with the largest
 /// allowed dt when time.dt_s is too large).
 Scenario resolve_scenario(const Settings& s, const GrainStats& g);
-/// The automatic normal stiffness (N/m): K_n = 2000 rho g H d, which keeps the largest overlap below
-/// 1 % of d (calibrated on pilelab runs, see sim/README.md).
+/// The automatic normal stiffness (N/m): K_n = 2000 rho g H d, which keeps the largest overlap
+/// below 1 % of d (calibrated on pilelab runs, see sim/README.md).
 double auto_kn(double density, double height, double d_mean);
 /// Default half width of the rough base (m): R_i (2 + 2.5 sqrt(alpha)) covers the final pile.
 double default_base_half_width(double R_i, double H_i);

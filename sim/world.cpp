@@ -275,9 +275,9 @@ void World::gather_impl() {
 
     // One grain against one wall: the grain-grain law with an infinitely heavy, moving wall.
     // Returns false (and clears the history) when there is no contact in this step.
-    auto wall = [&](std::ptrdiff_t i, const Vec3& nrm, double delta, const Vec3& v_wall,
-                    double mu, Vec3& io_xi, Vec3& io_mr, double& io_fprev, const Vec3& f_old,
-                    Vec3& io_f, Vec3& io_t) {
+    auto wall = [&](std::ptrdiff_t i, const Vec3& nrm, double delta, const Vec3& v_wall, double mu,
+                    Vec3& io_xi, Vec3& io_mr, double& io_fprev, const Vec3& f_old, Vec3& io_f,
+                    Vec3& io_t) {
         const double ri = p_.r[i];
         const double dpos = delta > 0 ? delta : 0.0;
         const double a = FullLever ? ri : ri - 0.5 * dpos;
@@ -336,8 +336,8 @@ void World::gather_impl() {
         const std::uint8_t s = p_.species[i];
         // flat base plane z = plane, normal +z
         const double db = ri - (x.z() - plane);
-        if (db > -margin && wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[s],
-                                 p_.xi_base[i], p_.mr_base[i], p_.fn_base[i], f_old, f, t))
+        if (db > -margin && wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[s], p_.xi_base[i],
+                                 p_.mr_base[i], p_.fn_base[i], f_old, f, t))
             max_wall_ov = std::max(max_wall_ov, db);
         else
             clear(p_.xi_base[i], p_.mr_base[i], p_.fn_base[i]);
@@ -359,9 +359,9 @@ void World::gather_impl() {
                     const Vec3 dv = x - rim;
                     const double dist = dv.norm();
                     if (dist < ri + margin && dist > 0)
-                        touching_tube = wall(i, dv / dist, ri - dist, vw, ftab.mu_tube,
-                                             p_.xi_tube[i], p_.mr_tube[i], p_.fn_tube[i], f_old,
-                                             f, t);
+                        touching_tube =
+                            wall(i, dv / dist, ri - dist, vw, ftab.mu_tube, p_.xi_tube[i],
+                                 p_.mr_tube[i], p_.fn_tube[i], f_old, f, t);
                     if (touching_tube) max_wall_ov = std::max(max_wall_ov, ri - dist);
                 }
             }

@@ -32,7 +32,8 @@ inline sim::ContactParams params(const std::vector<Ball>& balls, double kn, doub
     c.friction.mu_base.fill(mu);
     c.friction.mu_tube = mu;
     double m_min = 1e300;
-    for (const auto& b : balls) m_min = std::min(m_min, density * 4.0 / 3.0 * sim::pi * b.r * b.r * b.r);
+    for (const auto& b : balls)
+        m_min = std::min(m_min, density * 4.0 / 3.0 * sim::pi * b.r * b.r * b.r);
     c.dt = sim::contact_time(kn, 0.5 * m_min) / dt_div;
     return c;
 }

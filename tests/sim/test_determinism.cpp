@@ -2,9 +2,8 @@
 // Determinism: pair forces go to pair-indexed arrays and are summed per grain in stable-id
 // order, so the same column collapses bitwise identically on 1 and 2 threads, with or without
 // spatial re-sorting of the grains.
-#include <omp.h>
-
 #include <catch2/catch.hpp>
+#include <omp.h>
 
 #include "sim/run.h"
 #include "sim/scenario.h"

@@ -11,8 +11,9 @@
 
 #include <catch2/catch.hpp>
 
-#include "fixtures.h"
 #include "sim/random.h"
+
+#include "fixtures.h"
 
 using namespace pilelab;
 using pilelab::sim::Vec3;

@@ -20,7 +20,9 @@ using pilelab::test::Ball;
 
 namespace {
 
-double tolerance(double e) { return e < 0.3 ? 0.016 : (e < 0.7 ? 0.004 : 0.0005); }
+double tolerance(double e) {
+    return e < 0.3 ? 0.016 : (e < 0.7 ? 0.004 : 0.0005);
+}
 
 /// Steps until balls 0 and 1 separate; -v_n(after)/v_n(before) with the normal taken at the
 /// first touch (before) and at separation (after).

@@ -37,7 +37,8 @@ TEST_CASE("a settled pile at rest stays at rest", "[sim][rest]") {
         if (k % 100 == 0) ke_max = std::max(ke_max, w.energy().kinetic_translational);
     }
     double moved = 0;
-    for (std::size_t i = 0; i < p.n_mobile; ++i) moved = std::max(moved, (p.x[i] - x0[p.id[i]]).norm());
+    for (std::size_t i = 0; i < p.n_mobile; ++i)
+        moved = std::max(moved, (p.x[i] - x0[p.id[i]]).norm());
     INFO("max displacement " << moved << " m, max KE " << ke_max << " J, " << rep.grains
                              << " grains");
     CHECK(moved < 1e-3 * s.grains.diameter_m);

@@ -107,7 +107,8 @@ TEST_CASE("contact history lives as long as the contact", "[sim][tangential]") {
     CHECK(w.touching_pairs() == 0);
 }
 
-TEST_CASE("a list rebuild carries the history of touching pairs by stable id", "[sim][tangential]") {
+TEST_CASE("a list rebuild carries the history of touching pairs by stable id",
+          "[sim][tangential]") {
     // a small cluster of touching spheres; give every pair a history derived from its ids,
     // shuffle the storage (spatial sort) and rebuild: each pair must find its own history
     sim::Particles p;

@@ -1,0 +1,141 @@
+// SPDX-License-Identifier: MIT
+// The pilelab command as a user runs it: help, exit codes for bad input, a tiny simulation,
+// info --json, and a run killed with SIGKILL mid-way then resumed, ending with the same results
+// as an uninterrupted run.
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string exe = PILELAB_EXE;
+
+std::string dir() {
+    const std::string d = std::string(PILELAB_TEST_TMP) + "/cli";
+    fs::create_directories(d);
+    return d;
+}
+
+struct Out {
+    int code;
+    std::string text;
+};
+
+Out run(const std::string& args) {
+    const std::string cmd = "cd " + dir() + " && " + exe + " " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string text;
+    char buf[4096];
+    while (fgets(buf, sizeof buf, p)) text += buf;
+    const int st = pclose(p);
+    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, text};
+}
+
+const char* tiny = R"(seed = 4
+[column]
+radius_m = 0.005
+aspect_ratio = 1.5
+[base]
+half_width_m = 0.014
+[time]
+t_end_s = 1.2
+stop_when_halted = false
+[output]
+snapshot_interval_s = 0.05
+checkpoint_interval_wall_s = 0.2
+)";
+
+double json_number(const std::string& json, const std::string& key) {
+    const std::regex re("\"" + key + "\": ([-0-9.eE+]+)");
+    std::smatch m;
+    REQUIRE(std::regex_search(json, m, re));
+    return std::stod(m[1]);
+}
+
+} // namespace
+
+TEST_CASE("pilelab --help teaches and bad input exits with 2", "[apps][cli]") {
+    Out h = run("--help");
+    CHECK(h.code == 0);
+    CHECK(h.text.find("simulate") != std::string::npos);
+    CHECK(h.text.find("demo") != std::string::npos);
+    Out hs = run("simulate --help");
+    CHECK(hs.code == 0);
+    CHECK(hs.text.find("--resume") != std::string::npos);
+
+    std::ofstream(dir() + "/bad.toml") << "[contact]\nrestitution = 3\n";
+    Out b = run("simulate bad.toml");
+    CHECK(b.code == 2);
+    CHECK(b.text.find("contact.restitution") != std::string::npos);
+    Out m = run("simulate missing.toml");
+    CHECK(m.code == 2);
+    CHECK(m.text.find("missing.toml") != std::string::npos);
+    Out i = run("info missing.h5");
+    CHECK(i.code == 2);
+    CHECK(i.text.find("missing.h5") != std::string::npos);
+    std::ofstream(dir() + "/dt.toml") << "[time]\ndt_s = 1e-3\n";
+    Out d = run("simulate dt.toml");
+    CHECK(d.code == 2);
+    CHECK(d.text.find("time.dt_s") != std::string::npos);
+    CHECK(d.text.find("largest allowed dt") != std::string::npos);
+    Out n = run("nosuchcommand");
+    CHECK(n.code != 0);
+    std::ofstream(dir() + "/nofile.toml") << "[column]\npacking = \"file\"\nfile = \"nope.dump\"\n"
+                                             "file_units = \"cgs\"\n";
+    Out f = run("simulate nofile.toml");
+    CHECK(f.code == 2);
+    CHECK(f.text.find("nope.dump") != std::string::npos);
+}
+
+TEST_CASE("a killed run resumes to the same results", "[apps][cli][resume]") {
+    std::ofstream(dir() + "/tiny.toml") << tiny;
+    for (const char* f : {"full.h5", "killed.h5", "killed.h5.part", "killed.h5.ckpt"})
+        fs::remove(dir() + "/" + f);
+    Out full = run("simulate tiny.toml -o full.h5 --quiet --threads 2");
+    REQUIRE(full.code == 0);
+    Out jf = run("info full.h5 --json");
+    REQUIRE(jf.code == 0);
+
+    // start the same run, SIGKILL it once it has written a checkpoint
+    const std::string killed = dir() + "/killed.h5";
+    pid_t pid = fork();
+    if (pid == 0) {
+        if (chdir(dir().c_str()) != 0) _exit(99);
+        execl(exe.c_str(), exe.c_str(), "simulate", "tiny.toml", "-o", "killed.h5", "--quiet",
+              "--threads", "1", static_cast<char*>(nullptr));
+        _exit(99);
+    }
+    bool ckpt = false;
+    for (int k = 0; k < 600 && !ckpt; ++k) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        ckpt = fs::exists(killed + ".ckpt");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(150)); // kill it at some random moment
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    REQUIRE(ckpt);
+    REQUIRE(WIFSIGNALED(status));
+    CHECK_FALSE(fs::exists(killed)); // nothing under the final name
+
+    Out r = run("simulate --resume killed.h5 --quiet --threads 2");
+    INFO(r.text);
+    REQUIRE(r.code == 0);
+    Out jk = run("info killed.h5 --json");
+    REQUIRE(jk.code == 0);
+    for (const char* k : {"R_inf", "R99", "R_cluster", "H_inf", "t_max", "E_max", "steps"})
+        CHECK(json_number(jk.text, k) == json_number(jf.text, k));
+    CHECK(fs::exists(dir() + "/killed.xdmf"));
+}
