@@ -538,8 +538,7 @@ void RunFileWriter::finish(const sim::RunResult& r) {
         {"stage_kick_drift_s", r.stage_times.kick_drift},
         {"stage_broad_phase_s", r.stage_times.broad_phase},
         {"stage_narrow_phase_s", r.stage_times.narrow_phase},
-        {"stage_gather_s", r.stage_times.gather},
-        {"stage_kick_s", r.stage_times.kick}};
+        {"stage_gather_s", r.stage_times.gather}};
     for (const auto& [k, v] : nums) f.attr(R, k, v);
     f.attr(R, "halted", static_cast<std::int64_t>(r.halted));
     f.attr(R, "steps", static_cast<std::int64_t>(r.steps));

@@ -60,7 +60,7 @@ void NeighborList::rebuild(Particles& p, bool sort) {
     cell_ = 2.0 * rmax + skin_;
     bin(p);
     if (sort) {
-        sort_mobile(p);
+        sort_along_cells(p);
         bin(p);
     }
     build_pairs(p);
@@ -73,7 +73,7 @@ void NeighborList::rebuild(Particles& p, bool sort) {
 void NeighborList::extract_history(const Particles& p) {
     hist_.clear();
     for (std::size_t k = 0; k < first.size(); ++k) {
-        if (active(k)) hist_.push_back({p.id[first[k]], p.id[second[k]], xi[k], mr[k], fn[k]});
+        if (active[k]) hist_.push_back({p.id[first[k]], p.id[second[k]], xi[k], mr[k], fn[k]});
     }
     // Rows are ordered by storage index, so sort by id_a (stable: id_b order within a row kept).
     std::stable_sort(hist_.begin(), hist_.end(),
@@ -105,13 +105,18 @@ void NeighborList::bin(const Particles& p) {
         bucket_items_[fill[mix(key_[i]) & hash_mask_]++] = static_cast<std::uint32_t>(i);
 }
 
-void NeighborList::sort_mobile(Particles& p) {
-    std::vector<std::uint32_t> perm(p.n_mobile);
+void NeighborList::sort_along_cells(Particles& p) {
+    // mobile and fixed grains are sorted separately (fixed ones stay after the mobile ones);
+    // the fixed base never moves, but its rows are gathered by the grains resting on it
+    std::vector<std::uint32_t> perm(p.size());
     std::iota(perm.begin(), perm.end(), 0u);
-    std::sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t b) {
+    auto by_cell = [&](std::uint32_t a, std::uint32_t b) {
         return key_[a] != key_[b] ? key_[a] < key_[b] : p.id[a] < p.id[b];
-    });
-    p.permute_mobile(perm);
+    };
+    const auto mid = perm.begin() + static_cast<std::ptrdiff_t>(p.n_mobile);
+    std::sort(perm.begin(), mid, by_cell);
+    std::sort(mid, perm.end(), by_cell);
+    p.permute(perm);
 }
 
 void NeighborList::build_pairs(const Particles& p) {
@@ -215,6 +220,7 @@ void NeighborList::apply_history(const Particles& p) {
     xi.assign(np, Vec3::Zero());
     mr.assign(np, Vec3::Zero());
     fn.assign(np, 0.0);
+    active.assign(np, 0);
     if (hist_.empty()) return;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
 #pragma omp parallel for schedule(static)
@@ -229,6 +235,7 @@ void NeighborList::apply_history(const Particles& p) {
                 xi[k] = hist_[h].xi;
                 mr[k] = hist_[h].mr;
                 fn[k] = hist_[h].fn;
+                active[k] = 1;
                 ++h;
             }
         }
@@ -238,7 +245,7 @@ void NeighborList::apply_history(const Particles& p) {
 std::vector<PairHistory> NeighborList::history(const Particles& p) const {
     std::vector<PairHistory> h;
     for (std::size_t k = 0; k < first.size(); ++k)
-        if (active(k)) h.push_back({p.id[first[k]], p.id[second[k]], xi[k], mr[k], fn[k]});
+        if (active[k]) h.push_back({p.id[first[k]], p.id[second[k]], xi[k], mr[k], fn[k]});
     std::sort(h.begin(), h.end(), [](const PairHistory& a, const PairHistory& b) {
         return a.id_a != b.id_a ? a.id_a < b.id_a : a.id_b < b.id_b;
     });

@@ -32,12 +32,19 @@ public:
     /// skin: Verlet skin (m); keep_gap: surface gap below which a pair is always listed (m).
     void configure(double skin, double keep_gap);
 
-    /// Rebuilds the list. History of touching pairs is carried over. If `sort` is set the mobile
-    /// grains are first re-ordered along the cells (better cache use).
+    /// Rebuilds the list. History of touching pairs is carried over. If `sort` is set the grains
+    /// are first re-ordered along the cells (better cache use).
     void rebuild(Particles& p, bool sort);
 
     /// True once any mobile grain moved more than (skin - keep_gap)/2 since the last build.
     bool needs_rebuild(const Particles& p) const;
+    /// Positions of the mobile grains at the last build (same storage order as the grains).
+    const std::vector<Vec3>& reference_positions() const { return x_ref_; }
+    /// Squared displacement beyond which the list must be rebuilt (m^2).
+    double rebuild_displacement2() const {
+        const double lim = 0.5 * (skin_ - keep_gap_);
+        return lim * lim;
+    }
 
     /// Touching-pair history in canonical order (by id_a, then id_b), for checkpoints.
     std::vector<PairHistory> history(const Particles& p) const;
@@ -45,10 +52,8 @@ public:
     void set_history(const Particles& p, const std::vector<PairHistory>& h);
 
     std::size_t size() const { return first.size(); }
-    /// A pair carries history (it was in contact at the last step).
-    bool active(std::size_t k) const {
-        return fn[k] != 0.0 || xi[k].squaredNorm() != 0.0 || mr[k].squaredNorm() != 0.0;
-    }
+    /// The pair exerted a force at the last step (so it carries history).
+    bool is_active(std::size_t k) const { return active[k] != 0; }
     double skin() const { return skin_; }
     double keep_gap() const { return keep_gap_; }
     std::uint64_t builds() const { return builds_; }
@@ -58,6 +63,9 @@ public:
     std::vector<Vec3> xi;   ///< tangential history (m)
     std::vector<Vec3> mr;   ///< rolling-resistance history, torque on first (N m)
     std::vector<double> fn; ///< normal force of the last step (N); 0 = not in contact
+    /// 0 = no force at the last step, 1 = a force but no overlap at the step point (the
+    /// contact began or ended within the step), 2 = overlapping
+    std::vector<std::uint8_t> active;
     // Per-particle rows: pairs [row_begin[i], row_begin[i+1]) have first == i.
     std::vector<std::uint32_t> row_begin;
     // Reverse rows: rev_pair[rev_begin[i] .. rev_begin[i+1]) are the pairs with second == i,
@@ -66,7 +74,7 @@ public:
 
 private:
     void extract_history(const Particles& p);
-    void sort_mobile(Particles& p);
+    void sort_along_cells(Particles& p);
     void bin(const Particles& p);
     void build_pairs(const Particles& p);
     void build_reverse(const Particles& p);

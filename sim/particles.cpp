@@ -30,12 +30,12 @@ void Particles::resize(std::size_t n) {
 namespace {
 template <class T>
 void apply(std::vector<T>& a, const std::vector<std::uint32_t>& perm, std::vector<T>& tmp) {
-    tmp.assign(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(perm.size()));
+    tmp.assign(a.begin(), a.end());
     for (std::size_t k = 0; k < perm.size(); ++k) a[k] = tmp[perm[k]];
 }
 } // namespace
 
-void Particles::permute_mobile(const std::vector<std::uint32_t>& perm) {
+void Particles::permute(const std::vector<std::uint32_t>& perm) {
     std::vector<Vec3> t3;
     std::vector<double> t1;
     for (auto* a :

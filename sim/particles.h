@@ -43,8 +43,9 @@ struct Particles {
 
     std::size_t size() const { return x.size(); }
     void resize(std::size_t n);
-    /// Applies a permutation of the mobile range: new index k holds old index perm[k].
-    void permute_mobile(const std::vector<std::uint32_t>& perm);
+    /// Applies a permutation that keeps mobile grains before fixed ones: new index k holds old
+    /// index perm[k].
+    void permute(const std::vector<std::uint32_t>& perm);
     void rebuild_index_of_id();
 };
 

@@ -73,7 +73,9 @@ void World::prime() {
     vmax_ = 2.0 * std::sqrt(v2max);
     broad_phase();
     narrow_phase();
+    priming_ = true;
     gather();
+    priming_ = false;
 }
 
 void World::step() {
@@ -83,23 +85,28 @@ void World::step() {
     move_walls();
     broad_phase();
     narrow_phase();
-    gather();
-    kick();
+    gather(); // includes the second half kick
 }
 
 void World::kick_drift() {
     StageTimer st(times_.kick_drift);
     const double dt = c_.dt, h = 0.5 * c_.dt;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.n_mobile);
+    const std::vector<Vec3>& x_ref = nl_.reference_positions();
+    const bool have_ref = x_ref.size() == p_.n_mobile;
+    const double lim2 = nl_.rebuild_displacement2();
     double v2max = 0;
-#pragma omp parallel for schedule(static) reduction(max : v2max)
+    int moved = 0;
+#pragma omp parallel for schedule(static) reduction(max : v2max) reduction(| : moved)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
         p_.v[i] += (h * p_.inv_m[i]) * p_.f[i];
         p_.x[i] += dt * p_.v[i];
         p_.w[i] += h * p_.tq[i].cwiseProduct(p_.inv_inertia[i]);
         v2max = std::max(v2max, p_.v[i].squaredNorm());
+        if (have_ref) moved |= static_cast<int>((p_.x[i] - x_ref[i]).squaredNorm() > lim2);
     }
     vmax_ = 2.0 * std::sqrt(v2max); // bound on the relative speed of two grains
+    if (moved || !have_ref) rebuild_needed_ = true;
 }
 
 void World::move_walls() {
@@ -108,7 +115,7 @@ void World::move_walls() {
 
 void World::broad_phase() {
     StageTimer st(times_.broad_phase);
-    if (!rebuild_needed_ && !nl_.needs_rebuild(p_)) return;
+    if (!rebuild_needed_) return; // kick_drift flags grains that moved too far
     const bool sort =
         sort_every_ > 0 && rebuilds_since_sort_ % static_cast<std::uint64_t>(sort_every_) == 0;
     nl_.rebuild(p_, sort);
@@ -160,9 +167,9 @@ template <DampingModel D, bool FullLever, bool Rolling>
 void World::narrow_phase_impl() {
     const std::size_t np = nl_.size();
     pf_.resize(np);
-    pt1_.resize(np);
-    pt2_.resize(np);
-    touch_.resize(np);
+    pg_.resize(np);
+    ph_.resize(np);
+    std::uint8_t* active = nl_.active.data();
     const double dt = c_.dt, kn = c_.kn, kt = c_.kt, zeta = c_.zeta;
     const double gn = c_.gamma_n, gt = c_.gamma_t, mu_r = c_.mu_roll;
     const FrictionTable& ftab = c_.friction;
@@ -191,14 +198,13 @@ void World::narrow_phase_impl() {
         const double rsq = d.squaredNorm();
         const double rs = r[i] + r[j];
         const double reach = rs + margin;
-        auto none = [&] {
-            xi[k].setZero();
-            if constexpr (Rolling) mr[k].setZero();
-            fprev[k] = 0.0;
-            pf_[k].setZero();
-            pt1_[k].setZero();
-            pt2_[k].setZero();
-            touch_[k] = 0;
+        auto none = [&] { // no force: clear the history (once) and skip the pair in gather
+            if (active[k]) {
+                xi[k].setZero();
+                if constexpr (Rolling) mr[k].setZero();
+                fprev[k] = 0.0;
+                active[k] = 0;
+            }
         };
         if (rsq >= reach * reach) {
             none();
@@ -237,19 +243,15 @@ void World::narrow_phase_impl() {
             ft = tangential_force_gamma(xi[k], nrm, vt, dt, kt, m_eff * gt, mu * std::abs(fn));
         }
         fprev[k] = fn;
-        const Vec3 nxft = nrm.cross(ft);
-        Vec3 t1 = -ai * nxft;
-        Vec3 t2 = -aj * nxft;
+        // torques: (c - x_i) x F = a_i g and (c - x_j) x (-F) = a_j g with g = -(n x F_t)
         if constexpr (Rolling) {
             const double r_eff = r[i] * r[j] / rs;
             rolling_torque(mr[k], nrm, w[i] - w[j], dt, kn, mu_r, r_eff, std::abs(fn));
-            t1 += mr[k];
-            t2 -= mr[k];
         }
         pf_[k] = fn * nrm + ft;
-        pt1_[k] = t1;
-        pt2_[k] = t2;
-        touch_[k] = delta > 0 ? 1 : 0;
+        pg_[k] = -nrm.cross(ft);
+        ph_[k] = 0.5 * dpos;
+        active[k] = delta > 0 ? 2 : 1;
         if (j >= n_mobile || i >= n_mobile)
             max_wall_ov = std::max(max_wall_ov, dpos);
         else
@@ -269,8 +271,13 @@ void World::gather_impl() {
     const std::uint32_t* row_begin = nl_.row_begin.data();
     const std::uint32_t* rev_begin = nl_.rev_begin.data();
     const std::uint32_t* rev_pair = nl_.rev_pair.data();
+    const std::uint8_t* active = nl_.active.data();
+    const Vec3* mr_pair = nl_.mr.data();
     const double margin = D == DampingModel::restitution ? 1.05 * vmax_ * 0.5 * dt : 0.0;
+    const double h = 0.5 * dt;
+    const bool kick = !priming_;
     double max_wall_ov = 0;
+    std::uint64_t bad = 0;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.n_mobile);
 
     // One grain against one wall: the grain-grain law with an infinitely heavy, moving wall.
@@ -317,18 +324,23 @@ void World::gather_impl() {
         fp = 0.0;
     };
 
-#pragma omp parallel for schedule(static) reduction(max : max_wall_ov)
+#pragma omp parallel for schedule(static) reduction(max : max_wall_ov) reduction(+ : bad)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
         Vec3 f = Vec3::Zero(), t = Vec3::Zero();
         // pairs in which i is second (partners with smaller ids), then first: id order
+        const double r_own = p_.r[i];
         for (std::uint32_t s = rev_begin[i]; s < rev_begin[i + 1]; ++s) {
             const std::uint32_t k = rev_pair[s];
+            if (!active[k]) continue;
             f -= pf_[k];
-            t += pt2_[k];
+            t += (FullLever ? r_own : r_own - ph_[k]) * pg_[k];
+            if constexpr (Rolling) t -= mr_pair[k];
         }
         for (std::uint32_t k = row_begin[i]; k < row_begin[i + 1]; ++k) {
+            if (!active[k]) continue;
             f += pf_[k];
-            t += pt1_[k];
+            t += (FullLever ? r_own : r_own - ph_[k]) * pg_[k];
+            if constexpr (Rolling) t += mr_pair[k];
         }
         const Vec3& x = p_.x[i];
         const Vec3 f_old = p_.f[i];
@@ -370,27 +382,20 @@ void World::gather_impl() {
         f.z() -= p_.m[i] * gravity_;
         p_.f[i] = f;
         p_.tq[i] = t;
-    }
-    stats_.max_wall_overlap = std::max(stats_.max_wall_overlap, max_wall_ov);
-}
-
-void World::kick() {
-    StageTimer st(times_.kick);
-    const double h = 0.5 * c_.dt;
-    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.n_mobile);
-    std::uint64_t bad = 0;
-#pragma omp parallel for schedule(static) reduction(+ : bad)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-        p_.v[i] += (h * p_.inv_m[i]) * p_.f[i];
-        p_.w[i] += h * p_.tq[i].cwiseProduct(p_.inv_inertia[i]);
+        // second half kick of velocity Verlet (not when priming the forces)
+        if (kick) {
+            p_.v[i] += (h * p_.inv_m[i]) * f;
+            p_.w[i] += h * t.cwiseProduct(p_.inv_inertia[i]);
+        }
         bad += p_.x[i].allFinite() ? 0 : 1;
     }
+    stats_.max_wall_overlap = std::max(stats_.max_wall_overlap, max_wall_ov);
     stats_.non_finite += bad;
 }
 
 std::uint64_t World::touching_pairs() const {
     std::uint64_t c = 0;
-    for (std::uint8_t t : touch_) c += t;
+    for (std::uint8_t t : nl_.active) c += t == 2 ? 1 : 0;
     return c;
 }
 

@@ -4,8 +4,8 @@
 //   move_walls      tube rim height for a lifting tube
 //   broad_phase     rebuild the Verlet list if any grain moved more than the skin allows
 //   narrow_phase    pair contacts -> per-pair forces and torques (contact law, history)
-//   gather          per-particle sum over its pairs in id order, walls, gravity
-//   kick            second half of velocity Verlet
+//   gather          per-particle sum over its pairs in id order, walls, gravity, and the
+//                   second half of velocity Verlet (v += dt/2 a; w += dt/2 alpha)
 // Per-pair results go to pair-indexed arrays and are summed per particle in a fixed order, so a
 // run gives bitwise the same numbers with any number of OpenMP threads.
 #pragma once
@@ -38,8 +38,8 @@ struct StepStats {
 
 /// Wall-clock seconds spent in each stage (accumulated).
 struct StageTimes {
-    double kick_drift = 0, broad_phase = 0, narrow_phase = 0, gather = 0, kick = 0;
-    double total() const { return kick_drift + broad_phase + narrow_phase + gather + kick; }
+    double kick_drift = 0, broad_phase = 0, narrow_phase = 0, gather = 0; ///< (s)
+    double total() const { return kick_drift + broad_phase + narrow_phase + gather; }
 };
 
 /// Energy budget (J).
@@ -111,7 +111,6 @@ private:
     void broad_phase();
     void narrow_phase();
     void gather();
-    void kick();
     template <DampingModel D, bool FullLever, bool Rolling>
     void narrow_phase_impl();
     template <DampingModel D, bool FullLever, bool Rolling>
@@ -132,10 +131,13 @@ private:
     int sort_every_ = 20;
     double gravity_ = g_earth;
     double vmax_ = 0; ///< bound on relative grain speed this step (m/s)
+    bool priming_ = false; ///< gather without the half kick
 
     // per-pair results of narrow_phase (force on first, torque on first and second)
-    std::vector<Vec3> pf_, pt1_, pt2_;
-    std::vector<std::uint8_t> touch_;
+    // per-pair results of narrow_phase, valid where neighbors().active[k] != 0: the force on
+    // the first grain, g = -(n x F_t) (torque per unit lever arm) and half the overlap
+    std::vector<Vec3> pf_, pg_;
+    std::vector<double> ph_;
     StepStats stats_;
     StageTimes times_;
 

@@ -133,6 +133,7 @@ TEST_CASE("a list rebuild carries the history of touching pairs by stable id",
     for (std::size_t k = 0; k < nl.size(); ++k) {
         nl.xi[k] = tag(p.id[nl.first[k]], p.id[nl.second[k]]);
         nl.fn[k] = 1e-3 * (p.id[nl.first[k]] + 1);
+        nl.active[k] = 2;
     }
     const std::size_t pairs = nl.size();
     nl.rebuild(p, true); // sorts the grains along the cells: storage order changes
