@@ -4,6 +4,13 @@ add_library(pilelab_sim STATIC
   neighbor_list.cpp
   observables.cpp
   particles.cpp
+  poly/contact.cpp
+  poly/erosion.cpp
+  poly/mass.cpp
+  poly/polyhedron.cpp
+  poly/shape_table.cpp
+  poly/voronoi_column.cpp
+  poly/walls.cpp
   run.cpp
   scenario.cpp
   settings.cpp
@@ -12,3 +19,6 @@ add_library(pilelab_sim STATIC
 add_library(pilelab::sim ALIAS pilelab_sim)
 target_include_directories(pilelab_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pilelab_sim PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE pilelab_warnings)
+# voro++ (Voronoi column builder, erosion) is private to the library: no sim header includes it.
+target_include_directories(pilelab_sim SYSTEM PRIVATE ${VORO_INC})
+target_link_libraries(pilelab_sim PRIVATE ${VORO_LIB})

@@ -1,0 +1,82 @@
+// SPDX-License-Identifier: MIT
+// Narrow phase between two sphero-polyhedra: the touching feature pairs of the summed
+// feature-pair model of MechSys (spheropolyhedra.md 3.3): vertex(A)-face(B), face(A)-vertex(B)
+// and edge(A)-edge(B), each pair within R_sA + R_sB an independent spring. A vertex-face pair
+// uses the exact distance from the vertex to the face polygon, so a projection outside the face
+// falls back to the face's edges, as in MechSys. Vertex-vertex and vertex-edge pairs are not
+// listed: edge-edge and that fallback already produce them (with multiplicity, see README).
+#pragma once
+
+#include <cstdint>
+
+#include "sim/poly/shape_table.h"
+#include "sim/types.h"
+
+namespace pilelab::sim::poly {
+
+enum class PairType : std::uint8_t {
+    vertex_face = 0, ///< vertex fa of A against face fb of B
+    face_vertex = 1, ///< face fa of A against vertex fb of B
+    edge_edge = 2,   ///< edge fa of A against edge fb of B
+};
+const char* to_string(PairType t);
+
+/// One feature pair. Convention of sim/contact_law.h: the normal points from B to A and the
+/// force from the contact law acts on A (B receives the opposite).
+struct FeaturePair {
+    PairType type = PairType::vertex_face;
+    std::uint16_t fa = 0, fb = 0; ///< shape-local feature ids in A and B (see PairType)
+    double dist = 0;              ///< distance between the two core features (m)
+    double delta = 0;             ///< overlap R_sA + R_sB - dist (m); > 0 when touching
+    Vec3 pa = Vec3::Zero();       ///< closest point on A's core feature (m)
+    Vec3 pb = Vec3::Zero();       ///< closest point on B's core feature (m)
+    Vec3 n = Vec3::UnitZ();       ///< unit normal from B to A: (pa - pb)/dist (-)
+    Vec3 c = Vec3::Zero();        ///< contact point on the radical plane of the two feature
+                                  ///< spheres: pa - n (R_A^2 - R_B^2 + dist^2)/(2 dist) (m)
+};
+
+/// Stable 32-bit key of a feature pair for contact history: type (2 bits), fa and fb (15 bits
+/// each; shapes have at most 1024 features).
+inline std::uint32_t feature_key(PairType t, std::uint16_t fa, std::uint16_t fb) {
+    return (static_cast<std::uint32_t>(t) << 30) | (static_cast<std::uint32_t>(fa) << 15) | fb;
+}
+inline std::uint32_t feature_key(const FeaturePair& p) {
+    return feature_key(p.type, p.fa, p.fb);
+}
+
+/// Optional counters of the narrow phase (add up over calls; not thread-safe: one per thread).
+struct NarrowStats {
+    std::uint64_t grain_pairs = 0;   ///< calls
+    std::uint64_t sphere_culled = 0; ///< rejected by the bounding spheres of the grains
+    std::uint64_t slab_culled = 0;   ///< rejected by the slab test along the centre line
+    std::uint64_t candidates = 0;    ///< candidate features kept by the per-feature culls
+    std::uint64_t vf_plane = 0;      ///< vertex-face plane-distance checks (both ways)
+    std::uint64_t ee_sphere = 0;     ///< edge-edge bounding-sphere checks
+    std::uint64_t vf_tests = 0;      ///< exact vertex-face distance evaluations (both ways)
+    std::uint64_t ee_tests = 0;      ///< exact edge-edge distance evaluations
+    std::uint64_t pairs = 0;         ///< feature pairs reported
+};
+
+/// Upper bound on the feature pairs of two shapes: nvA nfB + nfA nvB + neA neB.
+inline std::size_t max_feature_pairs(const ShapeRecord& a, const ShapeRecord& b) {
+    return std::size_t{a.nv} * b.nf + std::size_t{a.nf} * b.nv + std::size_t{a.ne} * b.ne;
+}
+
+/// All feature pairs of grains A and B with dist < R_sA + R_sB + margin (margin >= 0 (m), e.g.
+/// the Verlet skin to build per-pair feature lists at a rebuild; 0 for the touching pairs).
+/// Writes min(count, cap) pairs to out in a fixed order (vertex-face by A vertex then B face,
+/// face-vertex by A face then B vertex, edge-edge by A edge then B edge) and returns the count,
+/// so count > cap means the buffer was too small. No allocation.
+/// Culling: bounding spheres of the grains; a slab along the centre line (a vertex of A further
+/// along x_A - x_B than B's support plus the reach cannot touch B); per-feature bounding spheres
+/// (vertex / face circumsphere / edge midpoint sphere against the other grain's core sphere);
+/// per pair the face plane distance and the face and edge spheres before the exact distance.
+std::size_t find_feature_pairs(const GrainView& a, const GrainView& b, double margin,
+                               FeaturePair* out, std::size_t cap, NarrowStats* stats = nullptr);
+
+/// Exact geometry of one listed feature pair (the per-step path after a list rebuild). Fills
+/// `out` (also when not touching) and returns dist < R_sA + R_sB.
+bool eval_feature_pair(const GrainView& a, const GrainView& b, PairType type, std::uint16_t fa,
+                       std::uint16_t fb, FeaturePair& out);
+
+} // namespace pilelab::sim::poly
