@@ -1,3 +1,8 @@
 pilelab_add_tests(test_sim
   SOURCES test_contact_law.cpp
+          test_poly_contact.cpp
+          test_poly_distance.cpp
+          test_poly_mass.cpp
+          test_poly_voronoi.cpp
+          test_poly_bench.cpp
   LIBS pilelab_sim)
