@@ -55,8 +55,8 @@ const char* to_string(PairType t) {
     return "?";
 }
 
-bool eval_feature_pair(const GrainView& a, const GrainView& b, PairType type, std::uint16_t fa,
-                       std::uint16_t fb, FeaturePair& out) {
+bool feature_pair_geometry(const GrainView& a, const GrainView& b, PairType type, std::uint16_t fa,
+                           std::uint16_t fb, FeaturePair& out) {
     const ShapeTable& T = *a.table;
     const ShapeRecord& sa = *a.shape;
     const ShapeRecord& sb = *b.shape;
@@ -95,6 +95,85 @@ bool eval_feature_pair(const GrainView& a, const GrainView& b, PairType type, st
     return out.delta > 0;
 }
 
+bool eval_feature_pair(const GrainView& a, const GrainView& b, PairType type, std::uint16_t fa,
+                       std::uint16_t fb, FeaturePair& out) {
+    const ShapeTable& T = *a.table;
+    const ShapeRecord& sa = *a.shape;
+    const ShapeRecord& sb = *b.shape;
+    const double Ra = sa.sphero_radius, Rb = sb.sphero_radius;
+    const double reach = Ra + Rb, reach2 = reach * reach;
+    Vec3 q = Vec3::Zero();
+    double s = 0;
+    switch (type) {
+    case PairType::vertex_face: {
+        const Vec3& p = a.v[fa];
+        const double sd = b.n[fb].dot(p) - b.h[fb];
+        if (sd >= reach || sd <= -reach) return false;
+        const std::size_t g = sb.f0 + fb;
+        const double d2 = point_polygon(p, b.v, T.loop.data() + T.face_loop[g], T.face_nv[g],
+                                        b.n[fb], b.h[fb], q, s);
+        if (d2 >= reach2) return false;
+        fill(out, type, fa, fb, p, q, d2, Ra, Rb, b.n[fb]);
+        return true;
+    }
+    case PairType::face_vertex: {
+        const Vec3& p = b.v[fb];
+        const double sd = a.n[fa].dot(p) - a.h[fa];
+        if (sd >= reach || sd <= -reach) return false;
+        const std::size_t g = sa.f0 + fa;
+        const double d2 = point_polygon(p, a.v, T.loop.data() + T.face_loop[g], T.face_nv[g],
+                                        a.n[fa], a.h[fa], q, s);
+        if (d2 >= reach2) return false;
+        fill(out, type, fa, fb, q, p, d2, Ra, Rb, Vec3(-a.n[fa]));
+        return true;
+    }
+    case PairType::edge_edge: {
+        const auto& ea = T.edge_vert[sa.e0 + fa];
+        const auto& eb = T.edge_vert[sb.e0 + fb];
+        const Vec3 &a0 = a.v[ea[0]], &a1 = a.v[ea[1]], &b0 = b.v[eb[0]], &b1 = b.v[eb[1]];
+        const double r = T.edge_half[sa.e0 + fa] + T.edge_half[sb.e0 + fb] + reach;
+        if ((0.5 * (a0 + a1 - b0 - b1)).squaredNorm() >= r * r) return false;
+        Vec3 cp = Vec3::Zero(), cq = Vec3::Zero();
+        double ps = 0, pt = 0;
+        const double d2 = segment_segment(a0, a1, b0, b1, cp, cq, ps, pt);
+        if (d2 >= reach2) return false;
+        fill(out, type, fa, fb, cp, cq, d2, Ra, Rb,
+             edge_fallback_normal(a1 - a0, b1 - b0, a.x - b.x));
+        return true;
+    }
+    }
+    return false;
+}
+
+namespace {
+
+/// Axis-aligned box in the contact frame.
+struct Box {
+    Vec3 lo, hi;
+};
+
+inline bool overlap(const Box& a, const Box& b, double r) {
+    return a.lo.x() <= b.hi.x() + r && b.lo.x() <= a.hi.x() + r && a.lo.y() <= b.hi.y() + r &&
+           b.lo.y() <= a.hi.y() + r && a.lo.z() <= b.hi.z() + r && b.lo.z() <= a.hi.z() + r;
+}
+
+inline bool inside(const Vec3& p, const Box& b, double r) {
+    return p.x() >= b.lo.x() - r && p.x() <= b.hi.x() + r && p.y() >= b.lo.y() - r &&
+           p.y() <= b.hi.y() + r && p.z() >= b.lo.z() - r && p.z() <= b.hi.z() + r;
+}
+
+/// Box of a face loop from the contact-frame vertex coordinates.
+inline Box loop_box(const Vec3* c, const std::uint16_t* l, std::size_t m) {
+    Box b{c[l[0]], c[l[0]]};
+    for (std::size_t k = 1; k < m; ++k) {
+        b.lo = b.lo.cwiseMin(c[l[k]]);
+        b.hi = b.hi.cwiseMax(c[l[k]]);
+    }
+    return b;
+}
+
+} // namespace
+
 std::size_t find_feature_pairs(const GrainView& a, const GrainView& b, double margin,
                                FeaturePair* out, std::size_t cap, NarrowStats* st) {
     const ShapeTable& T = *a.table;
@@ -113,94 +192,94 @@ std::size_t find_feature_pairs(const GrainView& a, const GrainView& b, double ma
         return 0;
     }
 
-    // 2. slab along the centre line u: A's projections from below, B's from above
+    // 2. contact frame: u along the centre line (B to A), e1, e2 across it, origin at x_B.
+    //    Vertex coordinates in this frame give a slab along u and boxes for every feature.
     const double D = std::sqrt(D2);
     const Vec3 u = D > 0 ? Vec3(ab / D) : Vec3::UnitZ();
-    double pa[max_shape_features], pb[max_shape_features];
-    double loA = std::numeric_limits<double>::infinity();
-    double hiB = -loA;
+    const Vec3 e1 = (std::abs(u.x()) < 0.6 ? Vec3::UnitX() : Vec3::UnitY()).cross(u).normalized();
+    const Vec3 e2 = u.cross(e1);
+    Vec3 ca[max_shape_features], cb[max_shape_features];
+    Box boxA{Vec3::Constant(1e300), Vec3::Constant(-1e300)}, boxB = boxA;
     for (std::size_t i = 0; i < sa.nv; ++i) {
-        pa[i] = u.dot(a.v[i] - b.x);
-        loA = std::min(loA, pa[i]);
+        const Vec3 r = a.v[i] - b.x;
+        ca[i] = Vec3(u.dot(r), e1.dot(r), e2.dot(r));
+        boxA.lo = boxA.lo.cwiseMin(ca[i]);
+        boxA.hi = boxA.hi.cwiseMax(ca[i]);
     }
     for (std::size_t j = 0; j < sb.nv; ++j) {
-        pb[j] = u.dot(b.v[j] - b.x);
-        hiB = std::max(hiB, pb[j]);
+        const Vec3 r = b.v[j] - b.x;
+        cb[j] = Vec3(u.dot(r), e1.dot(r), e2.dot(r));
+        boxB.lo = boxB.lo.cwiseMin(cb[j]);
+        boxB.hi = boxB.hi.cwiseMax(cb[j]);
     }
-    if (loA > hiB + reach) {
+    if (!overlap(boxA, boxB, reach)) { // the cores' boxes are further apart than the reach
         if (st) ++st->slab_culled;
         return 0;
     }
-    const double capA = hiB + reach; // A features projecting above cannot reach B
-    const double capB = loA - reach; // B features projecting below cannot reach A
-    const double rB = sb.core_radius + reach, rA = sa.core_radius + reach;
+    const Vec3 xa(D, 0, 0); // A's centre in the frame
+    const double rB2 = (sb.core_radius + reach) * (sb.core_radius + reach);
+    const double rA2 = (sa.core_radius + reach) * (sa.core_radius + reach);
 
-    // 3. candidate features (within reach of the other core's bounding sphere and of its slab)
+    // 3. candidate features: inside the other core's box and sphere, grown by the reach
     std::uint16_t cva[max_shape_features], cvb[max_shape_features];
     std::uint16_t cfa[max_shape_features], cfb[max_shape_features];
     std::uint16_t cea[max_shape_features], ceb[max_shape_features];
+    Box bfa[max_shape_features], bfb[max_shape_features];
+    Box bea[max_shape_features], beb[max_shape_features];
     std::size_t nva = 0, nvb = 0, nfa = 0, nfb = 0, nea = 0, neb = 0;
     for (std::size_t i = 0; i < sa.nv; ++i)
-        if (pa[i] <= capA && (a.v[i] - b.x).squaredNorm() <= rB * rB)
+        if (inside(ca[i], boxB, reach) && ca[i].squaredNorm() <= rB2)
             cva[nva++] = static_cast<std::uint16_t>(i);
     for (std::size_t j = 0; j < sb.nv; ++j)
-        if (pb[j] >= capB && (b.v[j] - a.x).squaredNorm() <= rA * rA)
+        if (inside(cb[j], boxA, reach) && (cb[j] - xa).squaredNorm() <= rA2)
             cvb[nvb++] = static_cast<std::uint16_t>(j);
     if (nvb > 0)
         for (std::size_t f = 0; f < sa.nf; ++f) {
             const std::size_t g = sa.f0 + f;
-            const std::uint16_t* l = T.loop.data() + T.face_loop[g];
-            double lo = pa[l[0]];
-            for (std::size_t k = 1; k < T.face_nv[g]; ++k) lo = std::min(lo, pa[l[k]]);
-            const double r = T.face_radius[g] + rB;
-            if (lo <= capA && (a.fc[f] - b.x).squaredNorm() <= r * r)
-                cfa[nfa++] = static_cast<std::uint16_t>(f);
+            const Box bx = loop_box(ca, T.loop.data() + T.face_loop[g], T.face_nv[g]);
+            if (!overlap(bx, boxB, reach)) continue;
+            bfa[nfa] = bx;
+            cfa[nfa++] = static_cast<std::uint16_t>(f);
         }
     if (nva > 0)
         for (std::size_t f = 0; f < sb.nf; ++f) {
             const std::size_t g = sb.f0 + f;
-            const std::uint16_t* l = T.loop.data() + T.face_loop[g];
-            double hi = pb[l[0]];
-            for (std::size_t k = 1; k < T.face_nv[g]; ++k) hi = std::max(hi, pb[l[k]]);
-            const double r = T.face_radius[g] + rA;
-            if (hi >= capB && (b.fc[f] - a.x).squaredNorm() <= r * r)
-                cfb[nfb++] = static_cast<std::uint16_t>(f);
+            const Box bx = loop_box(cb, T.loop.data() + T.face_loop[g], T.face_nv[g]);
+            if (!overlap(bx, boxA, reach)) continue;
+            bfb[nfb] = bx;
+            cfb[nfb++] = static_cast<std::uint16_t>(f);
         }
     for (std::size_t e = 0; e < sa.ne; ++e) {
         const auto& ev = T.edge_vert[sa.e0 + e];
-        if (std::min(pa[ev[0]], pa[ev[1]]) > capA) continue;
-        const double r = T.edge_half[sa.e0 + e] + rB;
-        if ((0.5 * (a.v[ev[0]] + a.v[ev[1]]) - b.x).squaredNorm() <= r * r)
-            cea[nea++] = static_cast<std::uint16_t>(e);
+        const Box bx{ca[ev[0]].cwiseMin(ca[ev[1]]), ca[ev[0]].cwiseMax(ca[ev[1]])};
+        if (!overlap(bx, boxB, reach)) continue;
+        bea[nea] = bx;
+        cea[nea++] = static_cast<std::uint16_t>(e);
     }
-    Vec3 mb[max_shape_features];
     if (nea > 0)
         for (std::size_t e = 0; e < sb.ne; ++e) {
             const auto& ev = T.edge_vert[sb.e0 + e];
-            if (std::max(pb[ev[0]], pb[ev[1]]) < capB) continue;
-            const double r = T.edge_half[sb.e0 + e] + rA;
-            const Vec3 m = 0.5 * (b.v[ev[0]] + b.v[ev[1]]);
-            if ((m - a.x).squaredNorm() <= r * r) {
-                mb[neb] = m;
-                ceb[neb++] = static_cast<std::uint16_t>(e);
-            }
+            const Box bx{cb[ev[0]].cwiseMin(cb[ev[1]]), cb[ev[0]].cwiseMax(cb[ev[1]])};
+            if (!overlap(bx, boxA, reach)) continue;
+            beb[neb] = bx;
+            ceb[neb++] = static_cast<std::uint16_t>(e);
         }
 
     std::size_t count = 0;
-    std::uint64_t vf = 0, ee = 0;
+    std::uint64_t vf = 0, ee = 0, vfp = 0, eeb = 0;
     Vec3 q = Vec3::Zero();
     double s = 0;
-    // 4a. vertex(A) - face(B)
+    // 4a. vertex(A) - face(B): face box, face plane, exact distance
     for (std::size_t ii = 0; ii < nva; ++ii) {
         const std::uint16_t i = cva[ii];
         const Vec3& p = a.v[i];
         for (std::size_t ff = 0; ff < nfb; ++ff) {
+            if (!inside(ca[i], bfb[ff], reach)) continue;
             const std::uint16_t f = cfb[ff];
+            ++vfp;
             const double sd = b.n[f].dot(p) - b.h[f];
             if (sd >= reach || sd <= -reach) continue;
             const std::size_t g = sb.f0 + f;
-            const double r = T.face_radius[g] + reach;
-            if ((p - b.fc[f]).squaredNorm() > r * r) continue;
             ++vf;
             const double d2 = point_polygon(p, b.v, T.loop.data() + T.face_loop[g], T.face_nv[g],
                                             b.n[f], b.h[f], q, s);
@@ -215,13 +294,13 @@ std::size_t find_feature_pairs(const GrainView& a, const GrainView& b, double ma
     for (std::size_t ff = 0; ff < nfa; ++ff) {
         const std::uint16_t f = cfa[ff];
         const std::size_t g = sa.f0 + f;
-        const double r = T.face_radius[g] + reach;
         for (std::size_t jj = 0; jj < nvb; ++jj) {
             const std::uint16_t j = cvb[jj];
+            if (!inside(cb[j], bfa[ff], reach)) continue;
+            ++vfp;
             const Vec3& p = b.v[j];
             const double sd = a.n[f].dot(p) - a.h[f];
             if (sd >= reach || sd <= -reach) continue;
-            if ((p - a.fc[f]).squaredNorm() > r * r) continue;
             ++vf;
             const double d2 = point_polygon(p, a.v, T.loop.data() + T.face_loop[g], T.face_nv[g],
                                             a.n[f], a.h[f], q, s);
@@ -232,17 +311,15 @@ std::size_t find_feature_pairs(const GrainView& a, const GrainView& b, double ma
             }
         }
     }
-    // 4c. edge(A) - edge(B)
+    // 4c. edge(A) - edge(B): edge boxes, exact distance
     for (std::size_t ii = 0; ii < nea; ++ii) {
         const std::uint16_t e = cea[ii];
         const auto& ev = T.edge_vert[sa.e0 + e];
         const Vec3 &a0 = a.v[ev[0]], &a1 = a.v[ev[1]];
-        const Vec3 ma = 0.5 * (a0 + a1);
-        const double ha = T.edge_half[sa.e0 + e] + reach;
         for (std::size_t jj = 0; jj < neb; ++jj) {
+            if (!overlap(bea[ii], beb[jj], reach)) continue;
+            ++eeb;
             const std::uint16_t k = ceb[jj];
-            const double r = ha + T.edge_half[sb.e0 + k];
-            if ((ma - mb[jj]).squaredNorm() > r * r) continue;
             const auto& fv = T.edge_vert[sb.e0 + k];
             const Vec3 &b0 = b.v[fv[0]], &b1 = b.v[fv[1]];
             Vec3 cp = Vec3::Zero(), cq = Vec3::Zero();
@@ -259,8 +336,8 @@ std::size_t find_feature_pairs(const GrainView& a, const GrainView& b, double ma
     }
     if (st) {
         st->candidates += nva + nvb + nfa + nfb + nea + neb;
-        st->vf_plane += nva * nfb + nfa * nvb;
-        st->ee_sphere += nea * neb;
+        st->vf_box += vfp;
+        st->ee_box += eeb;
         st->vf_tests += vf;
         st->ee_tests += ee;
         st->pairs += count;

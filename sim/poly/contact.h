@@ -36,7 +36,7 @@ struct FeaturePair {
 };
 
 /// Stable 32-bit key of a feature pair for contact history: type (2 bits), fa and fb (15 bits
-/// each; shapes have at most 1024 features).
+/// each; shapes have at most 256 features).
 inline std::uint32_t feature_key(PairType t, std::uint16_t fa, std::uint16_t fb) {
     return (static_cast<std::uint32_t>(t) << 30) | (static_cast<std::uint32_t>(fa) << 15) | fb;
 }
@@ -50,8 +50,8 @@ struct NarrowStats {
     std::uint64_t sphere_culled = 0; ///< rejected by the bounding spheres of the grains
     std::uint64_t slab_culled = 0;   ///< rejected by the slab test along the centre line
     std::uint64_t candidates = 0;    ///< candidate features kept by the per-feature culls
-    std::uint64_t vf_plane = 0;      ///< vertex-face plane-distance checks (both ways)
-    std::uint64_t ee_sphere = 0;     ///< edge-edge bounding-sphere checks
+    std::uint64_t vf_box = 0;        ///< vertex-face pairs passing the box test (both ways)
+    std::uint64_t ee_box = 0;        ///< edge-edge pairs passing the box test
     std::uint64_t vf_tests = 0;      ///< exact vertex-face distance evaluations (both ways)
     std::uint64_t ee_tests = 0;      ///< exact edge-edge distance evaluations
     std::uint64_t pairs = 0;         ///< feature pairs reported
@@ -67,15 +67,24 @@ inline std::size_t max_feature_pairs(const ShapeRecord& a, const ShapeRecord& b)
 /// Writes min(count, cap) pairs to out in a fixed order (vertex-face by A vertex then B face,
 /// face-vertex by A face then B vertex, edge-edge by A edge then B edge) and returns the count,
 /// so count > cap means the buffer was too small. No allocation.
-/// Culling: bounding spheres of the grains; a slab along the centre line (a vertex of A further
-/// along x_A - x_B than B's support plus the reach cannot touch B); per-feature bounding spheres
-/// (vertex / face circumsphere / edge midpoint sphere against the other grain's core sphere);
-/// per pair the face plane distance and the face and edge spheres before the exact distance.
+/// Culling: bounding spheres of the grains; then, in a contact frame aligned with the centre
+/// line x_A - x_B, the boxes of the two cores (grown by the reach: a slab along the centre line
+/// and two across it) and of every vertex, edge and face (a feature whose box misses the other
+/// core's box by more than the reach cannot touch it), the vertex distance to the other core's
+/// bounding sphere, and per pair the feature boxes and the face plane distance before the exact
+/// distance. Boxes bound the features, so no pair within reach is ever culled.
 std::size_t find_feature_pairs(const GrainView& a, const GrainView& b, double margin,
                                FeaturePair* out, std::size_t cap, NarrowStats* stats = nullptr);
 
-/// Exact geometry of one listed feature pair (the per-step path after a list rebuild). Fills
-/// `out` (also when not touching) and returns dist < R_sA + R_sB.
+/// Exact geometry of one feature pair, touching or not: fills `out` and returns
+/// dist < R_sA + R_sB.
+bool feature_pair_geometry(const GrainView& a, const GrainView& b, PairType type, std::uint16_t fa,
+                           std::uint16_t fb, FeaturePair& out);
+
+/// The per-step path for a feature pair listed at a rebuild (find_feature_pairs with the skin
+/// as margin): returns whether it touches (dist < R_sA + R_sB) and fills `out` only then.
+/// Rejects by the face plane distance (vertex-face) or the edge midpoint spheres (edge-edge)
+/// before the exact distance, as MechSys checks its feature spheres before the distance.
 bool eval_feature_pair(const GrainView& a, const GrainView& b, PairType type, std::uint16_t fa,
                        std::uint16_t fb, FeaturePair& out);
 

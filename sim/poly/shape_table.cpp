@@ -13,7 +13,7 @@ std::uint32_t ShapeTable::add_body(const ConvexPolyhedron& p, double sphero_radi
                                    const Vec3& inertia_per_density) {
     if (p.num_vertices() > max_shape_features || p.num_edges() > max_shape_features ||
         p.num_faces() > max_shape_features)
-        throw std::invalid_argument("ShapeTable: shape has more than 1024 vertices/edges/faces");
+        throw std::invalid_argument("ShapeTable: shape has more than 256 vertices, edges or faces");
     if (!(sphero_radius >= 0)) throw std::invalid_argument("ShapeTable: sphero radius < 0");
     ShapeRecord r;
     r.v0 = static_cast<std::uint32_t>(vert.size());

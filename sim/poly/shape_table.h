@@ -16,9 +16,10 @@
 
 namespace pilelab::sim::poly {
 
-/// Most vertices, edges or faces one shape may have (feature ids are 16 bit; the narrow phase
-/// keeps per-call candidate lists of this size on the stack).
-inline constexpr std::size_t max_shape_features = 1024;
+/// Most vertices, edges or faces one shape may have (the narrow phase keeps per-call candidate
+/// lists and boxes of this size on the stack, about 60 kB; Voronoi cores have at most ~60
+/// vertices and ~90 edges).
+inline constexpr std::size_t max_shape_features = 256;
 
 /// One shape: offsets into the ShapeTable arrays plus its radii and mass properties.
 struct ShapeRecord {

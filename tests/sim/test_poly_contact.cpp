@@ -87,9 +87,11 @@ TEST_CASE("multiplicity: small cube face-on on a large one gives 4 vertex-face s
         CHECK((p.n - Vec3::UnitZ()).norm() < 1e-14); // from B (below) to A
         CHECK(p.c.z() == Approx(0.5 + gap / 2).epsilon(1e-14));
         // the listed pair evaluates to the same geometry
-        FeaturePair q;
+        FeaturePair q, r;
         CHECK(eval_feature_pair(A.view, B.view, p.type, p.fa, p.fb, q));
         CHECK((q.c - p.c).norm() < 1e-15);
+        CHECK(feature_pair_geometry(A.view, B.view, p.type, p.fa, p.fb, r));
+        CHECK(r.dist == q.dist);
     }
 }
 
@@ -218,6 +220,11 @@ TEST_CASE("culling loses no pair: Voronoi grains against brute-force enumeration
             const auto it = m.find(feature_key(p));
             REQUIRE(it != m.end());
             CHECK(std::abs(it->second->dist - p.dist) < 1e-15);
+            // the per-step path agrees: touching iff delta > 0, same geometry
+            FeaturePair e;
+            const bool touch = eval_feature_pair(A.view, B.view, p.type, p.fa, p.fb, e);
+            CHECK(touch == (p.delta > 0));
+            if (touch) CHECK((e.c - p.c).norm() == 0);
         }
         total += static_cast<int>(fast.size());
         touching += fast.empty() ? 0 : 1;
@@ -247,6 +254,24 @@ TEST_CASE("culling loses no pair: Voronoi grains against brute-force enumeration
     std::printf("culling check: %d grain pairs with feature pairs, %d feature pairs\n", touching,
                 total);
     CHECK(touching > 50);
+    // the engine-side cache gives the same world features as pose_features
+    std::vector<std::int32_t> shape(g.shape.begin(), g.shape.end());
+    shape[1] = -1; // a sphere in the mix has no features
+    WorldFeatures wf;
+    wf.assign(g.shapes, shape);
+    wf.update(g.x, g.q);
+    CHECK(wf.view(1).shape == nullptr);
+    for (std::size_t k : {std::size_t{0}, g.size() - 1}) {
+        const PosedGrain P(g.shapes, g.shape[k], g.x[k], g.q[k]);
+        const GrainView v = wf.view(k);
+        REQUIRE(v.shape == P.view.shape);
+        for (std::size_t i = 0; i < v.shape->nv; ++i) CHECK(v.v[i] == P.view.v[i]);
+        for (std::size_t f = 0; f < v.shape->nf; ++f) {
+            CHECK(v.n[f] == P.view.n[f]);
+            CHECK(v.h[f] == P.view.h[f]);
+            CHECK(v.fc[f] == P.view.fc[f]);
+        }
+    }
 }
 
 TEST_CASE("walls: a cube on the base plane and inside the cylinder", "[sim][poly]") {

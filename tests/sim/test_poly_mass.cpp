@@ -281,3 +281,19 @@ TEST_CASE("principal frame: right-handed axes, ascending moments, tensor reprodu
         CHECK(best < 1e-12);
     }
 }
+
+TEST_CASE("shape table: the cell mass model of a generic core is its planes moved out by R_s",
+          "[sim][poly]") {
+    ShapeTable t;
+    const double R = 0.05;
+    const ConvexPolyhedron core = make_box(Vec3(0.45, 0.45, 0.45)); // the cube of side 1 eroded
+    const PlacedShape cell = t.add(core, R, MassModel::cell);
+    CHECK(cell.mass.volume == Approx(1.0).epsilon(1e-12));
+    CHECK((cell.mass.inertia - Mat3::Identity() / 6.0).norm() < 1e-12);
+    CHECK(t[cell.id].volume == Approx(1.0).epsilon(1e-12));
+    const PlacedShape ex = t.add(core, R, MassModel::exact);
+    CHECK(t[ex.id].volume == Approx(steiner_volume(core, R)).epsilon(1e-14));
+    CHECK(t[ex.id].volume < t[cell.id].volume);
+    CHECK(t[ex.id].bound_radius == Approx(0.45 * std::sqrt(3.0) + R).epsilon(1e-14));
+    CHECK(t.size() == 2);
+}

@@ -146,17 +146,17 @@ inline std::vector<FeaturePair> brute_force_pairs(const GrainView& a, const Grai
     FeaturePair fp;
     for (std::uint16_t i = 0; i < a.shape->nv; ++i)
         for (std::uint16_t f = 0; f < b.shape->nf; ++f) {
-            eval_feature_pair(a, b, PairType::vertex_face, i, f, fp);
+            feature_pair_geometry(a, b, PairType::vertex_face, i, f, fp);
             if (fp.dist < reach) out.push_back(fp);
         }
     for (std::uint16_t f = 0; f < a.shape->nf; ++f)
         for (std::uint16_t j = 0; j < b.shape->nv; ++j) {
-            eval_feature_pair(a, b, PairType::face_vertex, f, j, fp);
+            feature_pair_geometry(a, b, PairType::face_vertex, f, j, fp);
             if (fp.dist < reach) out.push_back(fp);
         }
     for (std::uint16_t e = 0; e < a.shape->ne; ++e)
         for (std::uint16_t k = 0; k < b.shape->ne; ++k) {
-            eval_feature_pair(a, b, PairType::edge_edge, e, k, fp);
+            feature_pair_geometry(a, b, PairType::edge_edge, e, k, fp);
             if (fp.dist < reach) out.push_back(fp);
         }
     return out;
