@@ -5,6 +5,11 @@ pilelab_add_tests(test_sim
     test_energy.cpp
     test_impacts.cpp
     test_observables.cpp
+    test_poly_bench.cpp
+    test_poly_contact.cpp
+    test_poly_distance.cpp
+    test_poly_mass.cpp
+    test_poly_voronoi.cpp
     test_rest.cpp
     test_tangential.cpp
   LIBS pilelab_sim)
