@@ -1,7 +1,270 @@
 // SPDX-License-Identifier: MIT
-// pilelab bench (filled in below)
+// pilelab bench: particle-steps per second and contacts per second of column collapses, for
+// several column sizes and thread counts, with the time per stage and the growth of the cost
+// with N. Columns are poured once and cached as packing files (data/packing_file.h).
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include <omp.h>
+
 #include "apps/commands.h"
+#include "apps/config.h"
+#include "apps/json.h"
+#include "apps/terminal.h"
+#include "data/lammps_dump.h"
+#include "data/packing_file.h"
+#include "sim/scenario.h"
 
 namespace pilelab::apps {
-void add_bench_command(CLI::App&, Globals&) {}
+namespace fs = std::filesystem;
+
+namespace {
+
+struct BenchOptions {
+    std::string shape = "sphere";
+    std::vector<std::size_t> grains{5000, 20000, 80000};
+    std::vector<int> threads{1, 2};
+    double alpha = 2.0;
+    std::uint64_t steps = 2000, warmup = 500;
+    std::string cache, config;
+    bool json = false;
+};
+
+struct BenchResult {
+    std::string shape;
+    std::size_t grains = 0, fixed = 0;
+    int threads = 1;
+    std::uint64_t steps = 0;
+    double wall_s = 0, grain_steps_per_s = 0, contacts_per_s = 0, mean_contacts = 0;
+    sim::StageTimes stages;
+    std::uint64_t builds = 0;
+};
+
+std::string cache_dir(const std::string& given) {
+    if (!given.empty()) return given;
+    if (const char* x = std::getenv("XDG_CACHE_HOME")) return std::string(x) + "/pilelab";
+    if (const char* h = std::getenv("HOME")) return std::string(h) + "/.cache/pilelab";
+    return "bench-cache";
+}
+
+/// Settings of a sphere column of about `n` grains at aspect ratio `alpha` (d = 2 mm).
+sim::Settings sphere_column(std::size_t n, double alpha) {
+    sim::Settings s;
+    const double d = s.grains.diameter_m, p = s.grains.polydispersity;
+    const double v = sim::pi / 6 * d * d * d * (1 + p * p);
+    const double R = std::cbrt(static_cast<double>(n) * v / (0.57 * sim::pi * alpha));
+    s.column.radius_m = R;
+    s.column.height_m = alpha * R;
+    s.column.settle_speed_m_s = 3e-3; // a benchmark column needs to be still, not perfectly so
+    s.seed = 1;
+    return s;
+}
+
+/// The packing and scenario of one benchmark column (built and cached on first use).
+struct Column {
+    sim::Scenario sc;
+    sim::Packing pk;
+};
+
+Column sphere_bench_column(std::size_t n, double alpha, const std::string& dir, bool quiet) {
+    const sim::Settings s = sphere_column(n, alpha);
+    fs::create_directories(dir);
+    std::ostringstream name;
+    name << dir << "/bench_sphere_n" << n << "_a" << alpha << "_v1.h5";
+    Column c;
+    if (fs::exists(name.str())) {
+        c.pk = data::read_packing(name.str());
+    } else {
+        if (!quiet)
+            std::fprintf(stderr,
+                         "pilelab bench: pouring a column of ~%zu spheres (once; cached "
+                         "in %s)\n",
+                         n, name.str().c_str());
+        Progress prog(quiet);
+        sim::PrepControl ctl;
+        ctl.progress = [&](const sim::PrepProgress& p) { prog.fill(p); };
+        ctl.stop_requested = [] { return stop_requested(); };
+        const sim::Scenario sc0 = sim::resolve_scenario(s, sim::pour_stats(s));
+        sim::World w = sim::build_sphere_column(sc0, ctl, nullptr);
+        prog.done();
+        c.pk = data::packing_of(w);
+        c.pk.source = "pilelab bench: poured sphere column";
+        data::write_packing(name.str(), c.pk, {{"alpha", alpha}});
+    }
+    const double z_ref = sim::packing_z_ref(c.pk, 0.0);
+    c.sc = sim::resolve_scenario(s, sim::packing_stats(c.pk, z_ref));
+    return c;
+}
+
+Column config_column(const std::string& path) {
+    const Config cfg = load_config_file(path);
+    if (cfg.settings.column.packing != sim::PackingSource::file)
+        throw InputError("bench --config: the configuration must read a packing file "
+                         "(column.packing = \"file\")");
+    Column c;
+    const auto& col = cfg.settings.column;
+    c.pk = data::is_hdf5(col.file)
+               ? data::read_packing(col.file)
+               : data::read_lammps_dump(col.file, col.file_units, col.file_fixed_types);
+    const double z_ref = sim::packing_z_ref(c.pk, 0.0);
+    c.sc = sim::resolve_scenario(cfg.settings, sim::packing_stats(c.pk, z_ref));
+    return c;
+}
+
+BenchResult measure(const Column& c, int threads, std::uint64_t warmup, std::uint64_t steps,
+                    const std::string& shape) {
+    omp_set_num_threads(threads);
+    sim::World w = sim::make_world(c.sc, c.pk);
+    sim::release_tube(w, c.sc);
+    w.prime();
+    for (std::uint64_t k = 0; k < warmup; ++k) w.step();
+    w.reset_stage_times();
+    const std::uint64_t builds0 = w.neighbors().builds();
+    double contacts = 0;
+    std::uint64_t samples = 0;
+    const double t0 = omp_get_wtime();
+    for (std::uint64_t k = 0; k < steps; ++k) {
+        w.step();
+        if (k % 50 == 0) {
+            contacts += static_cast<double>(w.touching_pairs());
+            ++samples;
+        }
+    }
+    BenchResult r;
+    r.wall_s = omp_get_wtime() - t0;
+    r.shape = shape;
+    r.grains = w.particles().n_mobile;
+    r.fixed = w.particles().size() - r.grains;
+    r.threads = threads;
+    r.steps = steps;
+    r.grain_steps_per_s = static_cast<double>(r.grains) * static_cast<double>(steps) / r.wall_s;
+    r.mean_contacts = samples ? contacts / static_cast<double>(samples) : 0.0;
+    r.contacts_per_s = r.mean_contacts * static_cast<double>(steps) / r.wall_s;
+    r.stages = w.stage_times();
+    r.builds = w.neighbors().builds() - builds0;
+    return r;
+}
+
+/// Least-squares slope of log(wall per step) against log N.
+double growth_exponent(const std::vector<BenchResult>& rs, int threads) {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int n = 0;
+    for (const auto& r : rs) {
+        if (r.threads != threads) continue;
+        const double x = std::log(static_cast<double>(r.grains));
+        const double y = std::log(r.wall_s / static_cast<double>(r.steps));
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        sxy += x * y;
+        ++n;
+    }
+    if (n < 2) return std::nan("");
+    return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+std::string result_json(const BenchResult& r) {
+    Json j;
+    j.str("shape", r.shape);
+    j.num("grains", static_cast<double>(r.grains));
+    j.num("fixed", static_cast<double>(r.fixed));
+    j.num("threads", r.threads);
+    j.num("steps", static_cast<double>(r.steps));
+    j.num("wall_s", r.wall_s);
+    j.num("grain_steps_per_s", r.grain_steps_per_s);
+    j.num("contacts_per_s", r.contacts_per_s);
+    j.num("mean_contacts", r.mean_contacts);
+    j.num("neighbor_builds", static_cast<double>(r.builds));
+    Json st;
+    st.num("kick_drift_s", r.stages.kick_drift);
+    st.num("broad_phase_s", r.stages.broad_phase);
+    st.num("narrow_phase_s", r.stages.narrow_phase);
+    st.num("gather_s", r.stages.gather);
+    j.raw("stages", st.text());
+    return j.text();
+}
+
+int bench(const BenchOptions& o) {
+    install_stop_handlers();
+    std::vector<Column> columns;
+    if (!o.config.empty()) {
+        columns.push_back(config_column(o.config));
+    } else if (o.shape == "sphere") {
+        for (std::size_t n : o.grains)
+            columns.push_back(sphere_bench_column(n, o.alpha, cache_dir(o.cache), o.json));
+    } else {
+        throw InputError("bench --shape " + o.shape + ": unknown shape (sphere)");
+    }
+    std::vector<BenchResult> rs;
+    if (!o.json)
+        std::printf("%-8s %8s %7s %7s %6s %8s %14s %12s %8s   stage share: drift broad narrow "
+                    "gather\n",
+                    "shape", "grains", "fixed", "threads", "steps", "wall_s", "grain-steps/s",
+                    "contacts/s", "contacts");
+    for (const Column& c : columns)
+        for (int t : o.threads) {
+            if (stop_requested()) return 130;
+            BenchResult r = measure(c, t, o.warmup, o.steps, o.config.empty() ? o.shape : o.config);
+            rs.push_back(r);
+            if (!o.json) {
+                const double tot = std::max(r.stages.total(), 1e-12);
+                std::printf("%-8s %8zu %7zu %7d %6llu %8.2f %14.3e %12.3e %8.0f   %4.0f%% %4.0f%% "
+                            "%5.0f%% %5.0f%%\n",
+                            o.config.empty() ? o.shape.c_str() : "config", r.grains, r.fixed,
+                            r.threads, static_cast<unsigned long long>(r.steps), r.wall_s,
+                            r.grain_steps_per_s, r.contacts_per_s, r.mean_contacts,
+                            100 * r.stages.kick_drift / tot, 100 * r.stages.broad_phase / tot,
+                            100 * r.stages.narrow_phase / tot, 100 * r.stages.gather / tot);
+                std::fflush(stdout);
+            }
+        }
+    Json growth;
+    for (int t : o.threads) growth.num("threads_" + std::to_string(t), growth_exponent(rs, t));
+    if (o.json) {
+        std::string arr = "[";
+        for (std::size_t k = 0; k < rs.size(); ++k) arr += (k ? ", " : "") + result_json(rs[k]);
+        Json j;
+        j.raw("results", arr + "]");
+        j.raw("cost_exponent_vs_N", growth.text());
+        j.num("omp_max_threads", omp_get_num_procs());
+        std::cout << j.text() << "\n";
+    } else if (columns.size() > 1) {
+        std::printf("cost per step grows as N^b: ");
+        for (int t : o.threads) std::printf("b = %.3f (%d threads)  ", growth_exponent(rs, t), t);
+        std::printf("\n");
+    }
+    return 0;
+}
+
+} // namespace
+
+void add_bench_command(CLI::App& app, Globals& g) {
+    auto* b = app.add_subcommand(
+        "bench",
+        "Measure simulation speed: particle-steps/s and contacts/s of a column collapse right\n"
+        "after the release, for several sizes and thread counts, with the time per stage.\n"
+        "  pilelab bench                                 spheres, ~5k/20k/80k grains, 1 and 2 "
+        "threads\n"
+        "  pilelab bench --grains 20000 --threads 2 --json\n"
+        "  pilelab bench --config examples/peer_lammps_a2r.toml --steps 5000   a given packing\n"
+        "Columns are poured once and cached (--cache DIR, default ~/.cache/pilelab).");
+    auto o = std::make_shared<BenchOptions>();
+    b->add_option("--shape", o->shape, "grain shape: sphere")->capture_default_str();
+    b->add_option("--grains", o->grains, "approximate grain counts")->delimiter(',');
+    b->add_option("--threads", o->threads, "thread counts to measure")->delimiter(',');
+    b->add_option("--alpha", o->alpha, "aspect ratio H_i/R_i of the columns")
+        ->capture_default_str();
+    b->add_option("--steps", o->steps, "measured steps per case")->capture_default_str();
+    b->add_option("--warmup", o->warmup, "steps after the release before measuring")
+        ->capture_default_str();
+    b->add_option("--cache", o->cache, "folder for the poured columns");
+    b->add_option("--config", o->config, "measure the column of this configuration instead");
+    b->add_flag("--json", o->json, "print one JSON object");
+    b->callback([&g, o] { g.exit_code = bench(*o); });
+}
+
 } // namespace pilelab::apps

@@ -15,6 +15,7 @@
 #include "apps/json.h"
 #include "apps/terminal.h"
 #include "data/lammps_dump.h"
+#include "data/packing_file.h"
 #include "data/run_file.h"
 #include "data/version.h"
 #include "sim/run.h"
@@ -103,8 +104,15 @@ Prepared prepare(const Config& cfg, Progress& prog) {
         sim::Packing pk;
         data::DumpInfo info;
         try {
-            pk = data::read_lammps_dump(s.column.file, s.column.file_units,
-                                        s.column.file_fixed_types, &info);
+            if (data::is_hdf5(s.column.file)) {
+                pk = data::read_packing(s.column.file);
+                info.units = "si";
+                info.atoms = pk.x.size();
+                for (auto f : pk.fixed) info.fixed += f;
+            } else {
+                pk = data::read_lammps_dump(s.column.file, s.column.file_units,
+                                            s.column.file_fixed_types, &info);
+            }
         } catch (const std::runtime_error& e) {
             throw InputError(std::string("column.file: ") + e.what());
         }

@@ -3,6 +3,7 @@ find_package(ZLIB REQUIRED)
 add_library(pilelab_data STATIC
   h5.cpp
   lammps_dump.cpp
+  packing_file.cpp
   run_file.cpp
 )
 add_library(pilelab::data ALIAS pilelab_data)
