@@ -71,6 +71,8 @@ public:
     // Reverse rows: rev_pair[rev_begin[i] .. rev_begin[i+1]) are the pairs with second == i,
     // ordered by the id of their first particle.
     std::vector<std::uint32_t> rev_begin, rev_pair;
+    /// Position of pair k in rev_pair (rev_pair[rev_slot[k]] == k).
+    std::vector<std::uint32_t> rev_slot;
 
 private:
     void extract_history(const Particles& p);

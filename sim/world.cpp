@@ -62,6 +62,7 @@ void World::set_tube_lift(double rim0, double speed, double t_start) {
 void World::restore_contacts(const std::vector<PairHistory>& pairs, const StepStats& stats) {
     nl_.rebuild(p_, false);
     nl_.set_history(p_, pairs);
+    list_changed_ = true;
     stats_ = stats;
     rebuild_needed_ = false;
 }
@@ -119,6 +120,7 @@ void World::broad_phase() {
     const bool sort =
         sort_every_ > 0 && rebuilds_since_sort_ % static_cast<std::uint64_t>(sort_every_) == 0;
     nl_.rebuild(p_, sort);
+    list_changed_ = true;
     ++rebuilds_since_sort_;
     rebuild_needed_ = false;
 }
@@ -166,96 +168,140 @@ void World::gather() {
 template <DampingModel D, bool FullLever, bool Rolling>
 void World::narrow_phase_impl() {
     const std::size_t np = nl_.size();
-    pf_.resize(np);
-    pg_.resize(np);
-    ph_.resize(np);
-    std::uint8_t* active = nl_.active.data();
-    const double dt = c_.dt, kn = c_.kn, kt = c_.kt, zeta = c_.zeta;
-    const double gn = c_.gamma_n, gt = c_.gamma_t, mu_r = c_.mu_roll;
-    const FrictionTable& ftab = c_.friction;
+    const std::size_t n_all = p_.size();
     const std::size_t n_mobile = p_.n_mobile;
-    const std::uint32_t* first = nl_.first.data();
+    const std::uint32_t* row_begin = nl_.row_begin.data();
     const std::uint32_t* second = nl_.second.data();
+    const std::uint32_t* rev_slot = nl_.rev_slot.data();
+    const double* r = p_.r.data();
+    if (list_changed_) { // a new pair list: constants per pair, empty slots
+        pair_const_.resize(np);
+        rf_.assign(np, Vec3::Zero());
+        rt_.assign(np, Vec3::Zero());
+        row_f_.resize(n_mobile);
+        row_t_.resize(n_mobile);
+        const double* inv_mc = p_.inv_m_contact.data();
+        const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(n_all);
+#pragma omp parallel for schedule(static)
+        for (std::ptrdiff_t a = 0; a < na; ++a)
+            for (std::uint32_t k = row_begin[a]; k < row_begin[a + 1]; ++k) {
+                const std::uint32_t j = second[k];
+                PairConst& pc = pair_const_[k];
+                pc.m_eff = 1.0 / (inv_mc[a] + inv_mc[j]);
+                pc.c_n = D == DampingModel::restitution
+                             ? damping_coefficient_restitution(c_.kn, pc.m_eff, c_.zeta)
+                             : pc.m_eff * c_.gamma_n;
+                pc.c_t = pc.m_eff * c_.gamma_t;
+                pc.mu = pair_friction(c_.friction, p_, static_cast<std::uint32_t>(a), j);
+            }
+        list_changed_ = false;
+    }
+    std::uint8_t* active = nl_.active.data();
+    const double dt = c_.dt, kn = c_.kn, kt = c_.kt, mu_r = c_.mu_roll;
     Vec3* xi = nl_.xi.data();
     Vec3* mr = nl_.mr.data();
     double* fprev = nl_.fn.data();
+    const PairConst* pcs = pair_const_.data();
     const Vec3* x = p_.x.data();
     const Vec3* v = p_.v.data();
     const Vec3* w = p_.w.data();
     const Vec3* f = p_.f.data();
-    const double* r = p_.r.data();
     const double* inv_m = p_.inv_m.data();
-    const double* inv_mc = p_.inv_m_contact.data();
+    Vec3* rf = rf_.data();
+    Vec3* rt = rt_.data();
     // restitution model: pairs approaching within this gap may touch during the step's window
     const double margin = D == DampingModel::restitution ? 1.05 * vmax_ * dt : 0.0;
     double max_ov = 0, max_wall_ov = 0;
-    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(np);
+    const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(n_all);
 
-#pragma omp parallel for schedule(static) reduction(max : max_ov, max_wall_ov)
-    for (std::ptrdiff_t k = 0; k < n; ++k) {
-        const std::uint32_t i = first[k], j = second[k];
-        const Vec3 d = x[i] - x[j];
-        const double rsq = d.squaredNorm();
-        const double rs = r[i] + r[j];
-        const double reach = rs + margin;
-        auto none = [&] { // no force: clear the history (once) and skip the pair in gather
-            if (active[k]) {
-                xi[k].setZero();
-                if constexpr (Rolling) mr[k].setZero();
-                fprev[k] = 0.0;
-                active[k] = 0;
-            }
-        };
-        if (rsq >= reach * reach) {
-            none();
-            continue;
-        }
-        const double dist = std::sqrt(rsq);
-        const Vec3 nrm = d / dist;
-        const double delta = rs - dist;
-        const double dpos = delta > 0 ? delta : 0.0;
-        const double ai = FullLever ? r[i] : r[i] - 0.5 * dpos;
-        const double aj = FullLever ? r[j] : r[j] - 0.5 * dpos;
-        const Vec3 vrel = v[i] - v[j] + nrm.cross(ai * w[i] + aj * w[j]);
-        const double vn = vrel.dot(nrm);
-        const Vec3 vt = vrel - vn * nrm;
-        const double m_eff = 1.0 / (inv_mc[i] + inv_mc[j]);
-        const double mu = pair_friction(ftab, p_, i, j);
-        double fn;
-        Vec3 ft;
-        if constexpr (D == DampingModel::restitution) {
-            const double c_n = damping_coefficient_restitution(kn, m_eff, zeta);
-            const double a_n = (inv_m[i] * f[i] - inv_m[j] * f[j]).dot(nrm);
-            const double v_est = dashpot_velocity(vn, a_n, kn, delta, fprev[k], c_n, m_eff, dt);
-            const WindowForce wf = normal_force_window(kn, c_n, delta, v_est, dt);
-            if (wf.contact_time <= 0) {
+    // Rows: grain a and its partners of larger id. The share of grain a is summed here (in
+    // partner-id order); the partner's share goes to its slot in the partner's reverse row, so
+    // gather reads each grain's contacts contiguously.
+#pragma omp parallel for schedule(dynamic, 256) reduction(max : max_ov, max_wall_ov)
+    for (std::ptrdiff_t a = 0; a < na; ++a) {
+        Vec3 acc_f = Vec3::Zero(), acc_t = Vec3::Zero();
+        const Vec3 xa = x[a], va = v[a], wa = w[a];
+        const double ra = r[a];
+        const bool a_fixed = static_cast<std::size_t>(a) >= n_mobile;
+        for (std::uint32_t k = row_begin[a]; k < row_begin[a + 1]; ++k) {
+            const std::uint32_t j = second[k];
+            const Vec3 d = xa - x[j];
+            const double rsq = d.squaredNorm();
+            const double rs = ra + r[j];
+            const double reach = rs + margin;
+            auto none = [&] { // no force: clear the history and the slot (once)
+                if (active[k]) {
+                    xi[k].setZero();
+                    if constexpr (Rolling) mr[k].setZero();
+                    fprev[k] = 0.0;
+                    rf[rev_slot[k]].setZero();
+                    rt[rev_slot[k]].setZero();
+                    active[k] = 0;
+                }
+            };
+            if (rsq >= reach * reach) {
                 none();
                 continue;
             }
-            fn = wf.fn;
-            ft = tangential_force_spec(xi[k], nrm, vt, wf.contact_time, kt, mu * std::abs(fn));
-        } else {
-            if (delta <= 0) {
-                none();
-                continue;
+            const PairConst& pc = pcs[k];
+            const double dist = std::sqrt(rsq);
+            const Vec3 nrm = d * (1.0 / dist);
+            const double delta = rs - dist;
+            const double dpos = delta > 0 ? delta : 0.0;
+            const double ai = FullLever ? ra : ra - 0.5 * dpos;
+            const double aj = FullLever ? r[j] : r[j] - 0.5 * dpos;
+            const Vec3 vrel = va - v[j] + nrm.cross(ai * wa + aj * w[j]);
+            const double vn = vrel.dot(nrm);
+            const Vec3 vt = vrel - vn * nrm;
+            double fn;
+            Vec3 ft;
+            if constexpr (D == DampingModel::restitution) {
+                const double a_n = (inv_m[a] * f[a] - inv_m[j] * f[j]).dot(nrm);
+                const double v_est =
+                    dashpot_velocity(vn, a_n, kn, delta, fprev[k], pc.c_n, pc.m_eff, dt);
+                const WindowForce wf = normal_force_window(kn, pc.c_n, delta, v_est, dt);
+                if (wf.contact_time <= 0) {
+                    none();
+                    continue;
+                }
+                fn = wf.fn;
+                ft = tangential_force_spec(xi[k], nrm, vt, wf.contact_time, kt,
+                                           pc.mu * std::abs(fn));
+            } else {
+                if (delta <= 0) {
+                    none();
+                    continue;
+                }
+                fn = normal_force(kn, delta, pc.c_n, vn);
+                ft = tangential_force_gamma(xi[k], nrm, vt, dt, kt, pc.c_t, pc.mu * std::abs(fn));
             }
-            fn = normal_force(kn, delta, m_eff * gn, vn);
-            ft = tangential_force_gamma(xi[k], nrm, vt, dt, kt, m_eff * gt, mu * std::abs(fn));
+            fprev[k] = fn;
+            // force on a; torques (c - x_a) x F = a_a g and (c - x_j) x (-F) = a_j g with
+            // g = -(n x F_t), plus the rolling torque
+            const Vec3 F = fn * nrm + ft;
+            const Vec3 g = -nrm.cross(ft);
+            Vec3 ta = ai * g, tj = aj * g;
+            if constexpr (Rolling) {
+                const double r_eff = ra * r[j] / rs;
+                rolling_torque(mr[k], nrm, wa - w[j], dt, kn, mu_r, r_eff, std::abs(fn));
+                ta += mr[k];
+                tj -= mr[k];
+            }
+            acc_f += F;
+            acc_t += ta;
+            const std::uint32_t s = rev_slot[k];
+            rf[s] = F;
+            rt[s] = tj;
+            active[k] = delta > 0 ? 2 : 1;
+            if (a_fixed || j >= n_mobile)
+                max_wall_ov = std::max(max_wall_ov, dpos);
+            else
+                max_ov = std::max(max_ov, dpos);
         }
-        fprev[k] = fn;
-        // torques: (c - x_i) x F = a_i g and (c - x_j) x (-F) = a_j g with g = -(n x F_t)
-        if constexpr (Rolling) {
-            const double r_eff = r[i] * r[j] / rs;
-            rolling_torque(mr[k], nrm, w[i] - w[j], dt, kn, mu_r, r_eff, std::abs(fn));
+        if (!a_fixed) {
+            row_f_[static_cast<std::size_t>(a)] = acc_f;
+            row_t_[static_cast<std::size_t>(a)] = acc_t;
         }
-        pf_[k] = fn * nrm + ft;
-        pg_[k] = -nrm.cross(ft);
-        ph_[k] = 0.5 * dpos;
-        active[k] = delta > 0 ? 2 : 1;
-        if (j >= n_mobile || i >= n_mobile)
-            max_wall_ov = std::max(max_wall_ov, dpos);
-        else
-            max_ov = std::max(max_ov, dpos);
     }
     stats_.max_overlap = std::max(stats_.max_overlap, max_ov);
     stats_.max_wall_overlap = std::max(stats_.max_wall_overlap, max_wall_ov);
@@ -268,11 +314,7 @@ void World::gather_impl() {
     const FrictionTable& ftab = c_.friction;
     const double plane = base_z_;
     const Tube tube = tube_;
-    const std::uint32_t* row_begin = nl_.row_begin.data();
     const std::uint32_t* rev_begin = nl_.rev_begin.data();
-    const std::uint32_t* rev_pair = nl_.rev_pair.data();
-    const std::uint8_t* active = nl_.active.data();
-    const Vec3* mr_pair = nl_.mr.data();
     const double margin = D == DampingModel::restitution ? 1.05 * vmax_ * 0.5 * dt : 0.0;
     const double h = 0.5 * dt;
     const bool kick = !priming_;
@@ -328,20 +370,12 @@ void World::gather_impl() {
     for (std::ptrdiff_t i = 0; i < n; ++i) {
         Vec3 f = Vec3::Zero(), t = Vec3::Zero();
         // pairs in which i is second (partners with smaller ids), then first: id order
-        const double r_own = p_.r[i];
         for (std::uint32_t s = rev_begin[i]; s < rev_begin[i + 1]; ++s) {
-            const std::uint32_t k = rev_pair[s];
-            if (!active[k]) continue;
-            f -= pf_[k];
-            t += (FullLever ? r_own : r_own - ph_[k]) * pg_[k];
-            if constexpr (Rolling) t -= mr_pair[k];
+            f -= rf_[s];
+            t += rt_[s];
         }
-        for (std::uint32_t k = row_begin[i]; k < row_begin[i + 1]; ++k) {
-            if (!active[k]) continue;
-            f += pf_[k];
-            t += (FullLever ? r_own : r_own - ph_[k]) * pg_[k];
-            if constexpr (Rolling) t += mr_pair[k];
-        }
+        f += row_f_[static_cast<std::size_t>(i)];
+        t += row_t_[static_cast<std::size_t>(i)];
         const Vec3& x = p_.x[i];
         const Vec3 f_old = p_.f[i];
         const double ri = p_.r[i];
@@ -482,6 +516,7 @@ void World::remove_mobile(const std::vector<char>& drop) {
     nl_.configure(skin, gap);
     nl_.rebuild(p_, false);
     nl_.set_history(p_, kept);
+    list_changed_ = true;
     rebuild_needed_ = false;
 }
 

@@ -134,10 +134,19 @@ private:
     bool priming_ = false; ///< gather without the half kick
 
     // per-pair results of narrow_phase (force on first, torque on first and second)
-    // per-pair results of narrow_phase, valid where neighbors().active[k] != 0: the force on
-    // the first grain, g = -(n x F_t) (torque per unit lever arm) and half the overlap
-    std::vector<Vec3> pf_, pg_;
-    std::vector<double> ph_;
+    // Results of narrow_phase. rf_/rt_ (indexed like NeighborList::rev_pair, zero for pairs
+    // without force): the force on the first grain of the pair and the torque on the second;
+    // row_f_/row_t_: each mobile grain's share as first grain, summed over its row.
+    std::vector<Vec3> rf_, rt_, row_f_, row_t_;
+    /// Per-pair constants, computed when the list changes.
+    struct PairConst {
+        double m_eff; ///< reduced mass as contacts see it (kg)
+        double c_n;   ///< normal damping coefficient (kg/s)
+        double c_t;   ///< tangential damping coefficient, gamma model (kg/s)
+        double mu;    ///< friction (-)
+    };
+    std::vector<PairConst> pair_const_;
+    bool list_changed_ = true;
     StepStats stats_;
     StageTimes times_;
 
