@@ -11,5 +11,6 @@ pilelab_add_tests(test_sim
     test_poly_mass.cpp
     test_poly_voronoi.cpp
     test_rest.cpp
+    test_rolling_tube.cpp
     test_tangential.cpp
   LIBS pilelab_sim)
