@@ -104,6 +104,33 @@ RunState begin_run(const World& w, const Scenario& sc) {
     return st;
 }
 
+RunResult run_column(const Settings& s, const Packing* given, const RunControl& ctl,
+                     RunSink* sink, RunStatus* status) {
+    Scenario sc;
+    World w;
+    PrepControl prep;
+    prep.stop_requested = ctl.stop_requested;
+    if (s.column.packing == PackingSource::file) {
+        if (!given)
+            throw SettingsError("column.file", "run_column needs the packing read by the caller");
+        const double z_ref = packing_z_ref(*given, 0.0);
+        sc = resolve_scenario(s, packing_stats(*given, z_ref));
+        w = make_world(sc, *given);
+    } else if (s.column.packing == PackingSource::pour) {
+        sc = resolve_scenario(s, pour_stats(s));
+        w = build_sphere_column(sc, prep, nullptr);
+    } else {
+        throw SettingsError("column.packing", "run_column: Voronoi columns are not available yet");
+    }
+    release_tube(w, sc);
+    RunState st = begin_run(w, sc);
+    RunSink none;
+    RunResult r;
+    const RunStatus rs = run_collapse(w, sc, st, ctl, sink ? *sink : none, &r);
+    if (status) *status = rs;
+    return r;
+}
+
 double front_halt_time(const std::vector<Observation>& series, double tol) {
     if (series.empty()) return std::numeric_limits<double>::quiet_NaN();
     const double fin = series.back().r_front;

@@ -126,6 +126,13 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& state, const RunC
 /// Fresh driver state for a world at the release (t = 0).
 RunState begin_run(const World& w, const Scenario& sc);
 
+/// One column from settings to results, no files: builds the column (pour, or `given` packing
+/// when column.packing = file; the caller reads files), releases the tube and runs the collapse.
+/// `sink` may be null. Throws SettingsError for bad settings and Interrupted if stopped while
+/// filling; a stop during the collapse returns with RunStatus::interrupted in `status`.
+RunResult run_column(const Settings& s, const Packing* given = nullptr, const RunControl& ctl = {},
+                     RunSink* sink = nullptr, RunStatus* status = nullptr);
+
 /// Front halt time: first sample after which r_front stays within tol of its final value.
 double front_halt_time(const std::vector<Observation>& series, double tol);
 

@@ -62,3 +62,21 @@ TEST_CASE("a collapse is bitwise identical on 1 and 2 threads", "[sim][determini
     }
     CHECK(a.obs.back().ke_mean > 0); // it moved
 }
+
+TEST_CASE("run_column runs a column from settings alone", "[sim][run]") {
+    sim::Settings s;
+    s.column.radius_m = 0.005;
+    s.column.height_m = 0.006;
+    s.base.half_width_m = 0.013;
+    s.time.t_end_s = 0.4;
+    s.seed = 2;
+    sim::RunStatus st = sim::RunStatus::interrupted;
+    const sim::RunResult r = sim::run_column(s, nullptr, {}, nullptr, &st);
+    CHECK(st == sim::RunStatus::finished);
+    CHECK(r.n_grains > 50);
+    CHECK(r.R_inf > s.column.radius_m);
+    CHECK(r.halted);
+    CHECK(r.H_inf < r.H_i);
+    s.column.packing = sim::PackingSource::file;
+    CHECK_THROWS_AS(sim::run_column(s), sim::SettingsError);
+}

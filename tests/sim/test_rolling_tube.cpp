@@ -4,8 +4,9 @@
 
 #include <catch2/catch.hpp>
 
-#include "fixtures.h"
 #include "sim/scenario.h"
+
+#include "fixtures.h"
 
 using namespace pilelab;
 using pilelab::sim::Vec3;
