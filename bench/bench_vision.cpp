@@ -1,0 +1,289 @@
+// SPDX-License-Identifier: MIT
+// bench_vision: the numbers vision/README.md reports.
+//   bench_vision timing [--mpx 12] [--repeat 5]   one core (cv::setNumThreads(1)): measure-pile
+//                                                  on a synthetic 12-MP photo, warm, with and
+//                                                  without imread
+//   bench_vision accuracy [--cases N] [--method otsu|flat|lda|all]
+//                                                  R_inf and r_k errors on generated photos
+//   bench_vision tilt [--cases N]                  theta_s errors on generated tilt videos
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "vision/pile.h"
+#include "vision/synth.h"
+#include "vision/tilt.h"
+
+namespace pv = pilelab::vision;
+namespace ps = pilelab::vision::synth;
+
+namespace {
+
+double now_s() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+}
+
+const char* arg(int argc, char** argv, const char* name, const char* def) {
+    for (int i = 2; i + 1 < argc; ++i)
+        if (std::string(argv[i]) == name) return argv[i + 1];
+    return def;
+}
+
+/// The generated set: a spread of grains, tables, light, shadows and camera angles.
+ps::PileScene scene_for(int i) {
+    ps::PileScene s;
+    const ps::Background bg[] = {ps::Background::paper, ps::Background::card, ps::Background::wood,
+                                 ps::Background::cloth};
+    const ps::Grain gr[] = {ps::Grain::sand, ps::Grain::glass, ps::Grain::mixture};
+    s.background = bg[i % 4];
+    s.grain = gr[(i / 4) % 3];
+    if (s.background == ps::Background::paper && s.grain == ps::Grain::glass)
+        s.grain = ps::Grain::mixture;
+    const cv::Scalar cards[] = {{150, 95, 45}, {70, 140, 60}, {60, 60, 170}};
+    s.card_bgr = cards[i % 3];
+    s.tilt_deg = (i % 3) * 12.0;
+    s.azimuth_deg = 37.0 * i;
+    s.roll_deg = (i % 5) * 4.0 - 8;
+    s.extra_shadow = (i % 4 == 1) ? 0.35 : 0.0;
+    s.shadow = 0.2 + 0.1 * (i % 3);
+    s.light_azimuth_deg = 50.0 * i;
+    s.deposit_offset_mm = {6.0 * std::cos(i * 1.3), 6.0 * std::sin(i * 1.3)};
+    s.R_mean_mm = 55 + 4 * (i % 5);
+    s.target = (i % 6 == 5) ? ps::Target::checkerboard : ps::Target::marker;
+    return s;
+}
+
+pv::PileSettings settings_for(const ps::PileScene& sc) {
+    pv::PileSettings s;
+    if (sc.target == ps::Target::marker) {
+        s.scale.kind = pv::ScaleSpec::Kind::marker;
+        s.scale.marker_id = sc.marker_id;
+        s.scale.marker_mm = sc.marker_mm;
+    } else {
+        s.scale.kind = pv::ScaleSpec::Kind::checkerboard;
+        s.scale.board_cols = sc.board_cols;
+        s.scale.board_rows = sc.board_rows;
+        s.scale.square_mm = sc.square_mm;
+    }
+    s.R_i_mm = sc.R_i_mm;
+    s.H_i_mm = 50;
+    if (const char* v = std::getenv("PL_VIEWRES")) s.view_px_per_mm = std::atof(v);
+    return s;
+}
+
+int accuracy(int argc, char** argv) {
+    const int n = std::atoi(arg(argc, argv, "--cases", "24"));
+    const std::string which = arg(argc, argv, "--method", "all");
+    std::vector<pv::SegmentMethod> methods;
+    for (auto m : {pv::SegmentMethod::otsu, pv::SegmentMethod::flat, pv::SegmentMethod::lda})
+        if (which == "all" || which == pv::to_string(m)) methods.push_back(m);
+    const int first = std::atoi(arg(argc, argv, "--first", "0"));
+    std::printf("case  background grain    tilt shadow |");
+    for (auto m : methods) std::printf(" %-6s dR%%   max|dr| |", pv::to_string(m).c_str());
+    std::printf("\n");
+    std::vector<int> pass(methods.size(), 0);
+    std::vector<double> worst_R(methods.size(), 0), worst_r(methods.size(), 0);
+    const char* bgn[] = {"paper", "card", "wood", "cloth"};
+    const char* grn[] = {"sand", "glass", "mixture"};
+    for (int i = first; i < first + n; ++i) {
+        const ps::PileScene sc = scene_for(i);
+        std::mt19937_64 rng(1000 + static_cast<unsigned>(i));
+        const ps::SynthPile sp = ps::make_pile_photo(sc, rng);
+        const pv::Photo ph = pv::make_photo(sp.photo, "case" + std::to_string(i));
+        std::printf("%4d  %-10s %-8s %4.0f %5.2f%s |", i, bgn[static_cast<int>(sc.background)],
+                    grn[static_cast<int>(sc.grain)], sc.tilt_deg, sc.shadow,
+                    sc.extra_shadow > 0 ? "+" : " ");
+        for (std::size_t j = 0; j < methods.size(); ++j) {
+            pv::PileSettings s = settings_for(sc);
+            s.segment.method = methods[j];
+            s.center_px = sp.truth.center_px;
+            if (std::getenv("PL_TRUTHSCALE")) {
+                s.scale = pv::ScaleSpec{};
+                s.scale.kind = pv::ScaleSpec::Kind::px_per_mm;
+                s.scale.px_per_mm = sp.truth.px_per_mm;
+            }
+            try {
+                const pv::PileMeasurement m = pv::measure_pile(ph, s);
+                double mx = 0;
+                for (std::size_t k = 0; k < 8; ++k)
+                    mx = std::max(mx, std::abs(m.radii_mm[k] - sp.truth.radii_mm[k]));
+                const double dR = 100 * (m.R_inf_mm / sp.truth.R_inf_mm - 1);
+                const bool ok = std::abs(dR) <= 1.0 && mx <= 1.5;
+                pass[j] += ok;
+                worst_R[j] = std::max(worst_R[j], std::abs(dR));
+                worst_r[j] = std::max(worst_r[j], mx);
+                std::printf(" %+7.2f %7.2f %s |", dR, mx, ok ? "ok  " : "FAIL");
+                const std::string save = arg(argc, argv, "--save", "");
+                if (!save.empty()) {
+                    cv::Mat a = pv::annotate(ph, m);
+                    for (std::size_t k = 0; k < 8; ++k)
+                        std::fprintf(stderr, "  r%zu %.2f truth %.2f err %+.2f\n", k, m.radii_mm[k],
+                                     sp.truth.radii_mm[k], m.radii_mm[k] - sp.truth.radii_mm[k]);
+                    std::fprintf(stderr, "  %s, px/mm %.4f truth %.4f (%+.2f %%)\n",
+                                 m.segmentation.c_str(), m.px_per_mm, sp.truth.px_per_mm,
+                                 100 * (m.px_per_mm / sp.truth.px_per_mm - 1));
+                    std::size_t kw = 0;
+                    for (std::size_t k = 0; k < 8; ++k)
+                        if (std::abs(m.radii_mm[k] - sp.truth.radii_mm[k]) >
+                            std::abs(m.radii_mm[kw] - sp.truth.radii_mm[kw]))
+                            kw = k;
+                    const cv::Point2d e = m.ray_end_px[kw];
+                    const cv::Point2d te =
+                        m.center_px + (e - m.center_px) * (sp.truth.radii_mm[kw] / m.radii_mm[kw]);
+                    cv::Rect box(static_cast<int>(e.x) - 60, static_cast<int>(e.y) - 60, 120, 120);
+                    box &= cv::Rect(0, 0, sp.photo.cols, sp.photo.rows);
+                    cv::Mat crop = sp.photo(box).clone(), big;
+                    cv::resize(crop, big, cv::Size(), 4, 4, cv::INTER_NEAREST);
+                    cv::circle(big, (te - cv::Point2d(box.tl())) * 4, 5, cv::Scalar(255, 255, 255),
+                               2);
+                    cv::circle(big, (e - cv::Point2d(box.tl())) * 4, 5, cv::Scalar(0, 0, 255), 2);
+                    cv::line(big, (m.center_px - cv::Point2d(box.tl())) * 4,
+                             (e - cv::Point2d(box.tl())) * 4, cv::Scalar(0, 255, 255), 1);
+                    cv::imwrite(save + "/case" + std::to_string(i) + "_crop.png", big);
+                    cv::imwrite(save + "/case" + std::to_string(i) + "_" +
+                                    pv::to_string(methods[j]) + ".png",
+                                a);
+                }
+            } catch (const std::exception& e) {
+                worst_R[j] = worst_r[j] = INFINITY;
+                std::printf(" %-20s |", "error");
+                std::fprintf(stderr, "case %d %s: %s\n", i, pv::to_string(methods[j]).c_str(),
+                             e.what());
+            }
+        }
+        std::printf("\n");
+        std::fflush(stdout);
+    }
+    for (std::size_t j = 0; j < methods.size(); ++j)
+        std::printf("%-5s: %d/%d within (|dR| <= 1 %%, max|dr| <= 1.5 mm); worst |dR| %.2f %%, "
+                    "worst |dr| %.2f mm\n",
+                    pv::to_string(methods[j]).c_str(), pass[j], n, worst_R[j], worst_r[j]);
+    return 0;
+}
+
+int timing(int argc, char** argv) {
+    cv::setNumThreads(1);
+    const double mpx = std::atof(arg(argc, argv, "--mpx", "12"));
+    const int repeat = std::atoi(arg(argc, argv, "--repeat", "5"));
+    ps::PileScene sc;
+    const double aspect = 4.0 / 3.0;
+    const int h = static_cast<int>(std::sqrt(mpx * 1e6 / aspect));
+    sc.image_size = cv::Size(static_cast<int>(h * aspect), h);
+    sc.px_per_mm = sc.image_size.width / 320.0; // a 320 mm wide field
+    sc.grain_mm = 2.0;
+    sc.tilt_deg = 15;
+    sc.target_center_mm = {-110, -80};
+    sc.marker_mm = 40;
+    std::mt19937_64 rng(7);
+    std::printf("generating a %dx%d photo (%.1f MP, %.1f px/mm) ...\n", sc.image_size.width,
+                sc.image_size.height, sc.image_size.area() / 1e6, sc.px_per_mm);
+    const ps::SynthPile sp = ps::make_pile_photo(sc, rng);
+    const std::string path =
+        (std::filesystem::temp_directory_path() / "pilelab_bench_12mp.jpg").string();
+    cv::imwrite(path, sp.photo, {cv::IMWRITE_JPEG_QUALITY, 92});
+    pv::PileSettings s = settings_for(sc);
+    s.center_px = sp.truth.center_px;
+    std::vector<double> t_measure, t_total;
+    pv::PileMeasurement m;
+    for (int r = 0; r < repeat + 1; ++r) { // the first run warms caches and is dropped
+        const double t0 = now_s();
+        const pv::Photo ph = pv::load_photo(path);
+        const double t1 = now_s();
+        m = pv::measure_pile(ph, s);
+        const double t2 = now_s();
+        if (r > 0) {
+            t_measure.push_back(t2 - t1);
+            t_total.push_back(t2 - t0);
+        }
+    }
+    // the working copy is part of the measurement: time make_photo + measure on a decoded image
+    std::vector<double> t_nodecode;
+    for (int r = 0; r < repeat; ++r) {
+        const double t0 = now_s();
+        const pv::Photo ph = pv::make_photo(sp.photo, "mem");
+        m = pv::measure_pile(ph, s);
+        t_nodecode.push_back(now_s() - t0);
+    }
+    auto med = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v[v.size() / 2];
+    };
+    std::printf("one thread, median of %d warm runs:\n", repeat);
+    std::printf("  measure (working copy + marker + top view + segmentation + rays), decoded image "
+                "in memory: %.0f ms\n",
+                1000 * med(t_nodecode));
+    std::printf("  load_photo (imread JPEG + working copy) + measure:                              "
+                "    %.0f ms\n",
+                1000 * med(t_total));
+    std::printf("  of which measure after load_photo:                                              "
+                "    %.0f ms\n",
+                1000 * med(t_measure));
+    double mx = 0;
+    for (std::size_t k = 0; k < 8; ++k)
+        mx = std::max(mx, std::abs(m.radii_mm[k] - sp.truth.radii_mm[k]));
+    std::printf("  result: R_inf %.2f mm (truth %.2f), max |r_k error| %.2f mm, %s\n", m.R_inf_mm,
+                sp.truth.R_inf_mm, mx, m.segmentation.c_str());
+    std::filesystem::remove(path);
+    return 0;
+}
+
+int tilt(int argc, char** argv) {
+    const int n = std::atoi(arg(argc, argv, "--cases", "10"));
+    double worst = 0, worst_thr = 0;
+    std::printf("case theta_s  rate/frame  measured  error   threshold(upper bound)\n");
+    for (int i = 0; i < n; ++i) {
+        ps::TiltScene sc;
+        sc.theta_s_deg = 18 + 2.3 * i;
+        sc.rate_deg_per_frame = 0.2 + 0.05 * (i % 5);
+        sc.theta0_deg = sc.theta_s_deg - sc.rate_deg_per_frame * (25 + 3 * (i % 4));
+        sc.mu_k_ratio = 0.7 + 0.05 * (i % 4);
+        std::mt19937_64 rng(500 + static_cast<unsigned>(i));
+        const ps::SynthTilt v = ps::make_tilt_video(sc, rng);
+        const std::string path = (std::filesystem::temp_directory_path() /
+                                  ("pilelab_bench_tilt" + std::to_string(i) + ".avi"))
+                                     .string();
+        ps::write_mjpg(v.frames, path, sc.fps);
+        try {
+            const pv::TiltTrial t = pv::analyse_tilt(path, pv::TiltSettings{});
+            const double e = t.theta_s_deg - sc.theta_s_deg;
+            worst = std::max(worst, std::abs(e));
+            worst_thr = std::max(worst_thr, t.theta_threshold_deg - sc.theta_s_deg);
+            std::printf("%4d %7.2f %8.2f %10.2f %+7.2f %10.2f\n", i, sc.theta_s_deg,
+                        sc.rate_deg_per_frame, t.theta_s_deg, e, t.theta_threshold_deg);
+        } catch (const std::exception& e) {
+            worst = INFINITY;
+            std::printf("%4d error: %s\n", i, e.what());
+        }
+        std::filesystem::remove(path);
+    }
+    std::printf("worst |theta_s error| %.2f deg; threshold lags by up to %.2f deg\n", worst,
+                worst_thr);
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    const std::string mode = argc > 1 ? argv[1] : "";
+    try {
+        if (mode == "timing") return timing(argc, argv);
+        if (mode == "accuracy") return accuracy(argc, argv);
+        if (mode == "tilt") return tilt(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench_vision: %s\n", e.what());
+        return 1;
+    }
+    std::fprintf(stderr,
+                 "usage: bench_vision timing|accuracy|tilt [options] (see the source header)\n");
+    return 2;
+}

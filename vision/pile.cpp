@@ -1,0 +1,428 @@
+// SPDX-License-Identifier: MIT
+// Pile radius from a photo (see pile.h).
+#include "vision/pile.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+#include <opencv2/imgproc.hpp>
+
+#include "vision/sidecar.h"
+
+namespace pilelab::vision {
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+
+std::string fmt(const char* f, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+std::string pt(cv::Point2d p) {
+    return std::string("(") + fmt("%.1f", p.x) + ", " + fmt("%.1f", p.y) + ")";
+}
+
+/// The photo's outline on the plane (mm); throws when the horizon is inside the photo.
+std::vector<cv::Point2d> footprint_mm(const Photo& photo, const PlaneMap& map) {
+    const double W = photo.image.cols - 0.5, H = photo.image.rows - 0.5;
+    std::vector<cv::Point2d> out;
+    const cv::Matx33d& M = map.image_to_plane();
+    double sign = 0;
+    for (const auto& c :
+         {cv::Point2d(-0.5, -0.5), cv::Point2d(W, -0.5), cv::Point2d(W, H), cv::Point2d(-0.5, H)}) {
+        const cv::Vec3d v = M * cv::Vec3d(c.x, c.y, 1);
+        if (sign == 0) sign = v[2] > 0 ? 1 : -1;
+        if (v[2] * sign <= 0)
+            throw VisionError(photo.name + ": the camera is too oblique (the horizon of the table "
+                                           "plane is inside the photo)");
+        out.emplace_back(v[0] / v[2], v[1] / v[2]);
+    }
+    return out;
+}
+
+/// Rectifies the part of the table plane within `half_mm` of `center_mm` (or the whole
+/// footprint) into a metric top view.
+TopView make_top_view(const Photo& photo, const PlaneMap& map, std::optional<cv::Point2d> center_mm,
+                      double half_mm, double res, double max_mpx) {
+    const std::vector<cv::Point2d> fp = footprint_mm(photo, map);
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+    for (const auto& p : fp) {
+        x0 = std::min(x0, p.x), y0 = std::min(y0, p.y);
+        x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
+    }
+    if (center_mm) {
+        x0 = std::max(x0, center_mm->x - half_mm), x1 = std::min(x1, center_mm->x + half_mm);
+        y0 = std::max(y0, center_mm->y - half_mm), y1 = std::min(y1, center_mm->y + half_mm);
+    }
+    if (!(x1 > x0 && y1 > y0))
+        throw VisionError(photo.name + ": the tube axis is outside the photo");
+    res = std::min(res, std::sqrt(max_mpx * 1e6 / ((x1 - x0) * (y1 - y0))));
+    TopView v;
+    v.px_per_mm = res;
+    v.origin_mm = {x0, y0};
+    const cv::Size size(std::max(8, static_cast<int>(std::ceil((x1 - x0) * res))),
+                        std::max(8, static_cast<int>(std::ceil((y1 - y0) * res))));
+    const double f = photo.work_scale;
+    const cv::Matx33d view_to_plane(1 / res, 0, x0, 0, 1 / res, y0, 0, 0, 1);
+    const cv::Matx33d image_to_work(f, 0, 0.5 * f - 0.5, 0, f, 0.5 * f - 0.5, 0, 0, 1);
+    const cv::Matx33d M = image_to_work * map.plane_to_image() * view_to_plane;
+    cv::warpPerspective(photo.work, v.bgr, cv::Mat(M), size,
+                        cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
+                        cv::Scalar(0, 0, 0));
+    auto poly = [&](const std::vector<cv::Point2d>& mm) {
+        std::vector<cv::Point> p;
+        for (const auto& q : mm) {
+            const cv::Point2d u = v.to_view(q);
+            p.emplace_back(static_cast<int>(std::lround(u.x)), static_cast<int>(std::lround(u.y)));
+        }
+        return p;
+    };
+    v.footprint = cv::Mat::zeros(size, CV_8U);
+    cv::fillPoly(v.footprint, std::vector<std::vector<cv::Point>>{poly(fp)}, cv::Scalar(255));
+    cv::erode(v.footprint, v.footprint, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+    v.target = cv::Mat::zeros(size, CV_8U);
+    if (!map.target_mm.empty())
+        cv::fillPoly(v.target, std::vector<std::vector<cv::Point>>{poly(map.target_mm)},
+                     cv::Scalar(255));
+    return v;
+}
+
+/// Least-squares circle through points (Kasa fit) with two rounds of outlier rejection.
+cv::Vec3d fit_circle(const std::vector<cv::Point2d>& pts) {
+    std::vector<char> use(pts.size(), 1);
+    cv::Vec3d c(0, 0, 0);
+    for (int it = 0; it < 3; ++it) {
+        cv::Matx33d A = cv::Matx33d::zeros();
+        cv::Vec3d b(0, 0, 0);
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+            if (!use[i]) continue;
+            const cv::Vec3d row(pts[i].x, pts[i].y, 1);
+            const double z = -(pts[i].x * pts[i].x + pts[i].y * pts[i].y);
+            A += row * row.t();
+            b += z * row;
+        }
+        cv::Vec3d s;
+        cv::solve(A, b, s, cv::DECOMP_SVD);
+        const double cx = -s[0] / 2, cy = -s[1] / 2;
+        c = {cx, cy, std::sqrt(std::max(0.0, cx * cx + cy * cy - s[2]))};
+        std::vector<double> res;
+        for (const auto& p : pts) res.push_back(std::abs(std::hypot(p.x - cx, p.y - cy) - c[2]));
+        std::vector<double> sorted = res;
+        std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
+                         sorted.end());
+        const double sigma = 1.4826 * sorted[sorted.size() / 2] + 1e-9;
+        for (std::size_t i = 0; i < pts.size(); ++i) use[i] = res[i] < 3 * sigma;
+    }
+    return c;
+}
+
+std::vector<cv::Point2d> circle_px(const PlaneMap& map, cv::Point2d c_mm, double r_mm) {
+    std::vector<cv::Point2d> out;
+    for (int i = 0; i <= 96; ++i) {
+        const double a = 2 * pi * i / 96;
+        out.push_back(map.to_image(c_mm + r_mm * cv::Point2d(std::cos(a), std::sin(a))));
+    }
+    return out;
+}
+
+PlaneMap map_for(const Photo& photo, const PileSettings& s, RenderSidecar* sidecar) {
+    if (!s.sidecar.empty()) {
+        *sidecar = read_render_sidecar(s.sidecar);
+        if (sidecar->image_size != photo.image.size())
+            throw VisionError(photo.name + ": the sidecar " + s.sidecar + " describes a " +
+                              std::to_string(sidecar->image_size.width) + "x" +
+                              std::to_string(sidecar->image_size.height) +
+                              " px picture, this one is " + std::to_string(photo.image.cols) + "x" +
+                              std::to_string(photo.image.rows));
+        return uniform_plane_map(sidecar->px_per_mm, "sidecar");
+    }
+    return calibrate_plane(photo, s.scale);
+}
+
+} // namespace
+
+void PileSettings::validate() const {
+    scale.validate();
+    segment.validate();
+    if (scale.kind == ScaleSpec::Kind::none && sidecar.empty())
+        throw VisionError("no scale given: use --marker, --checkerboard, --px-per-mm, "
+                          "--known-length, --tube-points or --scale-json");
+    if (scale.kind != ScaleSpec::Kind::none && !sidecar.empty())
+        throw VisionError("--scale-json gives the scale already: drop the other scale option");
+    if (!(R_i_mm >= 0 && std::isfinite(R_i_mm))) throw VisionError("--R-i must be > 0 mm");
+    if (!(H_i_mm >= 0 && std::isfinite(H_i_mm))) throw VisionError("--H-i must be > 0 mm");
+    if (!(view_px_per_mm > 0.2 && view_px_per_mm <= 50))
+        throw VisionError("view resolution must be in (0.2, 50] px/mm");
+    if (!(max_radius_mm > 5)) throw VisionError("--max-radius must be > 5 mm");
+    if (!(max_view_mpx > 0.05)) throw VisionError("max_view_mpx must be > 0.05");
+    if (center_px && !(std::isfinite(center_px->x) && std::isfinite(center_px->y)))
+        throw VisionError("--center must be two finite pixel coordinates");
+}
+
+cv::Point2d find_tube_axis(const Photo& before, const PlaneMap& map, const PileSettings& s,
+                           double* radius_mm, std::vector<std::string>* warnings) {
+    const TopView v = make_top_view(before, map, std::nullopt, 0, s.view_px_per_mm, s.max_view_mpx);
+    SegmentResult seg;
+    try {
+        seg = segment_pile(v, std::nullopt, 0, s.segment);
+    } catch (const VisionError& e) {
+        throw VisionError(before.name + ": tube not found in the before photo (" + e.what() + ")");
+    }
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(seg.mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    if (contours.empty()) throw VisionError(before.name + ": tube not found in the before photo");
+    const auto& c =
+        *std::max_element(contours.begin(), contours.end(),
+                          [](const auto& a, const auto& b) { return a.size() < b.size(); });
+    std::vector<cv::Point2d> pts;
+    for (const auto& p : c) pts.push_back(v.to_mm(cv::Point2d(p)));
+    const cv::Vec3d circ = fit_circle(pts);
+    const double area = cv::countNonZero(seg.mask) / (v.px_per_mm * v.px_per_mm);
+    const double fill = area / (pi * circ[2] * circ[2]);
+    if (!(fill > 0.8 && fill < 1.2))
+        throw VisionError(before.name + ": no round tube in the before photo (the largest blob " +
+                          "fills " + fmt("%.0f", 100 * fill) + " % of its fitted circle)");
+    for (const auto& p :
+         {cv::Point2d(circ[0] - circ[2], circ[1]), cv::Point2d(circ[0] + circ[2], circ[1]),
+          cv::Point2d(circ[0], circ[1] - circ[2]), cv::Point2d(circ[0], circ[1] + circ[2])}) {
+        const cv::Point2d u = v.to_view(p);
+        if (u.x < 1 || u.y < 1 || u.x > v.footprint.cols - 2 || u.y > v.footprint.rows - 2 ||
+            !v.footprint.at<unsigned char>(static_cast<int>(u.y), static_cast<int>(u.x)))
+            throw VisionError(before.name + ": the tube touches the border of the before photo");
+    }
+    *radius_mm = circ[2];
+    if (s.R_i_mm > 0 && std::abs(circ[2] - s.R_i_mm) > 0.25 * s.R_i_mm && warnings)
+        warnings->push_back("the tube in the before photo has radius " + fmt("%.1f", circ[2]) +
+                            " mm, not R_i = " + fmt("%.1f", s.R_i_mm) + " mm");
+    return {circ[0], circ[1]};
+}
+
+PileMeasurement measure_pile(const Photo& photo, const PileSettings& s) {
+    try {
+        s.validate();
+    } catch (const VisionError& e) {
+        throw VisionError(photo.name + ": " + e.what());
+    }
+    PileMeasurement m;
+    m.photo = photo.name;
+    m.R_i_mm = s.R_i_mm;
+    m.H_i_mm = s.H_i_mm;
+    RenderSidecar sidecar;
+    const PlaneMap map = map_for(photo, s, &sidecar);
+    m.scale_source = map.source();
+    if (!s.sidecar.empty() && m.R_i_mm == 0) m.R_i_mm = sidecar.R_i_mm;
+    for (const auto& p : map.target_mm) m.target_px.push_back(map.to_image(p));
+
+    // ---- the tube axis
+    std::optional<cv::Point2d> axis_mm;
+    if (s.center_px) {
+        m.center_source = "given";
+        m.center_px = *s.center_px;
+    } else if (!s.before_photo.empty()) {
+        const Photo before = load_photo(s.before_photo);
+        if (before.image.size() != photo.image.size())
+            throw VisionError(
+                s.before_photo + ": the before photo is " + std::to_string(before.image.cols) +
+                "x" + std::to_string(before.image.rows) + " px, the pile photo " +
+                std::to_string(photo.image.cols) + "x" + std::to_string(photo.image.rows) +
+                " px: take both with the same camera");
+        PlaneMap bmap = map;
+        if (s.scale.kind == ScaleSpec::Kind::marker ||
+            s.scale.kind == ScaleSpec::Kind::checkerboard) {
+            // the target's frame is fixed on the table: the axis survives a camera moved between
+            // the two photos
+            try {
+                bmap = calibrate_plane(before, s.scale);
+            } catch (const VisionError&) {
+                m.warnings.push_back("calibration target not found in the before photo; assuming "
+                                     "the camera did not move");
+            }
+        }
+        axis_mm = find_tube_axis(before, bmap, s, &m.tube_radius_mm, &m.warnings);
+        m.center_source = "before";
+        m.center_px = map.to_image(*axis_mm);
+    } else if (!s.sidecar.empty()) {
+        m.center_source = "sidecar";
+        m.center_px = sidecar.center_px;
+    } else if (s.scale.kind == ScaleSpec::Kind::known_length && s.scale.tube_points) {
+        m.center_source = "given";
+        m.center_px = 0.5 * (s.scale.p1 + s.scale.p2);
+    }
+    if (!m.center_source.empty()) {
+        if (m.center_px.x < 0 || m.center_px.y < 0 || m.center_px.x > photo.image.cols - 1 ||
+            m.center_px.y > photo.image.rows - 1)
+            throw VisionError(photo.name + ": the tube axis " + pt(m.center_px) +
+                              " px is outside the " + std::to_string(photo.image.cols) + "x" +
+                              std::to_string(photo.image.rows) + " px photo");
+        if (!axis_mm) axis_mm = map.to_plane(m.center_px);
+    }
+
+    // ---- top view and segmentation
+    const double native = map.px_per_mm_at(
+        axis_mm ? m.center_px : cv::Point2d(photo.image.cols / 2.0, photo.image.rows / 2.0));
+    const TopView v =
+        make_top_view(photo, map, axis_mm, s.max_radius_mm,
+                      std::min(s.view_px_per_mm, native * photo.work_scale), s.max_view_mpx);
+    const double res = v.px_per_mm;
+    std::optional<cv::Point2d> seed;
+    if (axis_mm) seed = v.to_view(*axis_mm);
+    const double seed_r = (m.R_i_mm > 0 ? 0.5 * m.R_i_mm : 5.0) * res;
+    SegmentResult seg;
+    try {
+        seg = segment_pile(v, seed, seed_r, s.segment);
+    } catch (const VisionError& e) {
+        throw VisionError(photo.name + ": " + e.what());
+    }
+    m.segmentation = to_string(s.segment.method) + " (" + seg.features + ")";
+    const cv::Mat& mask = seg.mask;
+    m.area_mm2 = cv::countNonZero(mask) / (res * res);
+    const double min_area = m.R_i_mm > 0 ? 0.5 * pi * m.R_i_mm * m.R_i_mm : 50.0;
+    if (m.area_mm2 < min_area)
+        throw VisionError(photo.name + ": pile not found (the blob " +
+                          (axis_mm ? std::string("at the axis") : std::string("found")) +
+                          " covers " + fmt("%.0f", m.area_mm2) + " mm^2, less than " +
+                          fmt("%.0f", min_area) + " mm^2)");
+    {
+        const cv::Mat k5 = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5));
+        cv::Mat photo_edge, view_edge = cv::Mat::zeros(mask.size(), CV_8U);
+        cv::dilate(~v.footprint, photo_edge, k5);
+        if (cv::countNonZero(mask & photo_edge) > 0)
+            throw VisionError(photo.name + ": the pile touches the image border: the whole pile "
+                                           "must be in the picture");
+        cv::rectangle(view_edge, cv::Rect(0, 0, mask.cols, mask.rows), cv::Scalar(255), 3);
+        if (cv::countNonZero(mask & view_edge) > 0) // the view was clipped at max_radius_mm
+            throw VisionError(photo.name + ": the pile reaches farther than --max-radius " +
+                              fmt("%.0f", s.max_radius_mm) + " mm from the axis");
+        cv::Mat near_target;
+        cv::dilate(v.target, near_target, k5);
+        if (cv::countNonZero(mask & near_target) > 0)
+            m.warnings.push_back("the pile touches the calibration target; radii towards it may "
+                                 "be short");
+    }
+    if (!axis_mm) {
+        const cv::Moments mo = cv::moments(mask, true);
+        axis_mm = v.to_mm({mo.m10 / mo.m00, mo.m01 / mo.m00});
+        m.center_source = "centroid";
+        m.center_px = map.to_image(*axis_mm);
+        m.warnings.push_back("no tube axis given (--center or --before): the radii are measured "
+                             "from the deposit's centroid, a weaker estimate");
+    }
+    m.center_mm = *axis_mm;
+    m.px_per_mm = map.px_per_mm_at(m.center_px);
+
+    // ---- the eight radii: farthest pile point along each ray, boundary interpolated
+    const double phi0 = map.image_x_angle_at(m.center_px);
+    const cv::Point2d c = v.to_view(*axis_mm);
+    const double t_max = std::hypot(mask.cols, mask.rows);
+    const double step = 0.25; // view px
+    for (int k = 0; k < 8; ++k) {
+        const double phi = phi0 + k * pi / 4;
+        const cv::Point2d d(std::cos(phi), -std::sin(phi)); // plane Y points down on screen
+        double last_in = -1, prev = 0;
+        double crossing = -1;
+        for (double t = 0; t <= t_max; t += step) {
+            const cv::Point2d p = c + t * d;
+            if (p.x < 0 || p.y < 0 || p.x > mask.cols - 1 || p.y > mask.rows - 1) break;
+            const double val = sample_bilinear(mask, p.x, p.y) / 255.0;
+            if (val >= 0.5) {
+                last_in = t;
+            } else if (last_in >= 0 && t - last_in <= step + 1e-9) {
+                // the mask falls below 0.5 between t - step and t
+                crossing = last_in + step * (prev - 0.5) / std::max(1e-9, prev - val);
+            }
+            prev = val;
+        }
+        if (last_in < 0)
+            throw VisionError(photo.name + ": no pile along direction " + std::to_string(45 * k) +
+                              " deg from the axis");
+        if (crossing < last_in) crossing = last_in;
+        const double r = crossing / res;
+        m.radii_mm[static_cast<std::size_t>(k)] = r;
+        m.ray_end_px[static_cast<std::size_t>(k)] = map.to_image(*axis_mm + r * d);
+    }
+    m.R_inf_mm = std::accumulate(m.radii_mm.begin(), m.radii_mm.end(), 0.0) / 8;
+    double ss = 0;
+    for (double r : m.radii_mm) ss += (r - m.R_inf_mm) * (r - m.R_inf_mm);
+    m.spread_mm = std::sqrt(ss / 7);
+    m.Rr = m.R_i_mm > 0 ? (m.R_inf_mm - m.R_i_mm) / m.R_i_mm : std::nan("");
+
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    if (!contours.empty()) {
+        const auto& big =
+            *std::max_element(contours.begin(), contours.end(),
+                              [](const auto& a, const auto& b) { return a.size() < b.size(); });
+        for (const auto& p : big) m.outline_px.push_back(map.to_image(v.to_mm(cv::Point2d(p))));
+    }
+    if (m.tube_radius_mm > 0)
+        m.tube_px = circle_px(map, *axis_mm, m.tube_radius_mm);
+    else if (m.R_i_mm > 0)
+        m.tube_px = circle_px(map, *axis_mm, m.R_i_mm);
+    return m;
+}
+
+cv::Mat annotate(const Photo& photo, const PileMeasurement& m) {
+    cv::Mat out = photo.image.clone();
+    const double side = std::max(out.cols, out.rows);
+    const int t = std::max(1, static_cast<int>(std::lround(side / 700)));
+    const double fs = std::max(0.4, side / 2200);
+    constexpr int shift = 4; // sub-pixel drawing
+    auto P = [](cv::Point2d p) {
+        return cv::Point(static_cast<int>(std::lround(p.x * (1 << shift))),
+                         static_cast<int>(std::lround(p.y * (1 << shift))));
+    };
+    auto poly = [&](const std::vector<cv::Point2d>& pts, const cv::Scalar& col, bool closed) {
+        if (pts.size() < 2) return;
+        std::vector<cv::Point> q;
+        for (const auto& p : pts) q.push_back(P(p));
+        cv::polylines(out, std::vector<std::vector<cv::Point>>{q}, closed, col, t, cv::LINE_AA,
+                      shift);
+    };
+    poly(m.target_px, cv::Scalar(255, 0, 255), true);
+    poly(m.tube_px, cv::Scalar(255, 255, 0), true);
+    poly(m.outline_px, cv::Scalar(0, 255, 0), true);
+    auto label = [&](const std::string& s, cv::Point2d at, const cv::Scalar& col) {
+        int base = 0;
+        const cv::Size sz = cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, fs, t, &base);
+        const cv::Point o(static_cast<int>(at.x - sz.width / 2.0),
+                          static_cast<int>(at.y + sz.height / 2.0));
+        cv::rectangle(out, o + cv::Point(-3, base), o + cv::Point(sz.width + 3, -sz.height - 3),
+                      cv::Scalar(0, 0, 0), cv::FILLED);
+        cv::putText(out, s, o, cv::FONT_HERSHEY_SIMPLEX, fs, col, t, cv::LINE_AA);
+    };
+    for (int k = 0; k < 8; ++k) {
+        const cv::Point2d e = m.ray_end_px[static_cast<std::size_t>(k)];
+        cv::line(out, P(m.center_px), P(e), cv::Scalar(0, 220, 255), t, cv::LINE_AA, shift);
+        cv::circle(out, P(e), (2 * t + 1) << shift, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_AA,
+                   shift);
+        const cv::Point2d dir = e - m.center_px;
+        const double n = std::max(1e-9, cv::norm(dir));
+        label(std::string("r") + std::to_string(k) + " " +
+                  fmt("%.1f", m.radii_mm[static_cast<std::size_t>(k)]),
+              e + dir * (fs * 60 / n), cv::Scalar(0, 220, 255));
+    }
+    const int arm = 6 * t;
+    cv::line(out, P(m.center_px - cv::Point2d(arm, 0)), P(m.center_px + cv::Point2d(arm, 0)),
+             cv::Scalar(0, 0, 255), t, cv::LINE_AA, shift);
+    cv::line(out, P(m.center_px - cv::Point2d(0, arm)), P(m.center_px + cv::Point2d(0, arm)),
+             cv::Scalar(0, 0, 255), t, cv::LINE_AA, shift);
+    std::string head =
+        "R_inf " + fmt("%.1f", m.R_inf_mm) + " mm, sd " + fmt("%.1f", m.spread_mm) + " mm";
+    if (std::isfinite(m.Rr)) head += ", Rr " + fmt("%.2f", m.Rr);
+    head += " | axis: " + m.center_source + (m.center_source == "centroid" ? " (weaker)" : "");
+    head += " | scale: " + m.scale_source + " " + fmt("%.2f", m.px_per_mm) + " px/mm";
+    int base = 0;
+    const cv::Size sz = cv::getTextSize(head, cv::FONT_HERSHEY_SIMPLEX, fs, t, &base);
+    cv::rectangle(out, cv::Point(0, 0), cv::Point(sz.width + 20, sz.height + base + 20),
+                  cv::Scalar(0, 0, 0), cv::FILLED);
+    cv::putText(out, head, cv::Point(10, sz.height + 10), cv::FONT_HERSHEY_SIMPLEX, fs,
+                m.center_source == "centroid" ? cv::Scalar(0, 160, 255) : cv::Scalar(255, 255, 255),
+                t, cv::LINE_AA);
+    return out;
+}
+
+} // namespace pilelab::vision

@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: MIT
+// Pile radius from a photo (vision/README.md): scale -> metric top view -> segmentation ->
+// eight radii from the tube axis. The eight directions are 45k degrees (k = 0..7)
+// counter-clockwise as seen on screen from the photo's +x axis at the axis point; on a tilted
+// photo they are measured on the table plane, starting from the plane direction the photo's +x
+// axis points along at the axis.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "vision/photo.h"
+#include "vision/plane_map.h"
+#include "vision/segment.h"
+
+namespace pilelab::vision {
+
+struct PileSettings {
+    ScaleSpec scale;                      ///< how pixels become mm (or use `sidecar`)
+    std::string sidecar;                  ///< renderer sidecar JSON (scale and axis)
+    std::optional<cv::Point2d> center_px; ///< tube axis in the photo (px), as given
+    std::string before_photo;             ///< photo of the filled tube before the lift
+    double R_i_mm = 0;                    ///< tube radius (mm); 0 = not given
+    double H_i_mm = 0;                    ///< initial column height (mm); 0 = not given
+    SegmentSettings segment;
+    double view_px_per_mm = 4.0; ///< resolution of the rectified top view (px/mm)
+    double max_radius_mm = 250;  ///< the pile search ends this far from the axis (mm)
+    double max_view_mpx = 4.0;   ///< cap on the top view's size (megapixels)
+    /// Throws VisionError naming the bad option.
+    void validate() const;
+};
+
+struct PileMeasurement {
+    std::string photo;
+    std::array<double, 8> radii_mm{}; ///< r_k, k = 0..7 (mm on the table plane)
+    double R_inf_mm = 0;              ///< mean of the eight radii (mm)
+    double spread_mm = 0;             ///< their sample standard deviation (mm)
+    double Rr = 0;                    ///< (R_inf - R_i)/R_i; NaN without R_i
+    double R_i_mm = 0, H_i_mm = 0;    ///< as used (0 = unknown)
+    double px_per_mm = 0;             ///< photo resolution on the table at the axis (px/mm)
+    cv::Point2d center_px;            ///< tube axis in the photo (px)
+    cv::Point2d center_mm;            ///< tube axis on the table plane (mm)
+    std::string center_source;        ///< given | before | sidecar | centroid (weaker)
+    std::string scale_source;         ///< marker | checkerboard | known_length | ...
+    double area_mm2 = 0;              ///< area of the pile's outline (mm^2)
+    std::string segmentation;         ///< method and features, e.g. "lda (chroma)"
+    double tube_radius_mm = 0;        ///< radius of the tube circle in the before photo
+    std::vector<std::string> warnings;
+    // for drawing
+    std::vector<cv::Point2d> outline_px;     ///< the pile's outline in the photo (px)
+    std::array<cv::Point2d, 8> ray_end_px{}; ///< end of each radius in the photo (px)
+    std::vector<cv::Point2d> tube_px;        ///< the tube's circle in the photo (px)
+    std::vector<cv::Point2d> target_px;      ///< calibration target outline (px)
+};
+
+/// Measures one photo; throws VisionError naming the photo and the problem.
+PileMeasurement measure_pile(const Photo& photo, const PileSettings& s);
+
+/// The photo with the outline, the eight radii and their values drawn on it.
+cv::Mat annotate(const Photo& photo, const PileMeasurement& m);
+
+/// The tube axis from a photo of the filled tube before the lift: the grain-filled disk is
+/// segmented on the top view and a circle fitted to its outline. Returns the centre (mm on the
+/// plane of `map`) and sets `radius_mm`.
+cv::Point2d find_tube_axis(const Photo& before, const PlaneMap& map, const PileSettings& s,
+                           double* radius_mm, std::vector<std::string>* warnings);
+
+} // namespace pilelab::vision

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+// Pile segmentation on a rectified top view (vision/README.md, "Segmentation").
+//   otsu  the baseline: grey Otsu threshold + morphology + the component at the axis;
+//   flat  Otsu on the log-intensity after dividing out the lighting (a smooth polynomial fitted
+//         to the background), which holds under lighting gradients but not shadows;
+//   lda   (default) a seeded two-class Fisher discriminant on shadow-invariant chromaticity
+//         (log R/G, log B/G) plus the flattened log-intensity, refitted once on its own
+//         classification; when chromaticity alone separates pile and background it drops the
+//         intensity, so soft shadows and the pile's own shading do not move the boundary.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+namespace pilelab::vision {
+
+enum class SegmentMethod { otsu, flat, lda };
+/// "otsu" | "flat" | "lda"; throws VisionError for another name.
+SegmentMethod parse_segment_method(const std::string& name);
+std::string to_string(SegmentMethod m);
+
+struct SegmentSettings {
+    SegmentMethod method = SegmentMethod::lda;
+    double grain_mm = 2.0; ///< typical grain diameter (mm): smoothing and morphology scale
+    /// lda: use chromaticity only when it separates the classes by at least this many pooled
+    /// standard deviations (d'); below, add the flattened intensity. 0 = always add it.
+    double chroma_only_dprime = 3.5;
+    void validate() const;
+};
+
+/// A metric top view of the table plane: view px (u, v) <-> plane mm.
+struct TopView {
+    cv::Mat bgr;           ///< 8-bit BGR
+    cv::Mat footprint;     ///< 255 where the photo sees the plane
+    cv::Mat target;        ///< 255 on the calibration target (marker/board), ignored
+    double px_per_mm = 1;  ///< view resolution (px/mm)
+    cv::Point2d origin_mm; ///< plane point of view pixel (0, 0)
+    cv::Point2d to_view(cv::Point2d mm) const { return (mm - origin_mm) * px_per_mm; }
+    cv::Point2d to_mm(cv::Point2d v) const { return origin_mm + v * (1.0 / px_per_mm); }
+};
+
+struct SegmentResult {
+    cv::Mat mask;          ///< 255 = the pile: one component, holes filled
+    cv::Point2d seed_view; ///< the point the pile was grown from (view px)
+    std::string features;  ///< what separated the classes, e.g. "chroma", "chroma+intensity"
+    double dprime = 0;     ///< class separation along the discriminant (lda), else 0
+};
+
+/// Segments the pile. `seed_view` (view px) is a point inside the pile (the tube axis) with
+/// `seed_radius_px` the radius of a disk surely inside it; without a seed the pile is the most
+/// background-unlike blob. Throws VisionError("pile not found ...") without the photo name.
+SegmentResult segment_pile(const TopView& view, std::optional<cv::Point2d> seed_view,
+                           double seed_radius_px, const SegmentSettings& s);
+
+} // namespace pilelab::vision
