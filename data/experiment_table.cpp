@@ -297,7 +297,12 @@ std::vector<Row> read_table(const std::string& path, const char* group,
                             const std::vector<Column>& cols,
                             const std::function<Row(const CellRow&)>& parse,
                             const std::function<std::string(const Row&)>& id_of) {
-    const CsvTable t = is_h5_path(path) ? h5_to_cells(path, group, cols) : read_csv(path);
+    CsvTable t;
+    try {
+        t = is_h5_path(path) ? h5_to_cells(path, group, cols) : read_csv(path);
+    } catch (const H5Error& e) {
+        throw TableError(e.what());
+    }
     for (const auto& c : cols)
         if (c.required && t.column(c.name) < 0) {
             std::string have;

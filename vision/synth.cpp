@@ -510,7 +510,9 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
                 x += v * dt;
                 t += dt;
             }
-            slide[static_cast<std::size_t>(i)] = ti > onset / s.fps ? x : 0;
+            // a stop at the lower end of the plate keeps the cart in the picture
+            slide[static_cast<std::size_t>(i)] =
+                ti > onset / s.fps ? std::min(x, s.cart_position_mm - s.cart_length_mm / 2 - 5) : 0;
         }
     }
     const std::uint64_t seed = rng();
