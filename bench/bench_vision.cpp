@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -171,6 +172,14 @@ int accuracy(int argc, char** argv) {
     return 0;
 }
 
+/// CPU time of this thread (s): unlike wall time, not inflated by other work on a shared
+/// machine.
+double cpu_s() {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 int timing(int argc, char** argv) {
     cv::setNumThreads(1);
     const double mpx = std::atof(arg(argc, argv, "--mpx", "12"));
@@ -180,59 +189,53 @@ int timing(int argc, char** argv) {
     const int h = static_cast<int>(std::sqrt(mpx * 1e6 / aspect));
     sc.image_size = cv::Size(static_cast<int>(h * aspect), h);
     sc.px_per_mm = sc.image_size.width / 320.0; // a 320 mm wide field
-    sc.grain_mm = 2.0;
     sc.tilt_deg = 15;
-    sc.target_center_mm = {-110, -80};
-    sc.marker_mm = 40;
     std::mt19937_64 rng(7);
-    std::printf("generating a %dx%d photo (%.1f MP, %.1f px/mm) ...\n", sc.image_size.width,
-                sc.image_size.height, sc.image_size.area() / 1e6, sc.px_per_mm);
+    std::printf("generating a %dx%d photo (%.1f MP, %.1f px/mm, camera tilted 15 deg) ...\n",
+                sc.image_size.width, sc.image_size.height, sc.image_size.area() / 1e6,
+                sc.px_per_mm);
     const ps::SynthPile sp = ps::make_pile_photo(sc, rng);
     const std::string path =
         (std::filesystem::temp_directory_path() / "pilelab_bench_12mp.jpg").string();
     cv::imwrite(path, sp.photo, {cv::IMWRITE_JPEG_QUALITY, 92});
     pv::PileSettings s = settings_for(sc);
     s.center_px = sp.truth.center_px;
-    std::vector<double> t_measure, t_total;
+    struct Times {
+        std::vector<double> wall, cpu;
+    } read, measure, total;
     pv::PileMeasurement m;
     for (int r = 0; r < repeat + 1; ++r) { // the first run warms caches and is dropped
-        const double t0 = now_s();
-        const pv::Photo ph = pv::load_photo(path);
-        const double t1 = now_s();
+        const double w0 = now_s(), c0 = cpu_s();
+        const cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+        const double w1 = now_s(), c1 = cpu_s();
+        const pv::Photo ph = pv::make_photo(img, path); // the working copy is part of measuring
         m = pv::measure_pile(ph, s);
-        const double t2 = now_s();
-        if (r > 0) {
-            t_measure.push_back(t2 - t1);
-            t_total.push_back(t2 - t0);
-        }
-    }
-    // the working copy is part of the measurement: time make_photo + measure on a decoded image
-    std::vector<double> t_nodecode;
-    for (int r = 0; r < repeat; ++r) {
-        const double t0 = now_s();
-        const pv::Photo ph = pv::make_photo(sp.photo, "mem");
-        m = pv::measure_pile(ph, s);
-        t_nodecode.push_back(now_s() - t0);
+        const double w2 = now_s(), c2 = cpu_s();
+        if (r == 0) continue;
+        read.wall.push_back(w1 - w0), read.cpu.push_back(c1 - c0);
+        measure.wall.push_back(w2 - w1), measure.cpu.push_back(c2 - c1);
+        total.wall.push_back(w2 - w0), total.cpu.push_back(c2 - c0);
     }
     auto med = [](std::vector<double> v) {
         std::sort(v.begin(), v.end());
-        return v[v.size() / 2];
+        return 1000 * v[v.size() / 2];
     };
-    std::printf("one thread, median of %d warm runs:\n", repeat);
-    std::printf("  measure (working copy + marker + top view + segmentation + rays), decoded image "
-                "in memory: %.0f ms\n",
-                1000 * med(t_nodecode));
-    std::printf("  load_photo (imread JPEG + working copy) + measure:                              "
-                "    %.0f ms\n",
-                1000 * med(t_total));
-    std::printf("  of which measure after load_photo:                                              "
-                "    %.0f ms\n",
-                1000 * med(t_measure));
+    std::printf(
+        "one thread (cv::setNumThreads(1)), median of %d warm runs, ms (CPU time / wall):\n",
+        repeat);
+    std::printf("  imread (JPEG decode)                                   %6.0f / %6.0f\n",
+                med(read.cpu), med(read.wall));
+    std::printf("  measure: working copy, marker, top view, segmentation,  %6.0f / %6.0f\n",
+                med(measure.cpu), med(measure.wall));
+    std::printf("           radii (everything after imread)\n");
+    std::printf("  imread + measure                                       %6.0f / %6.0f\n",
+                med(total.cpu), med(total.wall));
     double mx = 0;
     for (std::size_t k = 0; k < 8; ++k)
         mx = std::max(mx, std::abs(m.radii_mm[k] - sp.truth.radii_mm[k]));
-    std::printf("  result: R_inf %.2f mm (truth %.2f), max |r_k error| %.2f mm, %s\n", m.R_inf_mm,
-                sp.truth.R_inf_mm, mx, m.segmentation.c_str());
+    std::printf(
+        "  result: R_inf %.2f mm (truth %.2f), max |r_k error| %.2f mm, %s, view %.1f px/mm\n",
+        m.R_inf_mm, sp.truth.R_inf_mm, mx, m.segmentation.c_str(), s.view_px_per_mm);
     std::filesystem::remove(path);
     return 0;
 }

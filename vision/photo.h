@@ -22,18 +22,11 @@ public:
 inline constexpr int work_max_side_px = 2048;
 
 struct Photo {
-    std::string name;      ///< as given (used in messages)
-    cv::Mat image;         ///< full resolution, 8-bit BGR
-    cv::Mat work;          ///< reduced by an integer factor with INTER_AREA (or the same pixels)
-    double work_scale = 1; ///< work px per image px: 1 / factor
-
-    /// Image px -> work px (pixel centres map onto pixel centres).
-    cv::Point2d to_work(cv::Point2d p) const {
-        return {(p.x + 0.5) * work_scale - 0.5, (p.y + 0.5) * work_scale - 0.5};
-    }
-    cv::Point2d from_work(cv::Point2d p) const {
-        return {(p.x + 0.5) / work_scale - 0.5, (p.y + 0.5) / work_scale - 0.5};
-    }
+    std::string name; ///< as given (used in messages)
+    cv::Mat image;    ///< full resolution, 8-bit BGR
+    cv::Mat work;     ///< reduced by an integer factor with INTER_AREA (or the same pixels)
+    double work_scale =
+        1; ///< work px per image px: 1 / factor (pixel centres: (x + 0.5) * s - 0.5)
 };
 
 /// Wraps an image (8-bit grey, BGR or BGRA); throws VisionError for an empty or non-8-bit one.

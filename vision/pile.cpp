@@ -277,7 +277,8 @@ PileMeasurement measure_pile(const Photo& photo, const PileSettings& s) {
     } catch (const VisionError& e) {
         throw VisionError(photo.name + ": " + e.what());
     }
-    m.segmentation = to_string(s.segment.method) + " (" + seg.features + ")";
+    m.segmentation = to_string(s.segment.method) + " (" + seg.features +
+                     (seg.dprime > 0 ? ", d' " + fmt("%.1f", seg.dprime) : std::string()) + ")";
     const cv::Mat& mask = seg.mask;
     m.area_mm2 = cv::countNonZero(mask) / (res * res);
     const double min_area = m.R_i_mm > 0 ? 0.5 * pi * m.R_i_mm * m.R_i_mm : 50.0;

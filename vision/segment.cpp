@@ -3,6 +3,7 @@
 #include "vision/segment.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -223,48 +224,56 @@ cv::Mat border_band(const TopView& v, const cv::Mat& valid) {
 }
 
 /// The pile: the component at the seed (or the largest), holes filled.
+cv::Mat fill_holes(const cv::Mat& comp, const cv::Rect& box) {
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(comp(box), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, box.tl());
+    cv::Mat filled = cv::Mat::zeros(comp.size(), CV_8U);
+    cv::drawContours(filled, contours, -1, cv::Scalar(255), cv::FILLED);
+    return filled;
+}
+
 cv::Mat pick_component(const cv::Mat& bin, std::optional<cv::Point2d> seed, double seed_r,
                        cv::Point2d* seed_out) {
+    if (seed) {
+        // the component holding the foreground pixel nearest to the axis (within the seed disk)
+        const int r = std::max(1, static_cast<int>(seed_r));
+        const int cx = static_cast<int>(std::lround(seed->x)),
+                  cy = static_cast<int>(std::lround(seed->y));
+        cv::Point start(-1, -1);
+        long best = static_cast<long>(r) * r + 1;
+        for (int y = std::max(0, cy - r); y <= std::min(bin.rows - 1, cy + r); ++y)
+            for (int x = std::max(0, cx - r); x <= std::min(bin.cols - 1, cx + r); ++x) {
+                const long d =
+                    static_cast<long>(x - cx) * (x - cx) + static_cast<long>(y - cy) * (y - cy);
+                if (d < best && bin.at<unsigned char>(y, x)) best = d, start = {x, y};
+            }
+        if (start.x < 0)
+            throw VisionError("pile not found at the tube axis (nothing unlike the background "
+                              "within " +
+                              std::to_string(r) + " px of it)");
+        cv::Mat work = bin.clone();
+        cv::Rect box;
+        cv::floodFill(work, start, cv::Scalar(128), &box, cv::Scalar(), cv::Scalar(), 8);
+        *seed_out = *seed;
+        return fill_holes(work == 128, box);
+    }
     cv::Mat labels, st, cen;
     const int n = cv::connectedComponentsWithStats(bin, labels, st, cen, 8, CV_32S);
     if (n <= 1)
         throw VisionError("pile not found (nothing in the picture differs from the "
                           "background)");
-    int pick = 0;
-    if (seed) {
-        std::vector<int> count(static_cast<std::size_t>(n), 0);
-        const int r = std::max(1, static_cast<int>(seed_r));
-        const int cx = static_cast<int>(std::lround(seed->x)),
-                  cy = static_cast<int>(std::lround(seed->y));
-        for (int y = std::max(0, cy - r); y <= std::min(bin.rows - 1, cy + r); ++y)
-            for (int x = std::max(0, cx - r); x <= std::min(bin.cols - 1, cx + r); ++x)
-                if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r)
-                    ++count[static_cast<std::size_t>(labels.at<int>(y, x))];
-        count[0] = 0;
-        pick = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
-        if (count[static_cast<std::size_t>(pick)] == 0)
-            throw VisionError("pile not found at the tube axis (nothing unlike the background "
-                              "within " +
-                              std::to_string(r) + " px of it)");
-        *seed_out = *seed;
-    } else {
-        int best = 0;
-        for (int i = 1; i < n; ++i)
-            if (st.at<int>(i, cv::CC_STAT_AREA) > best)
-                best = st.at<int>(i, cv::CC_STAT_AREA), pick = i;
-    }
-    cv::Mat comp = (labels == pick);
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(comp, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-    cv::Mat filled = cv::Mat::zeros(bin.size(), CV_8U);
-    cv::drawContours(filled, contours, -1, cv::Scalar(255), cv::FILLED);
-    if (!seed) {
-        cv::Mat dist;
-        cv::distanceTransform(filled, dist, cv::DIST_L2, 3);
-        cv::Point mx;
-        cv::minMaxLoc(dist, nullptr, nullptr, nullptr, &mx);
-        *seed_out = cv::Point2d(mx);
-    }
+    int pick = 0, area = 0;
+    for (int i = 1; i < n; ++i)
+        if (st.at<int>(i, cv::CC_STAT_AREA) > area)
+            area = st.at<int>(i, cv::CC_STAT_AREA), pick = i;
+    const cv::Rect box(st.at<int>(pick, cv::CC_STAT_LEFT), st.at<int>(pick, cv::CC_STAT_TOP),
+                       st.at<int>(pick, cv::CC_STAT_WIDTH), st.at<int>(pick, cv::CC_STAT_HEIGHT));
+    const cv::Mat filled = fill_holes(labels == pick, box);
+    cv::Mat dist;
+    cv::distanceTransform(filled, dist, cv::DIST_L2, 3);
+    cv::Point mx;
+    cv::minMaxLoc(dist, nullptr, nullptr, nullptr, &mx);
+    *seed_out = cv::Point2d(mx);
     return filled;
 }
 
@@ -311,51 +320,52 @@ SegmentResult threshold_method(const TopView& v, std::optional<cv::Point2d> seed
     return r;
 }
 
-/// log(v + 4) for every 8-bit value, as a lookup table.
-const cv::Mat& log_lut() {
-    static const cv::Mat lut = [] {
-        cv::Mat l(1, 256, CV_32F);
-        for (int i = 0; i < 256; ++i) l.at<float>(i) = static_cast<float>(std::log(i + 4.0));
-        return l;
-    }();
-    return lut;
-}
-
 /// The four per-pixel features at view resolution, each smoothed over about a grain:
 /// 0 log R/G, 1 log B/G (chromaticity: shadows and shading scale all channels alike),
 /// 2 log-intensity (flattened later), 3 log grain texture.
 Features lda_features(const cv::Mat& bgr, double grain_px) {
-    std::vector<cv::Mat> ch;
-    cv::split(bgr, ch);
-    cv::Mat gray;
-    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-    cv::Mat lb, lg, lr;
-    cv::LUT(ch[0], log_lut(), lb);
-    cv::LUT(ch[1], log_lut(), lg);
-    cv::LUT(ch[2], log_lut(), lr);
+    // one pass over the pixels: log R/G, log B/G, log grey (lookup tables), and the grey on a
+    // log scale in 8 bits for the texture
+    static const std::array<float, 256> lg = [] {
+        std::array<float, 256> l{};
+        for (int i = 0; i < 256; ++i)
+            l[static_cast<std::size_t>(i)] = static_cast<float>(std::log(i + 4.0));
+        return l;
+    }();
+    static const std::array<unsigned char, 256> to8 = [] {
+        std::array<unsigned char, 256> l{};
+        for (int i = 0; i < 256; ++i)
+            l[static_cast<std::size_t>(i)] = cv::saturate_cast<unsigned char>(
+                255 * (std::log(i + 4.0) - std::log(4.0)) / (std::log(259.0) - std::log(4.0)));
+        return l;
+    }();
     Features F(4);
-    F[0] = lr - lg;
-    F[1] = lb - lg;
-    cv::LUT(gray, log_lut(), F[2]);
+    for (auto& f : F) f.create(bgr.size(), CV_32F);
+    cv::Mat g8(bgr.size(), CV_8U);
+    for (int y = 0; y < bgr.rows; ++y) {
+        const unsigned char* p = bgr.ptr<unsigned char>(y);
+        float *c1 = F[0].ptr<float>(y), *c2 = F[1].ptr<float>(y), *li = F[2].ptr<float>(y);
+        unsigned char* g = g8.ptr<unsigned char>(y);
+        for (int x = 0; x < bgr.cols; ++x, p += 3) {
+            const float b = lg[p[0]], gr = lg[p[1]], r = lg[p[2]];
+            const int grey = (p[0] * 1868 + p[1] * 9617 + p[2] * 4899 + 8192) >> 14; // BT.601
+            c1[x] = r - gr;
+            c2[x] = b - gr;
+            li[x] = lg[static_cast<std::size_t>(grey)];
+            g[x] = to8[static_cast<std::size_t>(grey)];
+        }
+    }
     {
         // grain texture: small bright and dark details of the log-intensity (white + black
         // top-hat, structuring element below the grain size). Openings and closings keep large
         // steps in place, so unlike a local variance this does not bleed across the pile's edge;
-        // in the log domain it does not see smooth shadows either. Done on 8 bits for speed.
-        static const cv::Mat to8 = [] {
-            cv::Mat l(1, 256, CV_8U);
-            for (int i = 0; i < 256; ++i)
-                l.at<unsigned char>(i) = cv::saturate_cast<unsigned char>(
-                    255 * (std::log(i + 4.0) - std::log(4.0)) / (std::log(259.0) - std::log(4.0)));
-            return l;
-        }();
+        // in the log domain it does not see smooth shadows either.
         static const cv::Mat texlut = [] {
             cv::Mat l(1, 256, CV_32F);
             for (int i = 0; i < 256; ++i) l.at<float>(i) = static_cast<float>(std::log(i + 0.5));
             return l;
         }();
-        cv::Mat g8, op, cl;
-        cv::LUT(gray, to8, g8);
+        cv::Mat op, cl;
         const cv::Mat se = disk(static_cast<int>(std::max(3.0, 0.7 * grain_px)));
         cv::morphologyEx(g8, op, cv::MORPH_OPEN, se);
         cv::morphologyEx(g8, cl, cv::MORPH_CLOSE, se);

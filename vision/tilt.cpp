@@ -383,7 +383,7 @@ TiltTrial analyse(FrameSource& src, double fps, const TiltSettings& s, const std
         A.at<double>(0, 2) -= roi.x;
         A.at<double>(1, 2) -= roi.y;
         cv::Mat out;
-        cv::warpAffine(img, out, A, roi.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+        cv::warpAffine(img, out, A, roi.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
         return out;
     };
 

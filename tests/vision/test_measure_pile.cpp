@@ -202,3 +202,31 @@ TEST_CASE("annotated image shows outline and radii", "[vision][pile][annotate]")
     CHECK(px[0] < 80);
     CHECK(cv::imwrite(tmp_path("annotated51.png"), a));
 }
+
+TEST_CASE("the generated shadows defeat the Otsu baseline", "[vision][pile][baseline]") {
+    // the reason for the default method: on a coloured table under a large soft shadow the
+    // grey-threshold baseline of the anchors is far off (or finds no pile), lda is not
+    synth::PileScene sc = small_scene();
+    sc.background = synth::Background::card;
+    sc.extra_shadow = 0.35;
+    sc.shadow = 0.35;
+    sc.tilt_deg = 12;
+    std::mt19937_64 rng(91);
+    const synth::SynthPile sp = synth::make_pile_photo(sc, rng);
+    const Photo photo = make_photo(sp.photo, "shadowed");
+    PileSettings s = settings_for(sc);
+    s.center_px = sp.truth.center_px;
+    s.segment.method = SegmentMethod::otsu;
+    bool otsu_ok = false;
+    try {
+        const Errors e = errors(measure_pile(photo, s), sp.truth);
+        otsu_ok = std::abs(e.R_inf_pct) <= 1.0 && e.max_r_mm <= 1.5;
+    } catch (const VisionError&) {
+        otsu_ok = false;
+    }
+    CHECK_FALSE(otsu_ok);
+    s.segment.method = SegmentMethod::lda;
+    const Errors e = errors(measure_pile(photo, s), sp.truth);
+    CHECK(std::abs(e.R_inf_pct) <= 1.0);
+    CHECK(e.max_r_mm <= 1.5);
+}
