@@ -26,36 +26,6 @@ cv::Mat disk(int diameter) {
     return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(d, d));
 }
 
-/// Otsu's threshold of the float values of `f` where `mask` is set.
-double otsu(const cv::Mat& f, const cv::Mat& mask) {
-    double lo = 0, hi = 0;
-    cv::minMaxLoc(f, &lo, &hi, nullptr, nullptr, mask);
-    if (!(hi > lo)) return lo;
-    constexpr int bins = 256;
-    std::vector<double> h(bins, 0.0);
-    const double sc = (bins - 1) / (hi - lo);
-    for (int r = 0; r < f.rows; ++r) {
-        const float* p = f.ptr<float>(r);
-        const unsigned char* m = mask.ptr<unsigned char>(r);
-        for (int c = 0; c < f.cols; ++c)
-            if (m[c]) h[static_cast<std::size_t>((p[c] - lo) * sc)] += 1;
-    }
-    double total = 0, sum = 0;
-    for (int i = 0; i < bins; ++i)
-        total += h[static_cast<std::size_t>(i)], sum += i * h[static_cast<std::size_t>(i)];
-    double w0 = 0, s0 = 0, best = -1;
-    int t = 0;
-    for (int i = 0; i < bins; ++i) {
-        w0 += h[static_cast<std::size_t>(i)];
-        s0 += i * h[static_cast<std::size_t>(i)];
-        if (w0 == 0 || w0 == total) continue;
-        const double m0 = s0 / w0, m1 = (sum - s0) / (total - w0);
-        const double v = w0 * (total - w0) * (m0 - m1) * (m0 - m1);
-        if (v > best) best = v, t = i;
-    }
-    return lo + (t + 0.5) / sc;
-}
-
 double masked_mean(const cv::Mat& f, const cv::Mat& mask) {
     return cv::mean(f, mask)[0];
 }
@@ -127,7 +97,7 @@ struct ClassStats {
     std::size_t n = 0;
 };
 
-ClassStats stats(const Features& F, const cv::Mat& mask, int stride) {
+ClassStats stats(const Features& F, const cv::Mat& mask) {
     const std::size_t d = F.size();
     ClassStats s;
     s.mean.assign(d, 0.0);
@@ -137,10 +107,10 @@ ClassStats stats(const Features& F, const cv::Mat& mask, int stride) {
     // two passes: mean, then covariance
     for (int pass = 0; pass < 2; ++pass) {
         std::size_t n = 0;
-        for (int r = 0; r < mask.rows; r += stride) {
+        for (int r = 0; r < mask.rows; ++r) {
             const unsigned char* m = mask.ptr<unsigned char>(r);
             for (std::size_t j = 0; j < d; ++j) rows[j] = F[j].ptr<float>(r);
-            for (int c = 0; c < mask.cols; c += stride) {
+            for (int c = 0; c < mask.cols; ++c) {
                 if (!m[c]) continue;
                 ++n;
                 for (std::size_t j = 0; j < d; ++j) v[j] = rows[j][c];
@@ -301,7 +271,7 @@ SegmentResult threshold_method(const TopView& v, std::optional<cv::Point2d> seed
         cv::blur(f, f, cv::Size(odd(grain_px), odd(grain_px)));
         f -= fit_quadratic(f, band, 3);
     }
-    const double t = otsu(f, valid);
+    const double t = otsu_threshold(f, valid);
     const double bg = masked_mean(f, band);
     cv::Mat bin;
     if (seed) {
@@ -410,7 +380,7 @@ SegmentResult lda_method(const TopView& v, std::optional<cv::Point2d> seed, doub
     SegmentResult r;
     if (!seed) {
         // no axis: the pile is the largest blob of background-unlike pixels
-        const ClassStats b = stats(Fs, band_s, 1);
+        const ClassStats b = stats(Fs, band_s);
         const int nf = static_cast<int>(Fs.size());
         cv::Mat cov(nf, nf, CV_64F, const_cast<double*>(b.cov.data())), inv;
         cv::invert(cov + cv::Mat::eye(nf, nf, CV_64F) * 1e-8, inv, cv::DECOMP_SVD);
@@ -425,7 +395,7 @@ SegmentResult lda_method(const TopView& v, std::optional<cv::Point2d> seed, doub
             }
         cv::Mat d;
         cv::sqrt(cv::max(d2, 0.0), d);
-        const cv::Mat bin = (d > std::max(otsu(d, valid_s), 3.0)) & valid_s;
+        const cv::Mat bin = (d > std::max(otsu_threshold(d, valid_s), 3.0)) & valid_s;
         cv::Point2d sv;
         const cv::Mat blob = pick_component(clean(bin, gs), std::nullopt, 0, &sv);
         cv::Mat dist;
@@ -445,12 +415,13 @@ SegmentResult lda_method(const TopView& v, std::optional<cv::Point2d> seed, doub
     cv::Mat p_mask = seed_s, b_mask = band_s & ~seed_s;
     Discriminant D;
     for (int pass = 0; pass < 2; ++pass) {
-        const ClassStats P = stats(Fs, p_mask, 1), B = stats(Fs, b_mask, 1);
+        const ClassStats P = stats(Fs, p_mask), B = stats(Fs, b_mask);
         if (P.n < 4 || B.n < 4)
             throw VisionError("pile not found (no background visible around it)");
         const Discriminant Di = fisher(P, B, invariant);
-        D = (s.chroma_only_dprime > 0 && Di.dprime >= s.chroma_only_dprime) ? Di
-                                                                            : fisher(P, B, all);
+        D = (s.invariant_only_dprime > 0 && Di.dprime >= s.invariant_only_dprime)
+                ? Di
+                : fisher(P, B, all);
         if (pass == 1) break;
         const cv::Mat bin = (project(Fs, D.w) > D.threshold) & valid_s;
         cv::Mat din, dout;
@@ -471,6 +442,38 @@ SegmentResult lda_method(const TopView& v, std::optional<cv::Point2d> seed, doub
 }
 
 } // namespace
+
+double otsu_threshold(const cv::Mat& values, const cv::Mat& mask_in) {
+    cv::Mat f = values;
+    if (values.depth() != CV_32F) values.convertTo(f, CV_32F);
+    const cv::Mat mask = mask_in.empty() ? cv::Mat(values.size(), CV_8U, cv::Scalar(255)) : mask_in;
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(f, &lo, &hi, nullptr, nullptr, mask);
+    if (!(hi > lo)) return lo;
+    constexpr int bins = 256;
+    std::vector<double> h(bins, 0.0);
+    const double sc = (bins - 1) / (hi - lo);
+    for (int r = 0; r < f.rows; ++r) {
+        const float* p = f.ptr<float>(r);
+        const unsigned char* m = mask.ptr<unsigned char>(r);
+        for (int c = 0; c < f.cols; ++c)
+            if (m[c]) h[static_cast<std::size_t>((p[c] - lo) * sc)] += 1;
+    }
+    double total = 0, sum = 0;
+    for (int i = 0; i < bins; ++i)
+        total += h[static_cast<std::size_t>(i)], sum += i * h[static_cast<std::size_t>(i)];
+    double w0 = 0, s0 = 0, best = -1;
+    int t = 0;
+    for (int i = 0; i < bins; ++i) {
+        w0 += h[static_cast<std::size_t>(i)];
+        s0 += i * h[static_cast<std::size_t>(i)];
+        if (w0 == 0 || w0 == total) continue;
+        const double m0 = s0 / w0, m1 = (sum - s0) / (total - w0);
+        const double v = w0 * (total - w0) * (m0 - m1) * (m0 - m1);
+        if (v > best) best = v, t = i;
+    }
+    return lo + (t + 0.5) / sc;
+}
 
 SegmentMethod parse_segment_method(const std::string& name) {
     if (name == "otsu") return SegmentMethod::otsu;
@@ -495,7 +498,7 @@ void SegmentSettings::validate() const {
     if (!(grain_mm > 0 && grain_mm < 50))
         throw VisionError("--grain-mm must be in (0, 50) mm (got " + std::to_string(grain_mm) +
                           ")");
-    if (!(chroma_only_dprime >= 0)) throw VisionError("chroma_only_dprime must be >= 0");
+    if (!(invariant_only_dprime >= 0)) throw VisionError("invariant_only_dprime must be >= 0");
 }
 
 SegmentResult segment_pile(const TopView& v, std::optional<cv::Point2d> seed, double seed_r,

@@ -3,10 +3,10 @@
 //   otsu  the baseline: grey Otsu threshold + morphology + the component at the axis;
 //   flat  Otsu on the log-intensity after dividing out the lighting (a smooth polynomial fitted
 //         to the background), which holds under lighting gradients but not shadows;
-//   lda   (default) a seeded two-class Fisher discriminant on shadow-invariant chromaticity
-//         (log R/G, log B/G) plus the flattened log-intensity, refitted once on its own
-//         classification; when chromaticity alone separates pile and background it drops the
-//         intensity, so soft shadows and the pile's own shading do not move the boundary.
+//   lda   (default) a seeded two-class Fisher discriminant on chromaticity (log R/G, log B/G)
+//         and grain texture (top-hats of the log-grey), which shadows and shading do not
+//         change, plus the flattened log-intensity only when those two do not separate pile
+//         and background; refitted once on its own classification.
 #pragma once
 
 #include <optional>
@@ -24,9 +24,10 @@ std::string to_string(SegmentMethod m);
 struct SegmentSettings {
     SegmentMethod method = SegmentMethod::lda;
     double grain_mm = 2.0; ///< typical grain diameter (mm): smoothing and morphology scale
-    /// lda: use chromaticity only when it separates the classes by at least this many pooled
-    /// standard deviations (d'); below, add the flattened intensity. 0 = always add it.
-    double chroma_only_dprime = 3.5;
+    /// lda: use the shadow-invariant features (chromaticity, texture) alone when they separate
+    /// the classes by at least this many pooled standard deviations (d'); below, add the
+    /// flattened intensity. 0 = always add it.
+    double invariant_only_dprime = 3.5;
     void validate() const;
 };
 
@@ -47,6 +48,10 @@ struct SegmentResult {
     std::string features;  ///< what separated the classes, e.g. "chroma", "chroma+intensity"
     double dprime = 0;     ///< class separation along the discriminant (lda), else 0
 };
+
+/// Otsu's threshold (256 bins between the extremes) of a 1-channel 8-bit or float image where
+/// `mask` is set (empty: everywhere); values above it form the upper class.
+double otsu_threshold(const cv::Mat& values, const cv::Mat& mask = cv::Mat());
 
 /// Segments the pile. `seed_view` (view px) is a point inside the pile (the tube axis) with
 /// `seed_radius_px` the radius of a disk surely inside it; without a seed the pile is the most

@@ -14,6 +14,7 @@
 
 #include "data/experiment_table.h"
 #include "vision/photo.h"
+#include "vision/segment.h"
 
 namespace pilelab::vision {
 namespace {
@@ -107,30 +108,6 @@ private:
 
 // ---------------------------------------------------------------- plate
 
-/// Otsu threshold of the grey values in [lo, hi).
-int otsu_range(const cv::Mat& gray, int lo, int hi) {
-    std::vector<double> h(256, 0.0);
-    for (int r = 0; r < gray.rows; ++r) {
-        const unsigned char* p = gray.ptr<unsigned char>(r);
-        for (int c = 0; c < gray.cols; ++c)
-            if (p[c] >= lo && p[c] < hi) h[p[c]] += 1;
-    }
-    double total = 0, sum = 0;
-    for (int i = lo; i < hi; ++i)
-        total += h[static_cast<std::size_t>(i)], sum += i * h[static_cast<std::size_t>(i)];
-    double w0 = 0, s0 = 0, best = -1;
-    int t = (lo + hi) / 2;
-    for (int i = lo; i < hi; ++i) {
-        w0 += h[static_cast<std::size_t>(i)];
-        s0 += i * h[static_cast<std::size_t>(i)];
-        if (w0 <= 0 || w0 >= total) continue;
-        const double m0 = s0 / w0, m1 = (sum - s0) / (total - w0);
-        const double v = w0 * (total - w0) * (m0 - m1) * (m0 - m1);
-        if (v > best) best = v, t = i + 1;
-    }
-    return t;
-}
-
 struct PlateLine {
     bool ok = false;
     cv::Point2d q, u;            ///< a point on the centre line, unit direction (u.x > 0)
@@ -176,8 +153,8 @@ PlateLine plate_line(const cv::Mat& gray, int T) {
 /// Threshold separating the plate: the lower of two nested Otsu splits that yields a long
 /// thin dark blob.
 int plate_threshold(const cv::Mat& gray) {
-    const int t1 = otsu_range(gray, 0, 256);
-    const int t2 = otsu_range(gray, 0, t1);
+    const int t1 = static_cast<int>(std::ceil(otsu_threshold(gray)));
+    const int t2 = static_cast<int>(std::ceil(otsu_threshold(gray, gray < t1)));
     for (int t : {t2, t1})
         if (plate_line(gray, t).ok) return t;
     return -1;
