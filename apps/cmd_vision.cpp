@@ -378,7 +378,9 @@ void add_vision_commands(CLI::App& app, Globals& g) {
                    "resolution of the rectified top view (px/mm)")
         ->capture_default_str();
     mp->add_flag("--json", o->json, "print JSON (one object; an array for several photos)");
-    mp->add_option("-o,--output", o->outputs, "write the run-out experiment table (.csv or .h5)");
+    mp->add_option("-o,--output", o->outputs,
+                   "write the run-out experiment table (.csv or .h5); may be repeated")
+        ->allow_extra_args(false);
     mp->add_option("--annotate", o->annotate,
                    "write the photo with outline and radii (PNG); a folder for several photos");
     mp->add_flag("--skip-failed", o->skip_failed, "keep going past photos that cannot be measured");
@@ -403,7 +405,9 @@ void add_vision_commands(CLI::App& app, Globals& g) {
         ->capture_default_str();
     tl->add_option("--cart", t->cart, "X,Y,W,H: the cart in the first frame (px); default: found");
     tl->add_flag("--json", t->json, "print one JSON object");
-    tl->add_option("-o,--output", t->outputs, "write a tilt experiment table (.csv or .h5)");
+    tl->add_option("-o,--output", t->outputs,
+                   "write a tilt experiment table (.csv or .h5); may be repeated")
+        ->allow_extra_args(false);
     tl->add_option("--material", t->material,
                    "for -o: grain of the cart's feet (glass, sand, mixture)");
     tl->add_option("--base-material", t->base_material, "for -o: the plate");

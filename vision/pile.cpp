@@ -129,6 +129,27 @@ std::vector<cv::Point2d> circle_px(const PlaneMap& map, cv::Point2d c_mm, double
     return out;
 }
 
+/// Distance (view px) from `c` along the unit direction `d` to the farthest point where the
+/// bilinearly interpolated mask is >= 0.5, its 0.5 crossing interpolated between samples a
+/// quarter pixel apart (robust to holes); -1 when the ray meets no pile.
+double farthest_on_ray(const cv::Mat& mask, cv::Point2d c, cv::Point2d d) {
+    constexpr double step = 0.25;
+    const double t_max = std::hypot(mask.cols, mask.rows);
+    double last_in = -1, crossing = -1, prev = 0;
+    for (double t = 0; t <= t_max; t += step) {
+        const cv::Point2d p = c + t * d;
+        if (p.x < 0 || p.y < 0 || p.x > mask.cols - 1 || p.y > mask.rows - 1) break;
+        const double val = sample_bilinear(mask, p.x, p.y) / 255.0;
+        if (val >= 0.5) {
+            last_in = t;
+        } else if (last_in >= 0 && t - last_in <= step + 1e-9) {
+            crossing = last_in + step * (prev - 0.5) / std::max(1e-9, prev - val);
+        }
+        prev = val;
+    }
+    return last_in < 0 ? -1 : std::max(crossing, last_in);
+}
+
 PlaneMap map_for(const Photo& photo, const PileSettings& s, RenderSidecar* sidecar) {
     if (!s.sidecar.empty()) {
         *sidecar = read_render_sidecar(s.sidecar);
@@ -318,30 +339,14 @@ PileMeasurement measure_pile(const Photo& photo, const PileSettings& s) {
     // ---- the eight radii: farthest pile point along each ray, boundary interpolated
     const double phi0 = map.image_x_angle_at(m.center_px);
     const cv::Point2d c = v.to_view(*axis_mm);
-    const double t_max = std::hypot(mask.cols, mask.rows);
-    const double step = 0.25; // view px
     for (int k = 0; k < 8; ++k) {
         const double phi = phi0 + k * pi / 4;
         const cv::Point2d d(std::cos(phi), -std::sin(phi)); // plane Y points down on screen
-        double last_in = -1, prev = 0;
-        double crossing = -1;
-        for (double t = 0; t <= t_max; t += step) {
-            const cv::Point2d p = c + t * d;
-            if (p.x < 0 || p.y < 0 || p.x > mask.cols - 1 || p.y > mask.rows - 1) break;
-            const double val = sample_bilinear(mask, p.x, p.y) / 255.0;
-            if (val >= 0.5) {
-                last_in = t;
-            } else if (last_in >= 0 && t - last_in <= step + 1e-9) {
-                // the mask falls below 0.5 between t - step and t
-                crossing = last_in + step * (prev - 0.5) / std::max(1e-9, prev - val);
-            }
-            prev = val;
-        }
-        if (last_in < 0)
+        const double t = farthest_on_ray(mask, c, d);
+        if (t < 0)
             throw VisionError(photo.name + ": no pile along direction " + std::to_string(45 * k) +
                               " deg from the axis");
-        if (crossing < last_in) crossing = last_in;
-        const double r = crossing / res;
+        const double r = t / res;
         m.radii_mm[static_cast<std::size_t>(k)] = r;
         m.ray_end_px[static_cast<std::size_t>(k)] = map.to_image(*axis_mm + r * d);
     }
