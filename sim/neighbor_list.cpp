@@ -214,7 +214,8 @@ void NeighborList::build_reverse(const Particles& p) {
         }
     }
     rev_slot.resize(second.size());
-    for (std::size_t s = 0; s < rev_pair.size(); ++s) rev_slot[rev_pair[s]] = static_cast<std::uint32_t>(s);
+    for (std::size_t s = 0; s < rev_pair.size(); ++s)
+        rev_slot[rev_pair[s]] = static_cast<std::uint32_t>(s);
 }
 
 void NeighborList::apply_history(const Particles& p) {

@@ -104,8 +104,8 @@ RunState begin_run(const World& w, const Scenario& sc) {
     return st;
 }
 
-RunResult run_column(const Settings& s, const Packing* given, const RunControl& ctl,
-                     RunSink* sink, RunStatus* status) {
+RunResult run_column(const Settings& s, const Packing* given, const RunControl& ctl, RunSink* sink,
+                     RunStatus* status) {
     Scenario sc;
     World w;
     PrepControl prep;

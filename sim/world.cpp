@@ -224,7 +224,8 @@ void World::narrow_phase_impl() {
         row_split_.assign(static_cast<std::size_t>(nt) + 1, n_all);
         row_split_[0] = 0;
         for (int t = 1; t < nt; ++t) {
-            const std::uint64_t target = np * static_cast<std::uint64_t>(t) / static_cast<std::uint64_t>(nt);
+            const std::uint64_t target =
+                np * static_cast<std::uint64_t>(t) / static_cast<std::uint64_t>(nt);
             row_split_[static_cast<std::size_t>(t)] = static_cast<std::size_t>(
                 std::lower_bound(nl_.row_begin.begin(), nl_.row_begin.end() - 1, target) -
                 nl_.row_begin.begin());

@@ -130,7 +130,7 @@ private:
     std::uint64_t rebuilds_since_sort_ = 0;
     int sort_every_ = 20;
     double gravity_ = g_earth;
-    double vmax_ = 0; ///< bound on relative grain speed this step (m/s)
+    double vmax_ = 0;      ///< bound on relative grain speed this step (m/s)
     bool priming_ = false; ///< gather without the half kick
 
     // per-pair results of narrow_phase (force on first, torque on first and second)
