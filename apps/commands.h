@@ -24,6 +24,7 @@ struct Globals {
 
 void add_simulate_commands(CLI::App& app, Globals& g); // simulate, demo, info
 void add_bench_command(CLI::App& app, Globals& g);     // bench
+void add_render_command(CLI::App& app, Globals& g);    // render
 
 /// Applies --threads (0 = leave OpenMP's default: all cores).
 void apply_threads(const Globals& g);

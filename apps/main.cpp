@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     pa::add_simulate_commands(app, g);
     pa::add_bench_command(app, g);
+    pa::add_render_command(app, g);
 
     try {
         app.parse(argc, argv);

@@ -1,0 +1,332 @@
+// SPDX-License-Identifier: MIT
+// Sphero-polyhedron triangulation. Per shape: face normals (Newell), the half-edge twin map, then
+// face fans, edge strips and vertex patches. Triangle winding is fixed against the surface
+// normals, so input faces only need a consistent loop (either orientation is accepted).
+#include "render/sphero_mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+namespace pilelab::render {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Vec3 slerp_unit(const Vec3& a, const Vec3& b, double t) {
+    const double c = std::clamp(a.dot(b), -1.0, 1.0);
+    const double th = std::acos(c);
+    if (th < 1e-6) return ((1 - t) * a + t * b).normalized();
+    const double s = std::sin(th);
+    return (std::sin((1 - t) * th) / s * a + std::sin(t * th) / s * b).normalized();
+}
+
+/// Builds one shape into `m` (instance 0); the working arrays are reused between shapes.
+class ShapeBuilder {
+public:
+    void build(const ShapeTable& t, std::size_t s, double max_seg, Mesh& m);
+
+private:
+    std::uint32_t vertex(Mesh& m, const Vec3& p, const Vec3& n) {
+        MeshVertex v;
+        v.position_m[0] = static_cast<float>(p.x());
+        v.position_m[1] = static_cast<float>(p.y());
+        v.position_m[2] = static_cast<float>(p.z());
+        v.normal = pack_normal(n);
+        v.instance = 0;
+        m.vertices.push_back(v);
+        pos_.push_back(p);
+        nrm_.push_back(n);
+        return static_cast<std::uint32_t>(m.vertices.size() - 1);
+    }
+    /// Appends a triangle wound counter-clockwise about its vertex normals.
+    void tri(Mesh& m, std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+        const Vec3 g = (pos_[b] - pos_[a]).cross(pos_[c] - pos_[a]);
+        const Vec3 n = nrm_[a] + nrm_[b] + nrm_[c];
+        if (g.dot(n) < 0) std::swap(b, c);
+        m.indices.insert(m.indices.end(), {a, b, c});
+    }
+
+    std::vector<Vec3> pos_, nrm_;     // of the mesh vertices of this shape
+    std::vector<Vec3> fn_;            // face normals
+    std::vector<std::uint32_t> slot_; // mesh vertex of (face, corner), CSR like faces
+    std::unordered_map<std::uint64_t, std::uint32_t> half_; // (a, b) -> global corner index
+    std::vector<std::vector<std::uint32_t>> edge_at_; // per half-edge: mesh verts at its start
+};
+
+void ShapeBuilder::build(const ShapeTable& t, std::size_t s, double max_seg, Mesh& m) {
+    m.clear();
+    pos_.clear();
+    nrm_.clear();
+    fn_.clear();
+    slot_.clear();
+    half_.clear();
+    const Vec3* V = t.vertices_m.data() + t.vertex_offset[s];
+    const std::uint32_t nv = t.vertex_offset[s + 1] - t.vertex_offset[s];
+    const std::uint32_t f0 = t.face_offset[s], f1 = t.face_offset[s + 1];
+    const std::uint32_t c0 = t.face_vertex_offset[f0];
+    const std::uint32_t* FV = t.face_vertices.data();
+    const double R = t.sphero_radius_m[s];
+    Vec3 centre = Vec3::Zero();
+    for (std::uint32_t i = 0; i < nv; ++i) centre += V[i];
+    centre /= nv;
+
+    // face normals (Newell), pointing away from the centre
+    for (std::uint32_t f = f0; f < f1; ++f) {
+        Vec3 n = Vec3::Zero(), c = Vec3::Zero();
+        const std::uint32_t b = t.face_vertex_offset[f], e = t.face_vertex_offset[f + 1];
+        for (std::uint32_t k = b; k < e; ++k) {
+            const Vec3& p = V[FV[k]];
+            const Vec3& q = V[FV[k + 1 < e ? k + 1 : b]];
+            n += Vec3((p.y() - q.y()) * (p.z() + q.z()), (p.z() - q.z()) * (p.x() + q.x()),
+                      (p.x() - q.x()) * (p.y() + q.y()));
+            c += p;
+        }
+        c /= static_cast<double>(e - b);
+        n.normalize();
+        if (n.dot(c - centre) < 0) n = -n;
+        fn_.push_back(n);
+    }
+    // face corners and fans
+    for (std::uint32_t f = f0; f < f1; ++f) {
+        const std::uint32_t b = t.face_vertex_offset[f], e = t.face_vertex_offset[f + 1];
+        const Vec3& n = fn_[f - f0];
+        for (std::uint32_t k = b; k < e; ++k) {
+            slot_.push_back(vertex(m, V[FV[k]] + R * n, n));
+            const std::uint32_t a = FV[k], bb = FV[k + 1 < e ? k + 1 : b];
+            half_[(std::uint64_t{a} << 32) | bb] = k - c0;
+        }
+        for (std::uint32_t k = b + 1; k + 1 < e; ++k)
+            tri(m, slot_[b - c0], slot_[k - c0], slot_[k + 1 - c0]);
+    }
+    if (R <= 0) return;
+
+    // face of each corner (global corner index -> face) and next corner within its face
+    const std::uint32_t nc = t.face_vertex_offset[f1] - c0;
+    std::vector<std::uint32_t> face_of(nc), next_of(nc);
+    for (std::uint32_t f = f0; f < f1; ++f) {
+        const std::uint32_t b = t.face_vertex_offset[f] - c0, e = t.face_vertex_offset[f + 1] - c0;
+        for (std::uint32_t k = b; k < e; ++k) {
+            face_of[k] = f - f0;
+            next_of[k] = k + 1 < e ? k + 1 : b;
+        }
+    }
+    // edge strips: half-edge k runs from vertex a = FV[c0+k] to b = FV[c0+next_of[k]]
+    edge_at_.assign(nc, {});
+    for (std::uint32_t k = 0; k < nc; ++k) {
+        const std::uint32_t a = FV[c0 + k], b = FV[c0 + next_of[k]];
+        const auto it = half_.find((std::uint64_t{b} << 32) | a);
+        if (it == half_.end()) continue; // open mesh: no strip
+        const std::uint32_t tw = it->second;
+        if (a > b) continue; // each undirected edge once; fill both directions below
+        const Vec3& nf = fn_[face_of[k]];
+        const Vec3& ng = fn_[face_of[tw]];
+        const double th = std::acos(std::clamp(nf.dot(ng), -1.0, 1.0));
+        const int seg = std::max(1, static_cast<int>(std::ceil(th / max_seg - 1e-9)));
+        std::vector<std::uint32_t> at_a{slot_[k]}, at_b{slot_[next_of[k]]};
+        for (int j = 1; j < seg; ++j) {
+            const Vec3 n = slerp_unit(nf, ng, static_cast<double>(j) / seg);
+            at_a.push_back(vertex(m, V[a] + R * n, n));
+            at_b.push_back(vertex(m, V[b] + R * n, n));
+        }
+        at_a.push_back(slot_[next_of[tw]]); // a in face g
+        at_b.push_back(slot_[tw]);          // b in face g
+        for (int j = 0; j < seg; ++j) {
+            tri(m, at_a[j], at_b[j], at_b[j + 1]);
+            tri(m, at_a[j], at_b[j + 1], at_a[j + 1]);
+        }
+        edge_at_[k] = at_a; // at a, from face f (of k) towards face g
+        std::reverse(at_b.begin(), at_b.end());
+        edge_at_[tw] = at_b; // at b, from face g (of tw) towards face f
+    }
+    // vertex patches: walk the faces around each vertex through the edges leaving it
+    std::vector<std::uint32_t> ring, ring2, boundary;
+    std::vector<Vec3> bn;
+    std::vector<char> done(nc, 0);
+    for (std::uint32_t k0 = 0; k0 < nc; ++k0) {
+        if (done[k0]) continue;
+        // half-edge k0 leaves vertex a in face f; the previous face around a is the twin's
+        boundary.clear();
+        std::uint32_t k = k0;
+        bool closed = true;
+        for (std::size_t guard = 0; guard <= nc; ++guard) {
+            done[k] = 1;
+            if (edge_at_[k].empty()) {
+                closed = false;
+                break;
+            }
+            boundary.insert(boundary.end(), edge_at_[k].begin(), edge_at_[k].end() - 1);
+            // twin of k lies in face g; the half-edge leaving a in g follows the twin
+            const std::uint32_t a = FV[c0 + k], b = FV[c0 + next_of[k]];
+            const std::uint32_t tw = half_.at((std::uint64_t{b} << 32) | a);
+            k = next_of[tw];
+            if (k == k0) break;
+        }
+        if (!closed || boundary.size() < 3) continue;
+        bn.clear();
+        Vec3 nc_sum = Vec3::Zero();
+        for (std::uint32_t v : boundary) {
+            bn.push_back(nrm_[v]);
+            nc_sum += nrm_[v];
+        }
+        const Vec3 ncen = nc_sum.normalized();
+        double radius = 0;
+        for (const Vec3& n : bn)
+            radius = std::max(radius, std::acos(std::clamp(n.dot(ncen), -1.0, 1.0)));
+        const int rings = static_cast<int>(std::ceil(radius / max_seg - 1e-9));
+        const Vec3 A = V[FV[c0 + k0]];
+        const std::size_t B = boundary.size();
+        if (rings <= 1 && B == 3) {
+            tri(m, boundary[0], boundary[1], boundary[2]);
+            continue;
+        }
+        if (rings <= 1 && max_seg >= kPi - 1e-9) {
+            for (std::size_t i = 1; i + 1 < B; ++i)
+                tri(m, boundary[0], boundary[i], boundary[i + 1]);
+            continue;
+        }
+        const std::uint32_t c = vertex(m, A + R * ncen, ncen);
+        ring.assign(B, c);
+        for (int r = 1; r <= std::max(rings, 1); ++r) {
+            if (r == std::max(rings, 1)) {
+                ring2 = boundary;
+            } else {
+                ring2.clear();
+                for (std::size_t i = 0; i < B; ++i) {
+                    const Vec3 n = slerp_unit(ncen, bn[i], static_cast<double>(r) / rings);
+                    ring2.push_back(vertex(m, A + R * n, n));
+                }
+            }
+            for (std::size_t i = 0; i < B; ++i) {
+                const std::size_t j = (i + 1) % B;
+                if (r == 1) {
+                    tri(m, c, ring2[i], ring2[j]);
+                } else {
+                    tri(m, ring[i], ring2[i], ring2[j]);
+                    tri(m, ring[i], ring2[j], ring[j]);
+                }
+            }
+            ring.swap(ring2);
+        }
+    }
+}
+
+} // namespace
+
+std::uint32_t pack_normal(const Eigen::Vector3d& n) {
+    auto q = [](double v) {
+        const long i = std::lround(std::clamp(v, -1.0, 1.0) * 511.0);
+        return static_cast<std::uint32_t>(i) & 0x3FFu;
+    };
+    return q(n.x()) | (q(n.y()) << 10) | (q(n.z()) << 20);
+}
+
+Eigen::Vector3d unpack_normal(std::uint32_t p) {
+    auto s = [](std::uint32_t v) {
+        const int i = static_cast<int>(v & 0x3FFu);
+        return std::max(-1.0, (i >= 512 ? i - 1024 : i) / 511.0);
+    };
+    return {s(p), s(p >> 10), s(p >> 20)};
+}
+
+double segment_angle_for(double radius_px, double tolerance_px) {
+    if (!(radius_px > tolerance_px)) return kPi;
+    return std::min(kPi, 2 * std::acos(1 - tolerance_px / radius_px));
+}
+
+void append_sphero_polyhedron(const ShapeTable& table, std::size_t s, double max_segment_rad,
+                              std::uint32_t instance, Mesh& io) {
+    Mesh one;
+    ShapeBuilder b;
+    b.build(table, s, max_segment_rad, one);
+    const auto base = static_cast<std::uint32_t>(io.vertices.size());
+    for (MeshVertex v : one.vertices) {
+        v.instance = instance;
+        io.vertices.push_back(v);
+    }
+    for (std::uint32_t i : one.indices) io.indices.push_back(base + i);
+}
+
+void append_sharp_polyhedron(const ShapeTable& t, std::size_t s, std::uint32_t instance, Mesh& io) {
+    const Vec3* V = t.vertices_m.data() + t.vertex_offset[s];
+    const std::uint32_t nv = t.vertex_offset[s + 1] - t.vertex_offset[s];
+    const std::uint32_t f0 = t.face_offset[s], f1 = t.face_offset[s + 1];
+    const std::uint32_t* FV = t.face_vertices.data();
+    const double R = t.sphero_radius_m[s];
+    Vec3 centre = Vec3::Zero();
+    for (std::uint32_t i = 0; i < nv; ++i) centre += V[i];
+    centre /= nv;
+    // normal equations N^T N m = N^T 1 per vertex, accumulated over its faces
+    std::vector<Eigen::Matrix3d> ata(nv, Eigen::Matrix3d::Zero());
+    std::vector<Vec3> atb(nv, Vec3::Zero());
+    std::vector<Vec3> fn;
+    for (std::uint32_t f = f0; f < f1; ++f) {
+        const std::uint32_t b = t.face_vertex_offset[f], e = t.face_vertex_offset[f + 1];
+        Vec3 n = Vec3::Zero(), c = Vec3::Zero();
+        for (std::uint32_t k = b; k < e; ++k) {
+            n += V[FV[k]].cross(V[FV[k + 1 < e ? k + 1 : b]]);
+            c += V[FV[k]];
+        }
+        n.normalize();
+        if (n.dot(c / static_cast<double>(e - b) - centre) < 0) n = -n;
+        fn.push_back(n);
+        for (std::uint32_t k = b; k < e; ++k) {
+            ata[FV[k]] += n * n.transpose();
+            atb[FV[k]] += n;
+        }
+    }
+    const auto base = static_cast<std::uint32_t>(io.vertices.size());
+    for (std::uint32_t i = 0; i < nv; ++i) {
+        const Vec3 m = R > 0 ? Vec3(ata[i].ldlt().solve(atb[i])) : Vec3::Zero();
+        const Vec3 p = V[i] + R * m;
+        MeshVertex v;
+        v.position_m[0] = static_cast<float>(p.x());
+        v.position_m[1] = static_cast<float>(p.y());
+        v.position_m[2] = static_cast<float>(p.z());
+        v.normal = pack_normal((p - centre).normalized());
+        v.instance = instance;
+        io.vertices.push_back(v);
+    }
+    for (std::uint32_t f = f0; f < f1; ++f) {
+        const std::uint32_t b = t.face_vertex_offset[f], e = t.face_vertex_offset[f + 1];
+        for (std::uint32_t k = b + 1; k + 1 < e; ++k) {
+            std::uint32_t i0 = FV[b], i1 = FV[k], i2 = FV[k + 1];
+            if ((V[i1] - V[i0]).cross(V[i2] - V[i0]).dot(fn[f - f0]) < 0) std::swap(i1, i2);
+            io.indices.insert(io.indices.end(), {base + i0, base + i1, base + i2});
+        }
+    }
+}
+
+void build_instance_meshes(const ShapeTable& table, const std::vector<std::int32_t>& shape_of,
+                           double max_segment_rad, Mesh& out, bool sharp) {
+    out.clear();
+    std::vector<std::uint32_t> order(shape_of.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return shape_of[a] < shape_of[b]; });
+    ShapeBuilder b;
+    Mesh one;
+    std::int32_t built = -1;
+    for (std::uint32_t inst : order) {
+        const std::int32_t s = shape_of[inst];
+        if (s < 0) continue;
+        if (s != built) {
+            if (sharp) {
+                one.clear();
+                append_sharp_polyhedron(table, static_cast<std::size_t>(s), 0, one);
+            } else {
+                b.build(table, static_cast<std::size_t>(s), max_segment_rad, one);
+            }
+            built = s;
+        }
+        const auto base = static_cast<std::uint32_t>(out.vertices.size());
+        for (MeshVertex v : one.vertices) {
+            v.instance = inst;
+            out.vertices.push_back(v);
+        }
+        for (std::uint32_t i : one.indices) out.indices.push_back(base + i);
+    }
+}
+
+} // namespace pilelab::render
