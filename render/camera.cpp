@@ -87,8 +87,14 @@ void BoundsAccumulator::add(const Frame& f) {
         tmp_z_[i] = p.z() + scene_.radius_m[i];
     }
     if (n == 0) return;
-    r_max_ = std::max(r_max_, percentile(tmp_r_, pct_));
-    z_max_ = std::max(z_max_, percentile(tmp_z_, pct_));
+    const double r = percentile(tmp_r_, pct_), z = percentile(tmp_z_, pct_);
+    r_max_ = std::max(r_max_, r);
+    z_max_ = std::max(z_max_, z);
+    // keep the Pareto front of (r, z): drop cylinders inside another one
+    for (const auto& [pr, pz] : profile_)
+        if (pr >= r && pz >= z) return;
+    std::erase_if(profile_, [&](const auto& q) { return q.first <= r && q.second <= z; });
+    profile_.emplace_back(r, z);
 }
 
 SceneBounds BoundsAccumulator::bounds() const {
@@ -109,6 +115,9 @@ SceneBounds BoundsAccumulator::bounds() const {
                                               scene_.fixed_radius_m[i]);
     }
     b.plate_half_m = std::max(1.25 * b.r_max_m, 1.02 * fixed_half);
+    b.profile_m = profile_;
+    if (b.profile_m.empty()) b.profile_m.emplace_back(b.r_max_m, b.z_max_m);
+    for (auto& [r, z] : b.profile_m) z = std::max(z, b.z_min_m + b.d_median_m);
     return b;
 }
 
@@ -154,12 +163,16 @@ Camera frame_camera(const RenderSettings& s, const SceneBounds& b) {
         break;
     }
     dir.normalize();
-    // points on the pile's bounding cylinder
+    // points on the cylinders that hold the pile in some frame
     std::vector<Vec3> pts;
-    for (int k = 0; k < 48; ++k) {
-        const double a = 2 * kPi * k / 48;
-        for (double z : {z0, z1}) pts.emplace_back(R * std::cos(a), R * std::sin(a), z);
-    }
+    auto profile = b.profile_m;
+    if (profile.empty()) profile.emplace_back(R, z1);
+    for (const auto& [r, z] : profile)
+        for (int k = 0; k < 48; ++k) {
+            const double a = 2 * kPi * k / 48;
+            for (double zz : {z0, double(z)})
+                pts.emplace_back(r * std::cos(a), r * std::sin(a), zz);
+        }
     Vec3 centre(0, 0, 0.5 * (z0 + z1));
     c.up = up;
     const double far_extra = 4 * size;

@@ -5,6 +5,7 @@
 // over all frames, so every frame shares one camera.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -45,6 +46,9 @@ struct SceneBounds {
     double d_median_m = 0; ///< median grain diameter (m)
     double plate_half_m =
         0; ///< half width of the base plate: under the pile and the rough base (m)
+    /// Per-frame (radius, top) pairs (m), Pareto-reduced: the pile lies in the union of these
+    /// cylinders (a tall column and a wide flat deposit frame tighter than their bounding box).
+    std::vector<std::pair<double, double>> profile_m;
     bool empty() const { return !(r_max_m > 0); }
 };
 
@@ -59,6 +63,7 @@ private:
     const SceneStatic& scene_;
     double pct_;
     double r_max_ = 0, z_max_ = 0;
+    std::vector<std::pair<double, double>> profile_;
     std::vector<double> tmp_r_, tmp_z_;
 };
 

@@ -101,7 +101,8 @@ JobReport render_run_file(const std::string& run_path, const FrameSelection& sel
                          ": --frame all writes numbered PNGs; give a directory (ending in /)");
     if (out.directory) {
         std::error_code ec;
-        const fs::path dir(out.path);
+        fs::path dir(out.path);
+        if (!dir.has_filename()) dir = dir.parent_path(); // "frames/" -> "frames"
         if (!fs::exists(dir, ec)) {
             require_writable_dir(dir.parent_path(), out.path);
             fs::create_directories(dir, ec);

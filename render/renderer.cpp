@@ -206,6 +206,14 @@ void Renderer::make_targets() {
 
 void Renderer::set_scene(const SceneStatic& scene, const SceneBounds& bounds, const Camera& cam) {
     ctx_.make_current();
+    static const bool profile = std::getenv("PILELAB_RENDER_PROFILE") != nullptr;
+    auto t = Clock::now();
+    auto mark = [&](const char* what) {
+        if (!profile) return;
+        gl_.Finish();
+        std::fprintf(stderr, "  set_scene %-14s %.4f s\n", what, seconds_since(t));
+        t = Clock::now();
+    };
     bounds_ = bounds;
     // polyhedron meshes, tessellated for the largest on-screen sphero-radius
     const InstanceLayout layout(scene);
@@ -234,8 +242,10 @@ void Renderer::set_scene(const SceneStatic& scene, const SceneBounds& bounds, co
                        m.indices.data(), GL_STATIC_DRAW);
         gl_.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
     };
+    mark("rounded mesh");
     mesh_indices_ = mesh.indices.size();
     upload_mesh(mesh, mesh_vbo_, mesh_ibo_);
+    mark("upload");
     // the shadow casters: sharp polyhedra (the plate casts nothing worth a shadow)
     sharp_indices_ = 0;
     if (s_.shadows && poly_count_) {
@@ -243,6 +253,7 @@ void Renderer::set_scene(const SceneStatic& scene, const SceneBounds& bounds, co
         build_instance_meshes(scene.shapes, layout.poly_shape, seg, mesh, true);
         sharp_indices_ = mesh.indices.size();
         upload_mesh(mesh, sharp_vbo_, sharp_ibo_);
+        mark("sharp mesh");
     }
     // instance texture buffer: polyhedra + the plate
     inst_capacity_ = poly_count_ + 1;

@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <unordered_map>
 
 namespace pilelab::render {
 namespace {
@@ -22,7 +21,8 @@ Vec3 slerp_unit(const Vec3& a, const Vec3& b, double t) {
     return (std::sin((1 - t) * th) / s * a + std::sin(t * th) / s * b).normalized();
 }
 
-/// Builds one shape into `m` (instance 0); the working arrays are reused between shapes.
+/// Builds one shape into `m` (instance 0). All working arrays are members, reused between
+/// shapes, so building many shapes allocates almost nothing.
 class ShapeBuilder {
 public:
     void build(const ShapeTable& t, std::size_t s, double max_seg, Mesh& m);
@@ -50,35 +50,50 @@ private:
 
     std::vector<Vec3> pos_, nrm_;     // of the mesh vertices of this shape
     std::vector<Vec3> fn_;            // face normals
-    std::vector<std::uint32_t> slot_; // mesh vertex of (face, corner), CSR like faces
-    std::unordered_map<std::uint64_t, std::uint32_t> half_; // (a, b) -> global corner index
-    std::vector<std::vector<std::uint32_t>> edge_at_; // per half-edge: mesh verts at its start
+    std::vector<std::uint32_t> slot_; // mesh vertex of each corner (= half-edge start)
+    std::vector<std::uint32_t> face_of_, next_of_, twin_;
+    std::vector<std::uint32_t> out_off_, out_; // half-edges leaving each shape vertex (CSR)
+    std::vector<std::uint32_t> strip_off_, strip_len_, strip_; // per half-edge: verts at start
+    std::vector<std::uint32_t> at_a_, at_b_, ring_, ring2_, boundary_;
+    std::vector<Vec3> bn_;
+    std::vector<char> done_;
 };
 
 void ShapeBuilder::build(const ShapeTable& t, std::size_t s, double max_seg, Mesh& m) {
+    constexpr std::uint32_t none = ~0u;
     m.clear();
     pos_.clear();
     nrm_.clear();
     fn_.clear();
     slot_.clear();
-    half_.clear();
     const Vec3* V = t.vertices_m.data() + t.vertex_offset[s];
     const std::uint32_t nv = t.vertex_offset[s + 1] - t.vertex_offset[s];
     const std::uint32_t f0 = t.face_offset[s], f1 = t.face_offset[s + 1];
     const std::uint32_t c0 = t.face_vertex_offset[f0];
-    const std::uint32_t* FV = t.face_vertices.data();
+    const std::uint32_t nc = t.face_vertex_offset[f1] - c0;
+    const std::uint32_t* FV = t.face_vertices.data() + c0; // corner k -> shape vertex
     const double R = t.sphero_radius_m[s];
     Vec3 centre = Vec3::Zero();
     for (std::uint32_t i = 0; i < nv; ++i) centre += V[i];
     centre /= nv;
 
-    // face normals (Newell), pointing away from the centre
+    // corners: face, next corner in the face
+    face_of_.resize(nc);
+    next_of_.resize(nc);
+    for (std::uint32_t f = f0; f < f1; ++f) {
+        const std::uint32_t b = t.face_vertex_offset[f] - c0, e = t.face_vertex_offset[f + 1] - c0;
+        for (std::uint32_t k = b; k < e; ++k) {
+            face_of_[k] = f - f0;
+            next_of_[k] = k + 1 < e ? k + 1 : b;
+        }
+    }
+    // face normals (Newell), pointing away from the centre; face corners and fans
     for (std::uint32_t f = f0; f < f1; ++f) {
         Vec3 n = Vec3::Zero(), c = Vec3::Zero();
-        const std::uint32_t b = t.face_vertex_offset[f], e = t.face_vertex_offset[f + 1];
+        const std::uint32_t b = t.face_vertex_offset[f] - c0, e = t.face_vertex_offset[f + 1] - c0;
         for (std::uint32_t k = b; k < e; ++k) {
             const Vec3& p = V[FV[k]];
-            const Vec3& q = V[FV[k + 1 < e ? k + 1 : b]];
+            const Vec3& q = V[FV[next_of_[k]]];
             n += Vec3((p.y() - q.y()) * (p.z() + q.z()), (p.z() - q.z()) * (p.x() + q.x()),
                       (p.x() - q.x()) * (p.y() + q.y()));
             c += p;
@@ -87,127 +102,129 @@ void ShapeBuilder::build(const ShapeTable& t, std::size_t s, double max_seg, Mes
         n.normalize();
         if (n.dot(c - centre) < 0) n = -n;
         fn_.push_back(n);
-    }
-    // face corners and fans
-    for (std::uint32_t f = f0; f < f1; ++f) {
-        const std::uint32_t b = t.face_vertex_offset[f], e = t.face_vertex_offset[f + 1];
-        const Vec3& n = fn_[f - f0];
-        for (std::uint32_t k = b; k < e; ++k) {
-            slot_.push_back(vertex(m, V[FV[k]] + R * n, n));
-            const std::uint32_t a = FV[k], bb = FV[k + 1 < e ? k + 1 : b];
-            half_[(std::uint64_t{a} << 32) | bb] = k - c0;
-        }
-        for (std::uint32_t k = b + 1; k + 1 < e; ++k)
-            tri(m, slot_[b - c0], slot_[k - c0], slot_[k + 1 - c0]);
+        for (std::uint32_t k = b; k < e; ++k) slot_.push_back(vertex(m, V[FV[k]] + R * n, n));
+        for (std::uint32_t k = b + 1; k + 1 < e; ++k) tri(m, slot_[b], slot_[k], slot_[k + 1]);
     }
     if (R <= 0) return;
 
-    // face of each corner (global corner index -> face) and next corner within its face
-    const std::uint32_t nc = t.face_vertex_offset[f1] - c0;
-    std::vector<std::uint32_t> face_of(nc), next_of(nc);
-    for (std::uint32_t f = f0; f < f1; ++f) {
-        const std::uint32_t b = t.face_vertex_offset[f] - c0, e = t.face_vertex_offset[f + 1] - c0;
-        for (std::uint32_t k = b; k < e; ++k) {
-            face_of[k] = f - f0;
-            next_of[k] = k + 1 < e ? k + 1 : b;
-        }
-    }
-    // edge strips: half-edge k runs from vertex a = FV[c0+k] to b = FV[c0+next_of[k]]
-    edge_at_.assign(nc, {});
+    // twins: half-edge k runs from FV[k] to FV[next_of_[k]]; its twin leaves FV[next_of_[k]]
+    out_off_.assign(nv + 1, 0);
+    for (std::uint32_t k = 0; k < nc; ++k) ++out_off_[FV[k] + 1];
+    for (std::uint32_t i = 0; i < nv; ++i) out_off_[i + 1] += out_off_[i];
+    out_.resize(nc);
+    ring_.assign(out_off_.begin(), out_off_.end() - 1); // fill cursors
+    for (std::uint32_t k = 0; k < nc; ++k) out_[ring_[FV[k]]++] = k;
+    twin_.assign(nc, none);
     for (std::uint32_t k = 0; k < nc; ++k) {
-        const std::uint32_t a = FV[c0 + k], b = FV[c0 + next_of[k]];
-        const auto it = half_.find((std::uint64_t{b} << 32) | a);
-        if (it == half_.end()) continue; // open mesh: no strip
-        const std::uint32_t tw = it->second;
-        if (a > b) continue; // each undirected edge once; fill both directions below
-        const Vec3& nf = fn_[face_of[k]];
-        const Vec3& ng = fn_[face_of[tw]];
-        const double th = std::acos(std::clamp(nf.dot(ng), -1.0, 1.0));
-        const int seg = std::max(1, static_cast<int>(std::ceil(th / max_seg - 1e-9)));
-        std::vector<std::uint32_t> at_a{slot_[k]}, at_b{slot_[next_of[k]]};
+        const std::uint32_t a = FV[k], b = FV[next_of_[k]];
+        for (std::uint32_t j = out_off_[b]; j < out_off_[b + 1]; ++j)
+            if (FV[next_of_[out_[j]]] == a) twin_[k] = out_[j];
+    }
+    // edge strips; strip_ holds, per half-edge, the mesh vertices at its start from its face
+    // towards the twin's face
+    strip_off_.assign(nc, 0);
+    strip_len_.assign(nc, 0);
+    strip_.clear();
+    const bool one_segment = max_seg >= kPi - 1e-9;
+    for (std::uint32_t k = 0; k < nc; ++k) {
+        const std::uint32_t tw = twin_[k];
+        const std::uint32_t a = FV[k], b = FV[next_of_[k]];
+        if (tw == none || a > b) continue; // open edge, or done from the other side
+        const Vec3& nf = fn_[face_of_[k]];
+        const Vec3& ng = fn_[face_of_[tw]];
+        int seg = 1;
+        if (!one_segment) {
+            const double th = std::acos(std::clamp(nf.dot(ng), -1.0, 1.0));
+            seg = std::max(1, static_cast<int>(std::ceil(th / max_seg - 1e-9)));
+        }
+        at_a_.assign(1, slot_[k]);
+        at_b_.assign(1, slot_[next_of_[k]]);
         for (int j = 1; j < seg; ++j) {
             const Vec3 n = slerp_unit(nf, ng, static_cast<double>(j) / seg);
-            at_a.push_back(vertex(m, V[a] + R * n, n));
-            at_b.push_back(vertex(m, V[b] + R * n, n));
+            at_a_.push_back(vertex(m, V[a] + R * n, n));
+            at_b_.push_back(vertex(m, V[b] + R * n, n));
         }
-        at_a.push_back(slot_[next_of[tw]]); // a in face g
-        at_b.push_back(slot_[tw]);          // b in face g
+        at_a_.push_back(slot_[next_of_[tw]]); // a in face g
+        at_b_.push_back(slot_[tw]);           // b in face g
         for (int j = 0; j < seg; ++j) {
-            tri(m, at_a[j], at_b[j], at_b[j + 1]);
-            tri(m, at_a[j], at_b[j + 1], at_a[j + 1]);
+            tri(m, at_a_[j], at_b_[j], at_b_[j + 1]);
+            tri(m, at_a_[j], at_b_[j + 1], at_a_[j + 1]);
         }
-        edge_at_[k] = at_a; // at a, from face f (of k) towards face g
-        std::reverse(at_b.begin(), at_b.end());
-        edge_at_[tw] = at_b; // at b, from face g (of tw) towards face f
+        const auto len = static_cast<std::uint32_t>(at_a_.size());
+        strip_off_[k] = static_cast<std::uint32_t>(strip_.size());
+        strip_len_[k] = len;
+        strip_.insert(strip_.end(), at_a_.begin(), at_a_.end());
+        strip_off_[tw] = static_cast<std::uint32_t>(strip_.size());
+        strip_len_[tw] = len;
+        strip_.insert(strip_.end(), at_b_.rbegin(), at_b_.rend());
     }
     // vertex patches: walk the faces around each vertex through the edges leaving it
-    std::vector<std::uint32_t> ring, ring2, boundary;
-    std::vector<Vec3> bn;
-    std::vector<char> done(nc, 0);
+    done_.assign(nc, 0);
     for (std::uint32_t k0 = 0; k0 < nc; ++k0) {
-        if (done[k0]) continue;
-        // half-edge k0 leaves vertex a in face f; the previous face around a is the twin's
-        boundary.clear();
+        if (done_[k0]) continue;
+        boundary_.clear();
         std::uint32_t k = k0;
         bool closed = true;
-        for (std::size_t guard = 0; guard <= nc; ++guard) {
-            done[k] = 1;
-            if (edge_at_[k].empty()) {
+        for (std::uint32_t guard = 0; guard <= nc; ++guard) {
+            done_[k] = 1;
+            if (strip_len_[k] == 0) {
                 closed = false;
                 break;
             }
-            boundary.insert(boundary.end(), edge_at_[k].begin(), edge_at_[k].end() - 1);
-            // twin of k lies in face g; the half-edge leaving a in g follows the twin
-            const std::uint32_t a = FV[c0 + k], b = FV[c0 + next_of[k]];
-            const std::uint32_t tw = half_.at((std::uint64_t{b} << 32) | a);
-            k = next_of[tw];
+            const std::uint32_t* st = strip_.data() + strip_off_[k];
+            boundary_.insert(boundary_.end(), st, st + strip_len_[k] - 1);
+            k = next_of_[twin_[k]]; // the half-edge leaving the same vertex in the next face
             if (k == k0) break;
         }
-        if (!closed || boundary.size() < 3) continue;
-        bn.clear();
-        Vec3 nc_sum = Vec3::Zero();
-        for (std::uint32_t v : boundary) {
-            bn.push_back(nrm_[v]);
-            nc_sum += nrm_[v];
-        }
-        const Vec3 ncen = nc_sum.normalized();
-        double radius = 0;
-        for (const Vec3& n : bn)
-            radius = std::max(radius, std::acos(std::clamp(n.dot(ncen), -1.0, 1.0)));
-        const int rings = static_cast<int>(std::ceil(radius / max_seg - 1e-9));
-        const Vec3 A = V[FV[c0 + k0]];
-        const std::size_t B = boundary.size();
-        if (rings <= 1 && B == 3) {
-            tri(m, boundary[0], boundary[1], boundary[2]);
+        if (!closed || boundary_.size() < 3) continue;
+        const std::size_t B = boundary_.size();
+        if (B == 3 && one_segment) {
+            tri(m, boundary_[0], boundary_[1], boundary_[2]);
             continue;
         }
-        if (rings <= 1 && max_seg >= kPi - 1e-9) {
+        if (one_segment) {
             for (std::size_t i = 1; i + 1 < B; ++i)
-                tri(m, boundary[0], boundary[i], boundary[i + 1]);
+                tri(m, boundary_[0], boundary_[i], boundary_[i + 1]);
             continue;
         }
+        bn_.clear();
+        Vec3 sum = Vec3::Zero();
+        for (std::uint32_t v : boundary_) {
+            bn_.push_back(nrm_[v]);
+            sum += nrm_[v];
+        }
+        const Vec3 ncen = sum.normalized();
+        double radius = 0;
+        for (const Vec3& n : bn_)
+            radius = std::max(radius, std::acos(std::clamp(n.dot(ncen), -1.0, 1.0)));
+        const int rings = std::max(1, static_cast<int>(std::ceil(radius / max_seg - 1e-9)));
+        if (rings == 1 && B == 3) {
+            tri(m, boundary_[0], boundary_[1], boundary_[2]);
+            continue;
+        }
+        const Vec3 A = V[FV[k0]];
         const std::uint32_t c = vertex(m, A + R * ncen, ncen);
-        ring.assign(B, c);
-        for (int r = 1; r <= std::max(rings, 1); ++r) {
-            if (r == std::max(rings, 1)) {
-                ring2 = boundary;
+        ring_.assign(B, c);
+        for (int r = 1; r <= rings; ++r) {
+            if (r == rings) {
+                ring2_ = boundary_;
             } else {
-                ring2.clear();
+                ring2_.clear();
                 for (std::size_t i = 0; i < B; ++i) {
-                    const Vec3 n = slerp_unit(ncen, bn[i], static_cast<double>(r) / rings);
-                    ring2.push_back(vertex(m, A + R * n, n));
+                    const Vec3 n = slerp_unit(ncen, bn_[i], static_cast<double>(r) / rings);
+                    ring2_.push_back(vertex(m, A + R * n, n));
                 }
             }
             for (std::size_t i = 0; i < B; ++i) {
                 const std::size_t j = (i + 1) % B;
                 if (r == 1) {
-                    tri(m, c, ring2[i], ring2[j]);
+                    tri(m, c, ring2_[i], ring2_[j]);
                 } else {
-                    tri(m, ring[i], ring2[i], ring2[j]);
-                    tri(m, ring[i], ring2[j], ring[j]);
+                    tri(m, ring_[i], ring2_[i], ring2_[j]);
+                    tri(m, ring_[i], ring2_[j], ring_[j]);
                 }
             }
-            ring.swap(ring2);
+            ring_.swap(ring2_);
         }
     }
 }
@@ -317,6 +334,11 @@ void build_instance_meshes(const ShapeTable& table, const std::vector<std::int32
                 append_sharp_polyhedron(table, static_cast<std::size_t>(s), 0, one);
             } else {
                 b.build(table, static_cast<std::size_t>(s), max_segment_rad, one);
+            }
+            if (built < 0) { // reserve from the first shape: growing 100 MB arrays is slow
+                const double n = 1.15 * static_cast<double>(order.size());
+                out.vertices.reserve(static_cast<std::size_t>(n * one.vertices.size()));
+                out.indices.reserve(static_cast<std::size_t>(n * one.indices.size()));
             }
             built = s;
         }

@@ -47,6 +47,20 @@ TEST_CASE("pilelab render writes the picture it was asked for", "[render][cli]")
     CHECK(out.find("rendered 1 frame") != std::string::npos);
 }
 
+TEST_CASE("pilelab render --frame all -o new_dir/ creates the directory of frames",
+          "[render][cli]") {
+    std::string out;
+    const std::string dir = t::tmp_path("cli_lapse");
+    std::filesystem::remove_all(dir);
+    REQUIRE(t::run_pilelab("render " + tiny_run() + " --frame all --size 64x48 --no-mp4 -o " + dir +
+                               "/",
+                           out) == 0);
+    INFO(out);
+    CHECK(std::filesystem::exists(dir + "/frame_0000.png"));
+    CHECK(std::filesystem::exists(dir + "/frame_0001.png"));
+    CHECK_FALSE(std::filesystem::exists(dir + "/movie.mp4"));
+}
+
 TEST_CASE("pilelab render: bad input gives exit code 2 and names the culprit", "[render][cli]") {
     std::string out;
     const std::string run = tiny_run();
