@@ -67,7 +67,7 @@ Renderer::Renderer(GlContext& ctx, const RenderSettings& s) : ctx_(ctx), gl_(ctx
     const int f = s_.antialias == Antialias::ssaa2 ? 2 : 1;
     rw_ = f * s_.width_px;
     rh_ = f * s_.height_px;
-    shadow_px_ = std::clamp(static_cast<int>(0.6 * std::max(rw_, rh_)), 1024, 4096);
+    shadow_px_ = std::clamp(static_cast<int>(0.75 * std::max(rw_, rh_)), 1024, 4096);
     prog_ = std::make_unique<Programs>();
     namespace sh = shaders;
     prog_->sphere = make_program(gl_, "sphere", sh::sphere_vs(), sh::sphere_fs());
@@ -536,6 +536,8 @@ cv::Mat& Renderer::render(const FrameInstances& inst, const Camera& cam_in) {
         const GLuint p = prog_->ao.id();
         gl_.BindFramebuffer(GL_FRAMEBUFFER, ao_fb_.id());
         gl_.Viewport(0, 0, std::max(1, rw_ / 2), std::max(1, rh_ / 2));
+        gl_.ClearColor(1, 1, 1, 1);
+        gl_.Clear(GL_COLOR_BUFFER_BIT);
         gl_.UseProgram(p);
         set_int(gl_, p, "u_depth", 2);
         set_int(gl_, p, "u_normal", 1);
@@ -553,6 +555,10 @@ cv::Mat& Renderer::render(const FrameInstances& inst, const Camera& cam_in) {
         const GLuint p = prog_->composite.id();
         gl_.BindFramebuffer(GL_FRAMEBUFFER, lit_fb_.id());
         gl_.Viewport(0, 0, rw_, rh_);
+        const Vec3 bg = rgb01(s_.view == View::lab ? s_.lab_background : s_.background);
+        gl_.ClearColor(static_cast<float>(bg.x()), static_cast<float>(bg.y()),
+                       static_cast<float>(bg.z()), 1);
+        gl_.Clear(GL_COLOR_BUFFER_BIT);
         gl_.UseProgram(p);
         set_int(gl_, p, "u_albedo", 0);
         set_int(gl_, p, "u_normal", 1);
@@ -566,10 +572,9 @@ cv::Mat& Renderer::render(const FrameInstances& inst, const Camera& cam_in) {
         set_vec3(gl_, p, "u_light", R * L);
         set_vec3(gl_, p, "u_fill", R * fill_light_direction(cam));
         set_vec3(gl_, p, "u_up", R * Vec3(0, 0, 1));
-        set_vec3(gl_, p, "u_background",
-                 rgb01(s_.view == View::lab ? s_.lab_background : s_.background));
         set_int(gl_, p, "u_ortho", ortho ? 1 : 0);
         set_float(gl_, p, "u_shadow_offset_m", 1.5 * texel_m);
+        set_float(gl_, p, "u_shadow_texel", 0.75 / shadow_px_);
         gl_.DrawArrays(GL_TRIANGLES, 0, 3);
     }
 

@@ -273,10 +273,7 @@ void main() {
     ivec2 ip = 2 * ia;
     vec2 frag = vec2(ip) + 0.5;
     float d = texelFetch(u_depth, ip, 0).r;
-    if (d >= 1.0) {
-        o_ao = 1.0;
-        return;
-    }
+    if (d >= 1.0) discard; // the target is cleared to 1 (no occlusion)
     vec3 P = view_pos(frag, d);
     vec3 n = normalize(texelFetch(u_normal, ip, 0).xyz * 2.0 - 1.0);
     float rpx = u_radius_m * u_px_per_m / (u_ortho == 1 ? 1.0 : -P.z);
@@ -308,7 +305,7 @@ void main() {
 }
 
 // Lighting: hemispherical ambient and an unshadowed fill light times AO, a directional key light
-// with a shadow-map lookup (one hardware 2x2 PCF tap), and a soft specular highlight. AO and
+// with a shadow-map lookup (four hardware 2x2 PCF taps), and a soft specular highlight. AO and
 // shadows are compile-time switches: llvmpipe runs both sides of a branch, so a disabled feature
 // must not be in the shader at all.
 std::string composite_fs(bool ao, bool shadows) {
@@ -329,6 +326,7 @@ uniform vec3 u_up;
 uniform vec3 u_background;
 uniform int u_ortho;
 uniform float u_shadow_offset_m;
+uniform float u_shadow_texel;
 out vec4 o_color;
 vec3 view_pos(vec2 frag, float d) {
     vec4 v = u_inv_proj * vec4(frag / u_size * 2.0 - 1.0, d * 2.0 - 1.0, 1.0);
@@ -337,6 +335,8 @@ vec3 view_pos(vec2 frag, float d) {
 void main() {
     ivec2 ip = ivec2(gl_FragCoord.xy);
     float d = texelFetch(u_depth, ip, 0).r;
+    // background: the target is cleared to it; a block of discarded pixels skips the rest
+    if (d >= 1.0) discard;
     vec3 albedo = texelFetch(u_albedo, ip, 0).rgb;
     vec4 nm = texelFetch(u_normal, ip, 0);
     vec3 n = normalize(nm.xyz * 2.0 - 1.0);
@@ -349,7 +349,12 @@ void main() {
     vec4 L = u_view_to_light * vec4(P + (n + u_light) * u_shadow_offset_m, 1.0);
     vec3 s = L.xyz / L.w * 0.5 + 0.5;
     bool inside = all(greaterThan(s.xy, vec2(0.0))) && all(lessThan(s.xy, vec2(1.0)));
-    sh = inside ? texture(u_shadow, s) : 1.0;
+    float t = u_shadow_texel; // four bilinear PCF taps: a soft 3x3-texel footprint
+    float pcf = texture(u_shadow, vec3(s.xy + vec2(-t, -t), s.z)) +
+                texture(u_shadow, vec3(s.xy + vec2(t, -t), s.z)) +
+                texture(u_shadow, vec3(s.xy + vec2(-t, t), s.z)) +
+                texture(u_shadow, vec3(s.xy + vec2(t, t), s.z));
+    sh = inside ? 0.25 * pcf : 1.0;
 #endif
     float ao = 1.0;
 #if USE_AO
@@ -363,7 +368,7 @@ void main() {
     float fill = max(dot(n, u_fill), 0.0);
     vec3 c = albedo * ((0.42 * ambient + 0.22 * fill) * ao + 0.68 * max(ndl, 0.0) * sh) +
              vec3(spec * sh);
-    o_color = vec4(d >= 1.0 ? u_background : c, 1.0);
+    o_color = vec4(c, 1.0);
 }
 )";
 }
