@@ -17,7 +17,7 @@ namespace rd = pilelab::render;
 
 struct RenderArgs {
     std::string run, frame = "last", cut = "auto", view = "iso", projection = "auto";
-    std::string size = "1920x1080", output, colors, background, gl = "osmesa", aa = "fxaa";
+    std::string size = "1920x1080", output, colors, background, gl = "osmesa", aa = "edge";
     std::string base = "auto", camera_dir, camera_up;
     double fov_deg = 30, px_per_mm = 0, fps = 10;
     bool no_ao = false, no_shadows = false, no_scale_bar = false, no_time = false, no_mp4 = false;
@@ -90,7 +90,7 @@ void run_render(const RenderArgs& a) {
                                          {"persp", rd::Projection::perspective}});
     s.antialias = pick<rd::Antialias>("--aa", a.aa,
                                       {{"none", rd::Antialias::none},
-                                       {"fxaa", rd::Antialias::fxaa},
+                                       {"edge", rd::Antialias::edge},
                                        {"ssaa2", rd::Antialias::ssaa2}});
     s.base_grains = pick<rd::BaseGrains>("--base", a.base,
                                          {{"auto", rd::BaseGrains::automatic},
@@ -151,15 +151,15 @@ void run_render(const RenderArgs& a) {
                   s.height_px, rd::to_string(s.view), rd::to_string(rd::resolved(s).cut),
                   rep.gl.renderer.c_str());
     o << b << " via " << a.gl << "\n";
-    std::snprintf(
-        b, sizeof b,
-        "  times       setup %.2f s, first frame %.3f s (with shader compilation)%s, "
-        "PNG write %.3f s/frame\n",
-        rep.setup_s, rep.first_frame_s,
-        rep.warm_frame_s > 0
-            ? (", later frames " + std::to_string(rep.warm_frame_s).substr(0, 5) + " s").c_str()
-            : "",
-        rep.png_write_s);
+    std::snprintf(b, sizeof b,
+                  "  times       setup %.2f s, first frame %.3f s (with shader compilation)",
+                  rep.setup_s, rep.first_frame_s);
+    o << b;
+    if (rep.warm_frame_s > 0) {
+        std::snprintf(b, sizeof b, ", later frames %.3f s", rep.warm_frame_s);
+        o << b;
+    }
+    std::snprintf(b, sizeof b, ", PNG write %.3f s/frame\n", rep.png_write_s);
     o << b;
     o << "  written     "
       << (rep.images.size() == 1 ? rep.images.front() : out.path + " (frame_*.png)");
@@ -203,7 +203,9 @@ void add_render_command(CLI::App& app, Globals& g) {
                   "then tab10)");
     c->add_option("--background", a->background, "background colour, e.g. \"#ffffff\"");
     c->add_option("--gl", a->gl, "osmesa|egl: the headless GL context")->capture_default_str();
-    c->add_option("--aa", a->aa, "fxaa|ssaa2|none: anti-aliasing (ssaa2 renders 2x2 larger)")
+    c->add_option("--aa", a->aa,
+                  "edge|ssaa2|none: anti-aliasing (edge: a blend across luma edges, FXAA's "
+                  "subpixel step; ssaa2: render 2x2 larger and average)")
         ->capture_default_str();
     c->add_option("--base", a->base,
                   "auto|show|hide the fixed rough-base grains (auto hides "

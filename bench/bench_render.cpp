@@ -40,13 +40,13 @@ struct Args {
     std::string png_prefix; // write the images when set
     bool only_spheres = false, only_poly = false;
     bool ao = true, shadows = true, cull = true;
-    rd::Antialias aa = rd::Antialias::fxaa;
+    rd::Antialias aa = rd::Antialias::edge;
 };
 
 void usage() {
     std::puts("pilelab_bench_render [--spheres N] [--polyhedra N] [--size WxH] [--warm K]\n"
               "                     [--gl osmesa|egl] [--only spheres|polyhedra] [--png PREFIX]\n"
-              "                     [--no-ao] [--no-shadows] [--no-cull] [--aa fxaa|ssaa2|none]");
+              "                     [--no-ao] [--no-shadows] [--no-cull] [--aa edge|ssaa2|none]");
 }
 
 void bench(const char* name, const rd::SyntheticPile& pile, rd::Cut cut, const Args& a) {
@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
         else if (k == "--aa") {
             const std::string w = next();
             a.aa = w == "none" ? rd::Antialias::none
-                               : (w == "ssaa2" ? rd::Antialias::ssaa2 : rd::Antialias::fxaa);
+                               : (w == "ssaa2" ? rd::Antialias::ssaa2 : rd::Antialias::edge);
         } else if (k == "--gl")
             a.gl = next() == "egl" ? rd::GlBackend::egl : rd::GlBackend::osmesa;
         else if (k == "--only") {
@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
     std::printf("pilelab_bench_render: %dx%d, %s, LP_NUM_THREADS=%s, AO %s, shadows %s, AA %s\n",
                 a.width, a.height, rd::to_string(a.gl), lp ? lp : "(default: all cores)",
                 a.ao ? "on" : "off", a.shadows ? "on" : "off",
-                a.aa == rd::Antialias::fxaa ? "fxaa"
+                a.aa == rd::Antialias::edge ? "edge"
                                             : (a.aa == rd::Antialias::ssaa2 ? "ssaa2" : "none"));
     rd::SyntheticPile sp;
     sp.grains = a.spheres;

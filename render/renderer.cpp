@@ -80,7 +80,7 @@ Renderer::Renderer(GlContext& ctx, const RenderSettings& s) : ctx_(ctx), gl_(ctx
     prog_->composite = make_program(gl_, "composite", sh::fullscreen_vs(),
                                     sh::composite_fs(s_.ambient_occlusion, s_.shadows));
     const int mode =
-        s_.antialias == Antialias::ssaa2 ? 2 : (s_.antialias == Antialias::fxaa ? 1 : 0);
+        s_.antialias == Antialias::ssaa2 ? 2 : (s_.antialias == Antialias::edge ? 1 : 0);
     prog_->present = make_program(gl_, "present", sh::fullscreen_vs(), sh::present_fs(mode));
     make_targets();
 

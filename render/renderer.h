@@ -7,7 +7,8 @@
 //      exact sphere impostors (ray-sphere intersection, gl_FragDepth)
 //   4. screen-space ambient occlusion at half resolution
 //   5. lighting (ambient and fill x AO, key light x shadow, specular)
-//   6. present: FXAA or a 2x2 supersampling average, flipped to top-row-first, read back.
+//   6. present: an edge blend (FXAA's subpixel step) or a 2x2 supersampling average, flipped to
+//   top-row-first, read back.
 // Static geometry (polyhedron meshes, fixed base grains, base plate) is uploaded once by
 // set_scene(); a frame uploads only its instance arrays. GPU buffers and the readback image are
 // reused between frames.

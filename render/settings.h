@@ -30,8 +30,9 @@ enum class Cut { automatic, none, quarter, half };
 enum class View { iso, top, side, lab, custom };
 /// automatic: perspective for iso and custom, orthographic for top, side and lab.
 enum class Projection { automatic, orthographic, perspective };
-/// fxaa: a post-process on the final image; ssaa2: render at 2x2 the size and average.
-enum class Antialias { none, fxaa, ssaa2 };
+/// edge: a post-process blend across luma edges (the subpixel step of FXAA); ssaa2: render at
+/// 2x2 the size and average.
+enum class Antialias { none, edge, ssaa2 };
 /// Fixed (rough-base) grains: automatic shows them except in the lab view.
 enum class BaseGrains { automatic, show, hide };
 
@@ -55,7 +56,7 @@ struct RenderSettings {
     Projection projection = Projection::automatic;
     Cut cut = Cut::automatic;
     BaseGrains base_grains = BaseGrains::automatic;
-    Antialias antialias = Antialias::fxaa;
+    Antialias antialias = Antialias::edge;
     bool ambient_occlusion = true; ///< screen-space AO pass (contact darkening)
     bool shadows = true;           ///< shadow map from the key light
     bool scale_bar = true;         ///< scale bar (always drawn in the lab view)
