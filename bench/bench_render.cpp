@@ -76,7 +76,7 @@ void bench(const char* name, const rd::SyntheticPile& pile, rd::Cut cut, const A
     const double t_ctx = since(t);
     t = Clock::now();
     rd::Renderer r(*ctx, s);
-    r.set_sphere_culling(a.cull);
+    r.set_occlusion_culling(a.cull);
     const double t_shaders = since(t);
     t = Clock::now();
     r.set_scene(scene, b, cam);
@@ -108,8 +108,10 @@ void bench(const char* name, const rd::SyntheticPile& pile, rd::Cut cut, const A
         a.png_prefix.empty() ? "/tmp/pilelab_bench_render.png" : a.png_prefix + "_" + name + ".png";
     cv::imwrite(png, img, {cv::IMWRITE_PNG_COMPRESSION, 1});
     const double t_png = since(t);
-    std::printf("%-22s %6zu grains (%zu drawn), %5.1f M mesh triangles\n", name, scene.size(),
-                scene.size() - inst.cut_count, static_cast<double>(r.mesh_triangles()) / 1e6);
+    std::printf("%-22s %6zu grains (%zu after the cut; %zu polyhedra not occluded), %5.1f M mesh "
+                "triangles\n",
+                name, scene.size(), scene.size() - inst.cut_count, r.polyhedra_drawn(),
+                static_cast<double>(r.mesh_triangles()) / 1e6);
     std::printf("  scene %.2f s | context %.3f s | shaders %.3f s | static upload %.3f s | "
                 "instances %.4f s\n",
                 t_scene, t_ctx, t_shaders, t_static, t_inst);

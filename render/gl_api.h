@@ -50,6 +50,7 @@ public:
     X(PfnDrawArrays, DrawArrays)                                                                   \
     X(PFNGLDRAWARRAYSINSTANCEDPROC, DrawArraysInstanced)                                           \
     X(PfnDrawElements, DrawElements)                                                               \
+    X(PFNGLMULTIDRAWELEMENTSPROC, MultiDrawElements)                                               \
     X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays)                                                   \
     X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray)                                                   \
     X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays)                                             \

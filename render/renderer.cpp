@@ -97,6 +97,7 @@ Renderer::Renderer(GlContext& ctx, const RenderSettings& s) : ctx_(ctx), gl_(ctx
     make_tex_buffer(sph_rgba_, GL_R32UI);
     make_tex_buffer(fix_xyzr_, GL_RGBA32F);
     make_tex_buffer(fix_rgba_, GL_R32UI);
+    make_tex_buffer(poly_proxy_, GL_RGBA32F);
     sharp_vbo_ = make_buffer(gl_);
     sharp_ibo_ = make_buffer(gl_);
     auto mesh_layout = [&](GlVertexArray& vao, const GlBuffer& vbo, const GlBuffer& ibo) {
@@ -223,12 +224,27 @@ void Renderer::set_scene(const SceneStatic& scene, const SceneBounds& bounds, co
     const double nearest = std::max(cam.near_m, (cam.eye_m - cam.target_m).norm() - size);
     const double seg = segment_angle_for(rs_max * cam.px_per_m(nearest));
     Mesh mesh;
-    build_instance_meshes(scene.shapes, layout.poly_shape, seg, mesh);
+    build_instance_meshes(scene.shapes, layout.poly_shape, seg, mesh, false, &poly_ranges_);
     poly_count_ = layout.poly_shape.size();
+    plate_range_ = {static_cast<std::uint32_t>(mesh.indices.size()), 0};
     if (s_.view != View::lab) {
         const ShapeTable plate =
             plate_shape(bounds.plate_half_m, bounds.z_min_m, 0.03 * bounds.plate_half_m);
         append_sphero_polyhedron(plate, 0, 3.2, static_cast<std::uint32_t>(poly_count_), mesh);
+    }
+    plate_range_.count = static_cast<std::uint32_t>(mesh.indices.size()) - plate_range_.first;
+    poly_order_.resize(poly_count_);
+    for (std::size_t k = 0; k < poly_count_; ++k) poly_order_[k] = static_cast<std::uint32_t>(k);
+    std::sort(poly_order_.begin(), poly_order_.end(), [&](std::uint32_t a, std::uint32_t b) {
+        return poly_ranges_[a].first < poly_ranges_[b].first;
+    });
+    poly_r_in_.resize(poly_count_);
+    poly_r_bound_.resize(poly_count_);
+    for (std::size_t k = 0; k < poly_count_; ++k) {
+        double ri = 0, rb = 0;
+        shape_radii(scene.shapes, static_cast<std::size_t>(layout.poly_shape[k]), ri, rb);
+        poly_r_in_[k] = static_cast<float>(ri);
+        poly_r_bound_[k] = static_cast<float>(rb);
     }
     auto upload_mesh = [&](const Mesh& m, const GlBuffer& vbo, const GlBuffer& ibo) {
         gl_.BindBuffer(GL_ARRAY_BUFFER, vbo.id());
@@ -332,6 +348,19 @@ void Renderer::upload_instances(const FrameInstances& inst) {
                           static_cast<GLsizeiptr>(poly_count_ * sizeof(PolyInstance)),
                           inst.poly.data());
         gl_.BindBuffer(GL_TEXTURE_BUFFER, 0);
+        // proxies: the inscribed sphere's disk (none for grains cut away)
+        poly_xyzr_.resize(poly_count_);
+        poly_cut_.resize(poly_count_);
+        for (std::size_t k = 0; k < poly_count_; ++k) {
+            const PolyInstance& q = inst.poly[k];
+            SphereInstance& p = poly_xyzr_[k];
+            std::memcpy(&p.x, &q.pos[0], sizeof(float));
+            std::memcpy(&p.y, &q.pos[1], sizeof(float));
+            std::memcpy(&p.z, &q.pos[2], sizeof(float));
+            poly_cut_[k] = (q.rgba >> 24) == 0;
+            p.r = poly_cut_[k] ? 0.0f : poly_r_in_[k];
+        }
+        upload(poly_proxy_, poly_xyzr_.data(), poly_count_ * sizeof(SphereInstance));
     }
 }
 
@@ -363,7 +392,13 @@ void Renderer::draw_mesh(bool shadow, const Mat4& view, const Mat4& proj) {
     gl_.BindTexture(GL_TEXTURE_BUFFER, inst_tex_.id());
     gl_.Enable(GL_CULL_FACE);
     gl_.BindVertexArray(shadow ? sharp_vao_.id() : mesh_vao_.id());
-    gl_.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(n), GL_UNSIGNED_INT, nullptr);
+    if (!shadow && poly_culled_) {
+        if (!draw_count_.empty())
+            gl_.MultiDrawElements(GL_TRIANGLES, draw_count_.data(), GL_UNSIGNED_INT,
+                                  draw_first_.data(), static_cast<GLsizei>(draw_count_.size()));
+    } else {
+        gl_.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(n), GL_UNSIGNED_INT, nullptr);
+    }
     gl_.Disable(GL_CULL_FACE);
     gl_.BindVertexArray(0);
 }
@@ -382,6 +417,11 @@ void Renderer::draw_proxies(bool shadow, bool ortho, const Mat4& view, const Mat
     draw_quads(sphere_count_);
     bind_spheres(true, p);
     draw_quads(fixed_count_);
+    if (!shadow && poly_count_) { // polyhedra occlude through their inscribed spheres
+        gl_.ActiveTexture(GL_TEXTURE8);
+        gl_.BindTexture(GL_TEXTURE_BUFFER, poly_proxy_.tex.id());
+        draw_quads(poly_count_);
+    }
 }
 
 void Renderer::draw_spheres(bool ortho, const Mat4& view, const Mat4& proj, bool cull) {
@@ -407,6 +447,77 @@ void Renderer::draw_spheres(bool ortho, const Mat4& view, const Mat4& proj, bool
     draw_quads(fixed_count_);
     gl_.ActiveTexture(GL_TEXTURE6);
     gl_.BindTexture(GL_TEXTURE_2D, 0);
+}
+
+void Renderer::cull_polyhedra(const Camera& cam, const Mat4& view, const Mat4& proj) {
+    // a level of about 8 px per texel: a grain covers a few texels
+    const int level = std::min<int>(2, static_cast<int>(hiz_sizes_.size()) - 1);
+    const int tw = hiz_sizes_[static_cast<std::size_t>(level)].first;
+    const int th = hiz_sizes_[static_cast<std::size_t>(level)].second;
+    hiz_cpu_.resize(static_cast<std::size_t>(tw) * static_cast<std::size_t>(th));
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, hiz_fbs_[static_cast<std::size_t>(level)].id());
+    gl_.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl_.PixelStorei(GL_PACK_ALIGNMENT, 4);
+    gl_.ReadPixels(0, 0, tw, th, GL_RED, GL_FLOAT, hiz_cpu_.data());
+    const double texel = static_cast<double>(1 << (level + 1)); // px per texel
+    auto depth01 = [&](double z_view) {
+        const double zc = proj(2, 2) * z_view + proj(2, 3), wc = proj(3, 2) * z_view + proj(3, 3);
+        return 0.5 * zc / wc + 0.5;
+    };
+    auto visible = [&](const Vec3& c, double r) {
+        // conservative screen rectangle: the projected corners of the sphere's bounding cube
+        double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+        for (int i = 0; i < 8; ++i) {
+            const Vec3 q = c + r * Vec3(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
+            const Eigen::Vector4d h = proj * q.homogeneous();
+            if (h.w() <= 0) return true;
+            x0 = std::min(x0, h.x() / h.w());
+            x1 = std::max(x1, h.x() / h.w());
+            y0 = std::min(y0, h.y() / h.w());
+            y1 = std::max(y1, h.y() / h.w());
+        }
+        if (x1 < -1 || x0 > 1 || y1 < -1 || y0 > 1) return false; // off screen
+        const double zf = c.z() + r;
+        if (zf > -cam.near_m) return true; // reaches the near plane
+        auto tx = [&](double ndc, double size_px, int lim) {
+            const double px = std::clamp((ndc * 0.5 + 0.5) * size_px, 0.0, size_px - 1);
+            return std::min(lim - 1, static_cast<int>(px / texel));
+        };
+        const int a = tx(x0, rw_, tw), b = tx(x1, rw_, tw);
+        const int e = tx(y0, rh_, th), f = tx(y1, rh_, th);
+        if (b - a > 16 || f - e > 16) return true;
+        float zmax = 0;
+        for (int j = e; j <= f; ++j)
+            for (int i = a; i <= b; ++i)
+                zmax = std::max(zmax, hiz_cpu_[static_cast<std::size_t>(j) * tw + i]);
+        return depth01(zf) <= zmax;
+    };
+    draw_count_.clear();
+    draw_first_.clear();
+    poly_drawn_ = 0;
+    auto push = [&](IndexRange rg) {
+        if (rg.count == 0) return;
+        const auto* first = reinterpret_cast<const char*>(std::uintptr_t{rg.first} * 4);
+        // merge with the previous run when contiguous (fewer draws)
+        if (!draw_first_.empty() &&
+            static_cast<const char*>(draw_first_.back()) + std::size_t(draw_count_.back()) * 4 ==
+                first) {
+            draw_count_.back() += static_cast<GLsizei>(rg.count);
+            return;
+        }
+        draw_first_.push_back(first);
+        draw_count_.push_back(static_cast<GLsizei>(rg.count));
+    };
+    // grains in the order of the index buffer, so that runs merge
+    for (std::uint32_t k : poly_order_) {
+        if (poly_cut_[k]) continue;
+        const SphereInstance& p = poly_xyzr_[k];
+        const Vec3 c = (view * Eigen::Vector4d(p.x, p.y, p.z, 1)).head<3>();
+        if (!visible(c, poly_r_bound_[k])) continue;
+        push(poly_ranges_[k]);
+        ++poly_drawn_;
+    }
+    push(plate_range_);
 }
 
 void Renderer::build_hiz() {
@@ -492,7 +603,9 @@ cv::Mat& Renderer::render(const FrameInstances& inst, const Camera& cam_in) {
 
     mark("shadow");
     // 2. sphere proxies at half resolution (HiZ level 0), then the rest of the pyramid
-    const bool cull = cull_ && (sphere_count_ + fixed_count_) > 0;
+    const bool cull = cull_ && (sphere_count_ + fixed_count_ + poly_count_) > 0;
+    poly_culled_ = false;
+    poly_drawn_ = poly_count_;
     if (cull) {
         gl_.BindFramebuffer(GL_FRAMEBUFFER, hiz_fbs_[0].id());
         gl_.Viewport(0, 0, hiz_sizes_[0].first, hiz_sizes_[0].second);
@@ -504,6 +617,10 @@ cv::Mat& Renderer::render(const FrameInstances& inst, const Camera& cam_in) {
         gl_.Disable(GL_DEPTH_TEST);
         build_hiz();
         gl_.Enable(GL_DEPTH_TEST);
+        if (poly_count_) {
+            cull_polyhedra(cam, view, proj);
+            poly_culled_ = true;
+        }
     }
     gl_.BindFramebuffer(GL_FRAMEBUFFER, gbuf_fb_.id());
     gl_.Viewport(0, 0, rw_, rh_);

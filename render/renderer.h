@@ -26,6 +26,7 @@
 #include "render/instances.h"
 #include "render/scene_data.h"
 #include "render/settings.h"
+#include "render/sphero_mesh.h"
 
 namespace pilelab::render {
 
@@ -53,9 +54,11 @@ public:
     cv::Mat& render(const FrameInstances& instances, const Camera& camera);
 
     const RenderTimes& last_times() const { return times_; }
-    /// Occlusion culling of hidden spheres (on by default; off only to test that it changes
+    /// Occlusion culling of hidden grains (on by default; off only to test that it changes
     /// nothing in the picture).
-    void set_sphere_culling(bool on) { cull_ = on; }
+    void set_occlusion_culling(bool on) { cull_ = on; }
+    /// Polyhedron instances drawn in the last frame (after culling and the cut).
+    std::size_t polyhedra_drawn() const { return poly_drawn_; }
     std::size_t mesh_triangles() const { return mesh_indices_ / 3; }
     const GlInfo& gl_info() const { return ctx_.info(); }
 
@@ -79,6 +82,9 @@ private:
     void draw_proxies(bool shadow_pass, bool ortho, const Mat4& view, const Mat4& proj);
     void draw_spheres(bool ortho, const Mat4& view, const Mat4& proj, bool cull);
     void build_hiz();
+    /// Reads a coarse pyramid level back and collects the index runs of the polyhedra whose
+    /// bounding sphere is not hidden (or off screen) into draw_first_ / draw_count_.
+    void cull_polyhedra(const Camera& cam, const Mat4& view, const Mat4& proj);
 
     GlContext& ctx_;
     const GlApi& gl_;
@@ -94,7 +100,20 @@ private:
     GlVertexArray empty_vao_, quad_vao_, mesh_vao_, sharp_vao_;
     GlBuffer mesh_vbo_, mesh_ibo_, sharp_vbo_, sharp_ibo_, inst_buf_, quad_ibo_;
     GlTexture inst_tex_;
-    TexBuffer sph_xyzr_, sph_rgba_, fix_xyzr_, fix_rgba_;
+    TexBuffer sph_xyzr_, sph_rgba_, fix_xyzr_, fix_rgba_, poly_proxy_;
+
+    // polyhedron culling: per instance index run, radii, and this frame's proxies and draw list
+    std::vector<IndexRange> poly_ranges_;
+    IndexRange plate_range_;
+    std::vector<float> poly_r_in_, poly_r_bound_;
+    std::vector<std::uint32_t> poly_order_; ///< instances by position in the index buffer
+    std::vector<char> poly_cut_;            ///< this frame: cut away
+    std::vector<SphereInstance> poly_xyzr_; ///< proxy disks (inscribed radius; 0 = cut away)
+    std::vector<float> hiz_cpu_;
+    std::vector<GLsizei> draw_count_;
+    std::vector<const void*> draw_first_;
+    std::size_t poly_drawn_ = 0;
+    bool poly_culled_ = false;
 
     std::size_t quad_capacity_ = 0, sphere_count_ = 0, fixed_count_ = 0;
     std::size_t mesh_indices_ = 0, sharp_indices_ = 0, poly_count_ = 0, inst_capacity_ = 0;

@@ -316,8 +316,10 @@ void append_sharp_polyhedron(const ShapeTable& t, std::size_t s, std::uint32_t i
 }
 
 void build_instance_meshes(const ShapeTable& table, const std::vector<std::int32_t>& shape_of,
-                           double max_segment_rad, Mesh& out, bool sharp) {
+                           double max_segment_rad, Mesh& out, bool sharp,
+                           std::vector<IndexRange>* ranges) {
     out.clear();
+    if (ranges) ranges->assign(shape_of.size(), IndexRange{});
     std::vector<std::uint32_t> order(shape_of.size());
     std::iota(order.begin(), order.end(), 0u);
     std::stable_sort(order.begin(), order.end(),
@@ -347,8 +349,43 @@ void build_instance_meshes(const ShapeTable& table, const std::vector<std::int32
             v.instance = inst;
             out.vertices.push_back(v);
         }
+        if (ranges)
+            (*ranges)[inst] = {static_cast<std::uint32_t>(out.indices.size()),
+                               static_cast<std::uint32_t>(one.indices.size())};
         for (std::uint32_t i : one.indices) out.indices.push_back(base + i);
     }
+}
+
+void shape_radii(const ShapeTable& t, std::size_t s, double& inscribed, double& bounding) {
+    const Vec3* V = t.vertices_m.data() + t.vertex_offset[s];
+    const std::uint32_t nv = t.vertex_offset[s + 1] - t.vertex_offset[s];
+    const std::uint32_t* FV = t.face_vertices.data();
+    const double R = t.sphero_radius_m[s];
+    double far = 0;
+    Vec3 mid = Vec3::Zero();
+    for (std::uint32_t i = 0; i < nv; ++i) {
+        far = std::max(far, V[i].norm());
+        mid += V[i];
+    }
+    mid /= nv;
+    // distance from the origin to each face plane; the origin must be behind every face
+    double near = 1e300;
+    for (std::uint32_t f = t.face_offset[s]; f < t.face_offset[s + 1]; ++f) {
+        const std::uint32_t b = t.face_vertex_offset[f], e = t.face_vertex_offset[f + 1];
+        Vec3 n = Vec3::Zero(), c = Vec3::Zero();
+        for (std::uint32_t k = b; k < e; ++k) {
+            n += V[FV[k]].cross(V[FV[k + 1 < e ? k + 1 : b]]);
+            c += V[FV[k]];
+        }
+        if (n.norm() == 0) continue;
+        n.normalize();
+        c /= static_cast<double>(e - b);
+        if (n.dot(c - mid) < 0) n = -n; // outward
+        const double h = n.dot(c);      // signed distance of the plane from the origin
+        near = std::min(near, h);
+    }
+    inscribed = near > 0 && near < 1e300 ? near + R : 0.0;
+    bounding = far + R;
 }
 
 } // namespace pilelab::render

@@ -53,11 +53,23 @@ void append_sphero_polyhedron(const ShapeTable& table, std::size_t s, double max
 void append_sharp_polyhedron(const ShapeTable& table, std::size_t s, std::uint32_t instance,
                              Mesh& io_mesh);
 
+/// A run of indices in a mesh's index buffer.
+struct IndexRange {
+    std::uint32_t first = 0, count = 0;
+};
+
 /// The mesh of many grains: grain k of `shape_of_instance` gets instance index k. Each distinct
 /// shape is triangulated once and copied for the grains that share it. `sharp` builds
-/// append_sharp_polyhedron meshes instead of the rounded ones.
+/// append_sharp_polyhedron meshes instead of the rounded ones. `out_ranges` (if given) receives
+/// each instance's run of indices (empty for spheres).
 void build_instance_meshes(const ShapeTable& table,
                            const std::vector<std::int32_t>& shape_of_instance,
-                           double max_segment_rad, Mesh& out_mesh, bool sharp = false);
+                           double max_segment_rad, Mesh& out_mesh, bool sharp = false,
+                           std::vector<IndexRange>* out_ranges = nullptr);
+
+/// Radii about the body origin (the centre of mass) of shape `s` including its sphero-radius:
+/// the largest sphere inside the grain (distance to the nearest face plane + R; 0 if the origin
+/// is outside the core) and the smallest sphere around it (farthest vertex + R), both in m.
+void shape_radii(const ShapeTable& table, std::size_t s, double& inscribed_m, double& bounding_m);
 
 } // namespace pilelab::render

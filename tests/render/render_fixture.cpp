@@ -65,7 +65,7 @@ cv::Mat render_frame(const SceneStatic& s, const Frame& f, const RenderSettings&
     BoundsAccumulator acc(s, settings.frame_percentile);
     acc.add(f);
     Renderer r(shared_context(settings.gl), settings);
-    r.set_sphere_culling(cull);
+    r.set_occlusion_culling(cull);
     r.set_scene(s, acc.bounds(), cam);
     const InstanceLayout layout(s);
     FrameInstances inst;

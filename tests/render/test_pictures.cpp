@@ -171,6 +171,48 @@ TEST_CASE("occlusion culling of hidden spheres changes no pixel", "[render][gl][
     }
 }
 
+TEST_CASE("occlusion culling of hidden polyhedra: fewer drawn, no pixel changed",
+          "[render][gl][cull][poly]") {
+    SceneStatic s;
+    Frame f;
+    s.R_i_m = 0.01;
+    // boxes with a large rounding, so their inscribed spheres (the occluders) nearly tile a layer
+    const double a = 0.0006, R = 0.5 * a;
+    t::add_box_shape(s.shapes, a, a, a, R);
+    t::add_box_shape(s.shapes, 1.2 * a, a, a, R);
+    int k = 0;
+    for (int iz = 0; iz < 6; ++iz)
+        for (int ix = -5; ix <= 5; ++ix)
+            for (int iy = -5; iy <= 5; ++iy, ++k)
+                t::add_grain(s, f,
+                             Vec3(2.5 * a * (ix + 0.5 * (iz % 2)), 2.5 * a * (iy + 0.5 * (iz % 2)),
+                                  1.5 * a + 3.0 * a * iz),
+                             2 * a, k % 2, k % 2,
+                             Quat(Eigen::AngleAxisd(0.3 * k, Vec3(1, k % 3, 2).normalized())));
+    const RenderSettings st = t::small_settings(View::top, 480, 360, Cut::none);
+    const Camera cam = t::camera_for(s, f, st);
+    BoundsAccumulator acc(s, st.frame_percentile);
+    acc.add(f);
+    const InstanceLayout layout(s);
+    FrameInstances inst;
+    build_instances(s, layout, f, st, inst);
+    cv::Mat img[2];
+    std::size_t drawn[2] = {0, 0};
+    for (int cull = 0; cull < 2; ++cull) {
+        Renderer r(t::shared_context(), st);
+        r.set_occlusion_culling(cull == 1);
+        r.set_scene(s, acc.bounds(), cam);
+        img[cull] = r.render(inst, cam).clone();
+        drawn[cull] = r.polyhedra_drawn();
+    }
+    INFO(s.size() << " grains, " << drawn[1] << " drawn after culling");
+    CHECK(drawn[0] == s.size());
+    // seen from above, most of the six staggered layers are hidden (the test is conservative)
+    CHECK(drawn[1] < 3 * s.size() / 4);
+    CHECK(drawn[1] > s.size() / 6);
+    CHECK(cv::norm(img[0], img[1], cv::NORM_INF) == 0);
+}
+
 TEST_CASE("softpipe and other slow rasterisers are refused", "[render][gl]") {
     CHECK(renderer_accepted("llvmpipe (LLVM 15.0.6, 256 bits)"));
     CHECK(renderer_accepted("AMD Radeon RX 6600 (radeonsi, navi23, LLVM 15.0.6)"));
