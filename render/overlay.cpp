@@ -18,6 +18,34 @@ double nice_length(double target_m) {
     return p;
 }
 
+namespace {
+
+double font_scale(int rows) {
+    return std::max(0.4, rows / 1080.0);
+}
+double font_scale(const cv::Mat& img) {
+    return font_scale(img.rows);
+}
+int thickness(int rows) {
+    return std::max(1, static_cast<int>(std::lround(rows / 540.0)));
+}
+int thickness(const cv::Mat& img) {
+    return thickness(img.rows);
+}
+
+/// Lightens (or darkens, for light ink) a rectangle behind a label so it reads on any scene.
+void backdrop(cv::Mat& img, cv::Rect r, const cv::Scalar& ink) {
+    r &= cv::Rect(0, 0, img.cols, img.rows);
+    if (r.empty()) return;
+    const double lum = 0.114 * ink[0] + 0.587 * ink[1] + 0.299 * ink[2];
+    const cv::Scalar paper = lum > 128 ? cv::Scalar(0, 0, 0) : cv::Scalar(255, 255, 255);
+    cv::Mat roi = img(r);
+    cv::Mat fill(roi.size(), roi.type(), paper);
+    cv::addWeighted(roi, 0.3, fill, 0.7, 0, roi);
+}
+
+} // namespace
+
 ScaleBar make_scale_bar(const Camera& cam) {
     ScaleBar b;
     const double depth = (cam.eye_m - cam.target_m).norm();
@@ -33,30 +61,16 @@ ScaleBar make_scale_bar(const Camera& cam) {
     std::snprintf(s, sizeof s, mm >= 1 ? "%.0f mm" : "%.2g mm", mm);
     b.label = s;
     if (cam.projection == Projection::perspective) b.label += " at the axis";
+    // a label wider than the bar stays inside the picture: move the bar right
+    int base = 0;
+    const double tw = cv::getTextSize(b.label, cv::FONT_HERSHEY_SIMPLEX, font_scale(cam.height_px),
+                                      thickness(cam.height_px), &base)
+                          .width;
+    const double shift = std::max(0.0, 0.5 * (tw - b.length_px));
+    b.p0_px.x += shift;
+    b.p1_px.x += shift;
     return b;
 }
-
-namespace {
-
-double font_scale(const cv::Mat& img) {
-    return std::max(0.4, img.rows / 1080.0 * 1.0);
-}
-int thickness(const cv::Mat& img) {
-    return std::max(1, static_cast<int>(std::lround(img.rows / 540.0)));
-}
-
-/// Lightens (or darkens, for light ink) a rectangle behind a label so it reads on any scene.
-void backdrop(cv::Mat& img, cv::Rect r, const cv::Scalar& ink) {
-    r &= cv::Rect(0, 0, img.cols, img.rows);
-    if (r.empty()) return;
-    const double lum = 0.114 * ink[0] + 0.587 * ink[1] + 0.299 * ink[2];
-    const cv::Scalar paper = lum > 128 ? cv::Scalar(0, 0, 0) : cv::Scalar(255, 255, 255);
-    cv::Mat roi = img(r);
-    cv::Mat fill(roi.size(), roi.type(), paper);
-    cv::addWeighted(roi, 0.3, fill, 0.7, 0, roi);
-}
-
-} // namespace
 
 void draw_scale_bar(cv::Mat& img, const ScaleBar& b, const cv::Scalar& ink, bool with_backdrop) {
     const int t = thickness(img) + 1;
