@@ -10,9 +10,10 @@ target_link_libraries(pilelab_apps PUBLIC pilelab_data pilelab_sim tomlplusplus:
 
 add_executable(pilelab
   cmd_bench.cpp
+  cmd_render.cpp
   cmd_simulate.cpp
   cmd_vision.cpp
   main.cpp
 )
 target_link_libraries(pilelab PRIVATE pilelab_apps pilelab_data pilelab_sim pilelab_vision
-                      pilelab_version CLI11::CLI11 pilelab_warnings)
+                      pilelab_render pilelab_version CLI11::CLI11 pilelab_warnings)

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
     pa::add_simulate_commands(app, g);
     pa::add_bench_command(app, g);
     pa::add_vision_commands(app, g);
+    pa::add_render_command(app, g);
 
     try {
         app.parse(argc, argv);
