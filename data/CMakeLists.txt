@@ -5,6 +5,7 @@ add_library(pilelab_data STATIC
   h5.cpp
   lammps_dump.cpp
   packing_file.cpp
+  result_file.cpp
   run_file.cpp
 )
 add_library(pilelab::data ALIAS pilelab_data)

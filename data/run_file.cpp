@@ -9,6 +9,8 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "data/result_file.h"
+
 namespace pilelab::data {
 namespace fs = std::filesystem;
 using sim::Quat;
@@ -506,46 +508,7 @@ void RunFileWriter::checkpoint(const sim::RunState& st) {
 
 void RunFileWriter::finish(const sim::RunResult& r) {
     H5File& f = *part_;
-    const std::string R = "/results";
-    f.remove(R);
-    f.attr(R, "n_grains", static_cast<std::int64_t>(r.n_grains));
-    f.attr(R, "n_fixed", static_cast<std::int64_t>(r.n_fixed));
-    const std::pair<const char*, double> nums[] = {
-        {"R_i", r.R_i},
-        {"H_i", r.H_i},
-        {"alpha", r.alpha},
-        {"phi_i", r.phi_i},
-        {"d_mean", r.d_mean},
-        {"R_inf", r.R_inf},
-        {"R99", r.R99},
-        {"R_cluster", r.R_cluster},
-        {"H_inf", r.H_inf},
-        {"Rr", r.Rr},
-        {"E_max", r.E_max},
-        {"t_max", r.t_max},
-        {"t_f", r.t_f},
-        {"t_f_front", r.t_f_front},
-        {"T_max", r.T_max},
-        {"T_f", r.T_f},
-        {"V_cone", r.V_cone},
-        {"V_init", r.V_init},
-        {"max_overlap_over_d", r.max_overlap_over_d},
-        {"max_wall_overlap_over_d", r.max_wall_overlap_over_d},
-        {"dt", r.dt},
-        {"kn", r.kn},
-        {"t_end", r.t_end},
-        {"wall_s", r.wall_s},
-        {"stage_kick_drift_s", r.stage_times.kick_drift},
-        {"stage_broad_phase_s", r.stage_times.broad_phase},
-        {"stage_narrow_phase_s", r.stage_times.narrow_phase},
-        {"stage_gather_s", r.stage_times.gather}};
-    for (const auto& [k, v] : nums) f.attr(R, k, v);
-    f.attr(R, "halted", static_cast<std::int64_t>(r.halted));
-    f.attr(R, "steps", static_cast<std::int64_t>(r.steps));
-    f.attr(R, "neighbor_builds", static_cast<std::int64_t>(r.neighbor_builds));
-    f.attr(R, "threads", static_cast<std::int64_t>(r.threads));
-    f.attr(R, "radii_8", std::vector<double>(r.radii_8.begin(), r.radii_8.end()));
-    f.attr(R, "contact_fraction", r.contact_fraction);
+    write_results(f, "/results", r);
     f.attr("/provenance", "finished_utc", utc_now());
     f.attr("/", "status", std::string("complete"));
     f.close();

@@ -152,6 +152,59 @@ void Settings::validate() const {
     require(neighbor.sort_every >= 0, "neighbor.sort_every", "must be >= 0 (0 = never)");
 }
 
+std::string canonical(const Settings& s) {
+    std::ostringstream o;
+    o.precision(17);
+    auto kv = [&](const char* k, auto v) { o << k << " = " << v << "\n"; };
+    kv("seed", s.seed);
+    kv("grains.shape", to_string(s.grains.shape));
+    kv("grains.diameter_m", s.grains.diameter_m);
+    kv("grains.polydispersity", s.grains.polydispersity);
+    kv("grains.sphero_radius_over_d", s.grains.sphero_radius_over_d);
+    for (std::size_t i = 0; i < s.grains.species.size(); ++i) {
+        const auto& p = s.grains.species[i];
+        o << "species[" << i + 1 << "] = " << p.name << ", " << p.number_fraction << ", "
+          << p.density_kg_m3 << ", " << p.mu << ", " << p.mu_base << "\n";
+    }
+    kv("friction.rule", to_string(s.grains.friction_rule));
+    for (const auto& p : s.grains.friction_pairs)
+        o << "friction.mu_" << p.a + 1 << p.b + 1 << " = " << p.mu << "\n";
+    kv("contact.kn_N_m", s.contact.kn_N_m);
+    kv("contact.kt_over_kn", s.contact.kt_over_kn);
+    kv("contact.restitution", s.contact.restitution);
+    kv("contact.damping", to_string(s.contact.damping));
+    kv("contact.gamma_n_per_s", s.contact.gamma_n_per_s);
+    kv("contact.gamma_t_per_s", s.contact.gamma_t_per_s);
+    kv("contact.wall_gamma_n_per_s", s.contact.wall_gamma_n_per_s);
+    kv("contact.wall_gamma_t_per_s", s.contact.wall_gamma_t_per_s);
+    kv("contact.lever_arm_full_radius", s.contact.lever_arm_full_radius);
+    kv("contact.rolling", to_string(s.contact.rolling));
+    kv("contact.mu_roll", s.contact.mu_roll);
+    kv("column.radius_m", s.column.radius_m);
+    kv("column.height_m", s.column.height_m);
+    kv("column.packing", to_string(s.column.packing));
+    kv("column.file", s.column.file);
+    kv("column.file_units", s.column.file_units);
+    for (int t : s.column.file_fixed_types) kv("column.file_fixed_type", t);
+    kv("column.solid_fraction", s.column.solid_fraction);
+    kv("column.settle_speed_m_s", s.column.settle_speed_m_s);
+    kv("base.kind", to_string(s.base.kind));
+    kv("base.coverage", s.base.coverage);
+    kv("base.half_width_m", s.base.half_width_m);
+    kv("tube.lift_speed_m_s", s.tube.lift_speed_m_s);
+    kv("tube.mu", s.tube.mu);
+    kv("time.dt_s", s.time.dt_s);
+    kv("time.t_end_s", s.time.t_end_s);
+    kv("time.stop_when_halted", s.time.stop_when_halted);
+    kv("time.halt_ke_fraction", s.time.halt_ke_fraction);
+    kv("time.halt_extra_s", s.time.halt_extra_s);
+    kv("output.observe_interval_s", s.output.observe_interval_s);
+    kv("output.snapshot_interval_s", s.output.snapshot_interval_s);
+    kv("neighbor.skin_over_d", s.neighbor.skin_over_d);
+    kv("neighbor.sort_every", s.neighbor.sort_every);
+    return o.str();
+}
+
 const char* to_string(GrainShape s) {
     return s == GrainShape::sphere ? "sphere" : "voronoi";
 }

@@ -128,6 +128,11 @@ struct Settings {
     void validate() const;
 };
 
+/// Every setting as `key = value` lines in a fixed order with full precision: two settings are
+/// the same run exactly when their canonical strings are equal (used as a cache key). A new
+/// field of Settings must be added here.
+std::string canonical(const Settings& s);
+
 const char* to_string(GrainShape);
 const char* to_string(BaseKind);
 const char* to_string(PackingSource);
