@@ -7,6 +7,8 @@
 
 #include <omp.h>
 
+#include "sim/parallel.h"
+
 namespace pilelab::sim {
 namespace {
 
@@ -47,7 +49,7 @@ bool NeighborList::needs_rebuild(const Particles& p) const {
     const double lim2 = lim * lim;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.n_mobile);
     int moved = 0;
-#pragma omp parallel for schedule(static) reduction(| : moved)
+#pragma omp parallel for schedule(static) reduction(| : moved) num_threads(threads_for(p.n_mobile))
     for (std::ptrdiff_t i = 0; i < n; ++i)
         moved |= static_cast<int>((p.x[i] - x_ref_[i]).squaredNorm() > lim2);
     return moved != 0;
@@ -122,7 +124,7 @@ void NeighborList::sort_along_cells(Particles& p) {
 void NeighborList::build_pairs(const Particles& p) {
     const std::size_t n = p.size();
     const std::size_t n_mobile = p.n_mobile;
-    const int nt = omp_get_max_threads();
+    const int nt = threads_for(p.size());
     thread_pairs_.resize(static_cast<std::size_t>(nt));
     thread_counts_.resize(static_cast<std::size_t>(nt));
     row_begin.assign(n + 1, 0);
@@ -199,7 +201,7 @@ void NeighborList::build_reverse(const Particles& p) {
         rev_pair[fill[second[k]]++] = static_cast<std::uint32_t>(k);
     // order each reverse row by the id of the first particle
     const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads_for(n))
     for (std::ptrdiff_t i = 0; i < nn; ++i) {
         std::uint32_t* b = rev_pair.data() + rev_begin[i];
         std::uint32_t* e = rev_pair.data() + rev_begin[i + 1];
@@ -226,7 +228,7 @@ void NeighborList::apply_history(const Particles& p) {
     active.assign(np, 0);
     if (hist_.empty()) return;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads_for(p.size()))
     for (std::ptrdiff_t a = 0; a < n; ++a) {
         const std::uint32_t ida = p.id[a];
         std::uint32_t h = hist_begin_[ida];

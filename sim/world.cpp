@@ -6,6 +6,8 @@
 
 #include <omp.h>
 
+#include "sim/parallel.h"
+
 namespace pilelab::sim {
 namespace {
 
@@ -98,7 +100,10 @@ void World::kick_drift() {
     const double lim2 = nl_.rebuild_displacement2();
     double v2max = 0;
     int moved = 0;
-#pragma omp parallel for schedule(static) reduction(max : v2max) reduction(| : moved)
+#pragma omp parallel for schedule(static) reduction(max                                            \
+                                                    : v2max) reduction(|                           \
+                                                                       : moved)                    \
+    num_threads(threads_for(p_.n_mobile))
     for (std::ptrdiff_t i = 0; i < n; ++i) {
         p_.v[i] += (h * p_.inv_m[i]) * p_.f[i];
         p_.x[i] += dt * p_.v[i];
@@ -182,7 +187,7 @@ void World::narrow_phase_impl() {
         row_t_.resize(n_mobile);
         const double* inv_mc = p_.inv_m_contact.data();
         const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(n_all);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads_for(np))
         for (std::ptrdiff_t a = 0; a < na; ++a)
             for (std::uint32_t k = row_begin[a]; k < row_begin[a + 1]; ++k) {
                 const std::uint32_t j = second[k];
@@ -218,7 +223,7 @@ void World::narrow_phase_impl() {
     // gather reads each grain's contacts contiguously. Each thread takes one contiguous range of
     // rows holding about the same number of pairs (neighbouring rows on one thread: their slot
     // writes do not share cache lines with another thread's).
-    const int nt = omp_get_max_threads();
+    const int nt = threads_for(np);
     if (row_split_.size() != static_cast<std::size_t>(nt) + 1 || row_split_.back() != n_all ||
         row_split_np_ != np) {
         row_split_.assign(static_cast<std::size_t>(nt) + 1, n_all);
@@ -382,7 +387,8 @@ void World::gather_impl() {
         fp = 0.0;
     };
 
-#pragma omp parallel for schedule(static) reduction(max : max_wall_ov) reduction(+ : bad)
+#pragma omp parallel for schedule(static) reduction(max : max_wall_ov) reduction(+ : bad)        \
+    num_threads(threads_for(p_.n_mobile))
     for (std::ptrdiff_t i = 0; i < n; ++i) {
         Vec3 f = Vec3::Zero(), t = Vec3::Zero();
         // pairs in which i is second (partners with smaller ids), then first: id order

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <omp.h>
 
+#include "sim/parallel.h"
 #include "sim/run.h"
 #include "sim/scenario.h"
 
@@ -24,6 +25,7 @@ struct Outcome {
 
 Outcome collapse(int threads, int sort_every) {
     omp_set_num_threads(threads);
+    sim::parallel_min_items() = 0; // the small column must run on the threads too
     sim::Settings s;
     s.column.radius_m = 0.005;
     s.column.height_m = 0.01;
@@ -39,6 +41,7 @@ Outcome collapse(int threads, int sort_every) {
     Keep k;
     sim::run_collapse(w, sc, st, {}, k, nullptr);
     omp_set_num_threads(2);
+    sim::parallel_min_items() = 2048;
     return {k.obs, sim::save_state(w)};
 }
 

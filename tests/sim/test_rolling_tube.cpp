@@ -70,16 +70,17 @@ TEST_CASE("a lifted tube rises at its speed and releases grains from below", "[s
     sim::release_tube(w, sc);
     REQUIRE(w.tube().active);
     w.prime();
-    double r_out = 0;
+    double r_out = 0, r_in_max = 0;
     while (w.time() < 0.1) {
         w.step();
         const auto& p = w.particles();
         for (std::size_t i = 0; i < p.n_mobile; ++i)
             if (p.x[i].z() > w.tube().rim_z + p.r[i]) // still inside the tube: confined
-                CHECK(std::hypot(p.x[i].x(), p.x[i].y()) + p.r[i] < s.column.radius_m + 1e-4);
+                r_in_max = std::max(r_in_max, std::hypot(p.x[i].x(), p.x[i].y()) + p.r[i]);
             else
                 r_out = std::max(r_out, std::hypot(p.x[i].x(), p.x[i].y()));
     }
+    CHECK(r_in_max < s.column.radius_m + 1e-4);
     CHECK(w.tube().rim_z == Approx(sc.plane_z + 0.05 * w.time()).epsilon(1e-9));
     CHECK(r_out > s.column.radius_m); // grains below the rim flowed out
 }
