@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // pilelab: from photos of sand piles to calibrated DEM simulations and figures.
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <unistd.h>
 
 #include <omp.h>
 
@@ -13,7 +15,24 @@
 
 namespace pa = pilelab::apps;
 
+namespace {
+
+/// OpenMP threads that spin at barriers make a 2-thread run several times slower than one
+/// thread as soon as another process wants a core (measured: 44 s against 6.7 s for the same
+/// run at a load of 8 on 2 cores). libgomp reads OMP_WAIT_POLICY when it loads, before main, so
+/// pilelab re-executes itself once with the passive policy unless the user chose one
+/// (OMP_WAIT_POLICY=active is the right choice on a dedicated machine).
+void prefer_passive_wait(char** argv) {
+    if (std::getenv("OMP_WAIT_POLICY") || std::getenv("PILELAB_NO_REEXEC")) return;
+    ::setenv("OMP_WAIT_POLICY", "passive", 0);
+    ::setenv("PILELAB_NO_REEXEC", "1", 1);
+    ::execv("/proc/self/exe", argv); // returns only on failure: run on with the default policy
+}
+
+} // namespace
+
 int main(int argc, char** argv) {
+    prefer_passive_wait(argv);
     pa::Globals g;
     for (int i = 0; i < argc; ++i) g.command_line += (i ? " " : "") + std::string(argv[i]);
 

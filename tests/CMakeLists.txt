@@ -17,7 +17,7 @@ function(pilelab_add_tests name)
     PILELAB_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
   catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-                       PROPERTIES TIMEOUT 900 ENVIRONMENT "OMP_NUM_THREADS=2")
+                       PROPERTIES TIMEOUT 900 ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive")
 endfunction()
 
 foreach(dir sim data apps calib vision render)
