@@ -13,13 +13,14 @@
 
 #include "apps/commands.h"
 #include "apps/config.h"
-#include "apps/json.h"
 #include "apps/terminal.h"
+#include "data/json.h"
 #include "data/lammps_dump.h"
 #include "data/packing_file.h"
 #include "sim/scenario.h"
 
 namespace pilelab::apps {
+using data::Json;
 namespace fs = std::filesystem;
 
 namespace {

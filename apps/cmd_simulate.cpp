@@ -12,8 +12,8 @@
 
 #include "apps/commands.h"
 #include "apps/config.h"
-#include "apps/json.h"
 #include "apps/terminal.h"
+#include "data/json.h"
 #include "data/lammps_dump.h"
 #include "data/packing_file.h"
 #include "data/run_file.h"
@@ -22,6 +22,7 @@
 #include "sim/scenario.h"
 
 namespace pilelab::apps {
+using data::Json;
 namespace fs = std::filesystem;
 
 void apply_threads(const Globals& g) {

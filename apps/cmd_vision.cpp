@@ -11,14 +11,15 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "apps/commands.h"
-#include "apps/json.h"
 #include "data/experiment_table.h"
+#include "data/json.h"
 #include "data/version.h"
 #include "vision/batch.h"
 #include "vision/pile.h"
 #include "vision/tilt.h"
 
 namespace pilelab::apps {
+using data::Json;
 namespace fs = std::filesystem;
 namespace {
 

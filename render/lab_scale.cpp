@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include "data/json.h"
+
 namespace pilelab::render {
 namespace {
 
@@ -17,21 +19,9 @@ std::string num(double v) {
     return b;
 }
 
+using data::Json;
 std::string quote(const std::string& s) {
-    std::string o = "\"";
-    for (char c : s) {
-        if (c == '"' || c == '\\') {
-            o += '\\';
-            o += c;
-        } else if (static_cast<unsigned char>(c) < 0x20) {
-            char b[8];
-            std::snprintf(b, sizeof b, "\\u%04x", c);
-            o += b;
-        } else {
-            o += c;
-        }
-    }
-    return o + "\"";
+    return Json::quote(s);
 }
 
 } // namespace

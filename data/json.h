@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// A small JSON object writer for --json outputs (one flat object; NaN and inf become null).
+// A small JSON writer (one object at a time; NaN and inf become null), used by every --json
+// output and the render sidecars.
 #pragma once
 
 #include <cmath>
@@ -7,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace pilelab::apps {
+namespace pilelab::data {
 
 class Json {
 public:
@@ -53,4 +54,4 @@ private:
     std::string body_;
 };
 
-} // namespace pilelab::apps
+} // namespace pilelab::data
