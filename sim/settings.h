@@ -75,7 +75,7 @@ struct ColumnSettings {
     double radius_m = 0.025; ///< tube (column) radius R_i (m)
     double height_m = 0.05;  ///< target fill height H_i above the base (m)
     PackingSource packing = PackingSource::pour;
-    std::string file;       ///< packing=file: LAMMPS custom dump (id type radius x y z ...)
+    std::string file; ///< packing=file: LAMMPS custom dump (id type radius x y z) or .h5 packing
     std::string file_units; ///< packing=file: "si" or "cgs" ("" = taken from ITEM: UNITS)
     std::vector<int> file_fixed_types{2}; ///< packing=file: atom types that are fixed base grains
     double solid_fraction = 0.8;          ///< voronoi: target solid fraction after removal (-)
