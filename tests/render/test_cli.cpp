@@ -14,20 +14,19 @@ namespace t = pilelab::render::test;
 
 namespace {
 
-std::string tiny_run() {
-    static const std::string path = [] {
-        SceneStatic s;
-        Frame f;
-        s.R_i_m = 0.005;
-        t::add_grain(s, f, Vec3(0.002, 0.001, 0.002), 0.002, 0);
-        t::add_grain(s, f, Vec3(-0.002, -0.001, 0.002), 0.002, 1);
-        Frame g = f;
-        g.time_s = 0.1;
-        const std::string p = t::tmp_path("cli.h5");
-        t::write_run_file(p, s, {f, g});
-        return p;
-    }();
-    return path;
+// Each test case runs as its own ctest process, possibly in parallel with the others: every
+// case writes its own copy of the tiny run file.
+std::string tiny_run(const std::string& name) {
+    SceneStatic s;
+    Frame f;
+    s.R_i_m = 0.005;
+    t::add_grain(s, f, Vec3(0.002, 0.001, 0.002), 0.002, 0);
+    t::add_grain(s, f, Vec3(-0.002, -0.001, 0.002), 0.002, 1);
+    Frame g = f;
+    g.time_s = 0.1;
+    const std::string p = t::tmp_path("cli_" + name + ".h5");
+    t::write_run_file(p, s, {f, g});
+    return p;
 }
 
 } // namespace
@@ -36,7 +35,7 @@ TEST_CASE("pilelab render writes the picture it was asked for", "[render][cli]")
     std::string out;
     const std::string png = t::tmp_path("cli_iso.png");
     std::filesystem::remove(png);
-    REQUIRE(t::run_pilelab("render " + tiny_run() +
+    REQUIRE(t::run_pilelab("render " + tiny_run("picture") +
                                " --size 128x96 --colors \"#0000ff,#00ff00\" -o " + png,
                            out) == 0);
     INFO(out);
@@ -52,8 +51,8 @@ TEST_CASE("pilelab render --frame all -o new_dir/ creates the directory of frame
     std::string out;
     const std::string dir = t::tmp_path("cli_lapse");
     std::filesystem::remove_all(dir);
-    REQUIRE(t::run_pilelab("render " + tiny_run() + " --frame all --size 64x48 --no-mp4 -o " + dir +
-                               "/",
+    REQUIRE(t::run_pilelab("render " + tiny_run("lapse") +
+                               " --frame all --size 64x48 --no-mp4 -o " + dir + "/",
                            out) == 0);
     INFO(out);
     CHECK(std::filesystem::exists(dir + "/frame_0000.png"));
@@ -63,7 +62,7 @@ TEST_CASE("pilelab render --frame all -o new_dir/ creates the directory of frame
 
 TEST_CASE("pilelab render: bad input gives exit code 2 and names the culprit", "[render][cli]") {
     std::string out;
-    const std::string run = tiny_run();
+    const std::string run = tiny_run("errors");
     const std::string png = t::tmp_path("cli_bad.png");
     SECTION("missing run file") {
         CHECK(t::run_pilelab("render /no/such/run.h5 -o " + png, out) == 2);
