@@ -402,8 +402,9 @@ Config load_config_file(const std::string& path, const std::vector<std::string>&
 }
 
 const char* const demo_config =
-    R"(# pilelab demo: a column of about 3,000 glass-like spheres, alpha = H_i / R_i = 2,
-# released at once on a rough base (a fixed layer of grains).
+    R"(# pilelab demo: a column of about 3,000 spheres, a 1:1 bi-frictional mixture (the paper's
+# Grain#1 glass and Grain#2 sand by number), alpha = H_i / R_i = 2, released at once on a rough
+# base (a fixed layer of grains). pilelab render demo.h5 draws them red and yellow, quarter cut.
 seed = 1
 
 [grains]
@@ -412,11 +413,18 @@ diameter_m = 0.002        # mean diameter d
 polydispersity = 0.1      # d uniform in [0.9 d, 1.1 d]
 
 [[species]]
-name = "glass"
-number_fraction = 1.0
-density_kg_m3 = 2650.0
-mu = 0.4                  # grain-grain friction
+name = "glass"            # Grain#1
+number_fraction = 0.5
+density_kg_m3 = 2678.0
+mu = 0.3                  # grain-grain friction mu_11
 mu_base = 0.4             # grain-base friction
+
+[[species]]
+name = "sand"             # Grain#2
+number_fraction = 0.5
+density_kg_m3 = 2664.0
+mu = 0.6                  # mu_22; mu_12 by the harmonic-mean rule = 0.4
+mu_base = 0.4
 
 [contact]
 kn_N_m = "auto"           # 2000 rho g H_i d: largest overlap below 1 % of d

@@ -22,7 +22,9 @@ TEST_CASE("the demo configuration is valid and as documented", "[apps][config]")
     CHECK(c.settings.column.height_m == Approx(0.03));
     CHECK(c.settings.grains.shape == sim::GrainShape::sphere);
     CHECK(c.settings.base.kind == sim::BaseKind::rough);
-    CHECK(std::isnan(c.settings.contact.kn_N_m)); // "auto"
+    CHECK(std::isnan(c.settings.contact.kn_N_m));   // "auto"
+    REQUIRE(c.settings.grains.species.size() == 2); // a bi-frictional 1:1 mixture
+    CHECK(c.settings.grains.species[0].number_fraction == 0.5);
 }
 
 TEST_CASE("configuration mistakes name the key", "[apps][config]") {
