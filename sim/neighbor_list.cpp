@@ -36,6 +36,20 @@ inline std::pair<std::size_t, std::size_t> block(std::size_t n, int t, int nt) {
             n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt)};
 }
 
+// Orders a short row of partner indices by stable id (insertion sort).
+inline void sort_by_id(const Particles& p, std::uint32_t* b, std::uint32_t* e) {
+    if (e - b < 2) return;
+    for (std::uint32_t* u = b + 1; u < e; ++u) {
+        const std::uint32_t v = *u;
+        std::uint32_t* w = u;
+        while (w > b && p.id[*(w - 1)] > p.id[v]) {
+            *w = *(w - 1);
+            --w;
+        }
+        *w = v;
+    }
+}
+
 } // namespace
 
 void NeighborList::configure(double skin, double keep_gap) {
@@ -122,29 +136,32 @@ void NeighborList::sort_along_cells(Particles& p) {
 }
 
 void NeighborList::build_pairs(const Particles& p) {
+    // Only mobile grains are scanned: a pair of a mobile and a fixed grain is found from the
+    // mobile side and, when the fixed grain has the smaller id, handed to the fixed grain's row
+    // (fixed grains never move, and scanning the base from its own side cost 40 % of a rebuild).
     const std::size_t n = p.size();
     const std::size_t n_mobile = p.n_mobile;
-    const int nt = threads_for(p.size());
+    const int nt = threads_for(n_mobile);
     thread_pairs_.resize(static_cast<std::size_t>(nt));
-    thread_counts_.resize(static_cast<std::size_t>(nt));
+    thread_fixed_.resize(static_cast<std::size_t>(nt));
     row_begin.assign(n + 1, 0);
     const double skin = skin_;
 
 #pragma omp parallel num_threads(nt)
     {
         const int t = omp_get_thread_num();
-        auto [lo, hi] = block(n, t, nt);
+        auto [lo, hi] = block(n_mobile, t, nt);
         auto& out = thread_pairs_[static_cast<std::size_t>(t)];
+        auto& fixed_out = thread_fixed_[static_cast<std::size_t>(t)];
         out.clear();
-        std::vector<std::uint32_t> row;
+        fixed_out.clear();
         for (std::size_t a = lo; a < hi; ++a) {
-            row.clear();
+            const std::size_t row0 = out.size();
             const std::uint64_t ka = key_[a];
             const std::int64_t cx = static_cast<std::int64_t>(ka & key_mask) - key_offset;
             const std::int64_t cy = static_cast<std::int64_t>((ka >> 21) & key_mask) - key_offset;
             const std::int64_t cz = static_cast<std::int64_t>((ka >> 42) & key_mask) - key_offset;
             const std::uint32_t ida = p.id[a];
-            const bool a_fixed = a >= n_mobile;
             const Vec3 xa = p.x[a];
             const double ra = p.r[a];
             for (std::int64_t dz = -1; dz <= 1; ++dz)
@@ -154,39 +171,52 @@ void NeighborList::build_pairs(const Particles& p) {
                         const std::uint64_t b = mix(c) & hash_mask_;
                         for (std::uint32_t s = bucket_begin_[b]; s < bucket_begin_[b + 1]; ++s) {
                             const std::uint32_t j = bucket_items_[s];
-                            if (key_[j] != c || p.id[j] <= ida) continue;
-                            if (a_fixed && j >= n_mobile) continue;
+                            if (key_[j] != c || j == a) continue;
+                            const bool j_fixed = j >= n_mobile;
+                            const bool a_owns = p.id[j] > ida;
+                            if (!a_owns && !j_fixed) continue; // j's own scan lists it
                             const double cut = ra + p.r[j] + skin;
-                            if ((xa - p.x[j]).squaredNorm() < cut * cut) row.push_back(j);
+                            if ((xa - p.x[j]).squaredNorm() >= cut * cut) continue;
+                            if (a_owns)
+                                out.push_back(j);
+                            else
+                                fixed_out.push_back({j, static_cast<std::uint32_t>(a)});
                         }
                     }
-            // order by partner id (rows are short: insertion sort)
-            for (std::size_t u = 1; u < row.size(); ++u) {
-                const std::uint32_t v = row[u];
-                std::size_t w = u;
-                while (w > 0 && p.id[row[w - 1]] > p.id[v]) {
-                    row[w] = row[w - 1];
-                    --w;
-                }
-                row[w] = v;
-            }
-            row_begin[a + 1] = static_cast<std::uint32_t>(row.size());
-            out.insert(out.end(), row.begin(), row.end());
+            sort_by_id(p, out.data() + row0, out.data() + out.size());
+            row_begin[a + 1] = static_cast<std::uint32_t>(out.size() - row0);
         }
     }
+    // rows of the fixed grains: counted, scattered, each ordered by partner id
+    for (const auto& f : thread_fixed_)
+        for (const auto& [j, a] : f) ++row_begin[j + 1];
+    fixed_begin_.resize(n - n_mobile);
     std::partial_sum(row_begin.begin(), row_begin.end(), row_begin.begin());
     const std::size_t np = row_begin[n];
     first.resize(np);
     second.resize(np);
+    {
+        // fixed_begin_[j - n_mobile] = write position of fixed row j
+        std::uint32_t* fill = fixed_begin_.data();
+        for (std::size_t j = n_mobile; j < n; ++j) fill[j - n_mobile] = row_begin[j];
+        for (const auto& f : thread_fixed_)
+            for (const auto& [j, a] : f) second[fill[j - n_mobile]++] = a;
+    }
 #pragma omp parallel num_threads(nt)
     {
         const int t = omp_get_thread_num();
-        auto [lo, hi] = block(n, t, nt);
+        auto [lo, hi] = block(n_mobile, t, nt);
         const auto& out = thread_pairs_[static_cast<std::size_t>(t)];
         std::copy(out.begin(), out.end(), second.begin() + row_begin[lo]);
         for (std::size_t a = lo; a < hi; ++a)
             for (std::uint32_t k = row_begin[a]; k < row_begin[a + 1]; ++k)
                 first[k] = static_cast<std::uint32_t>(a);
+        auto [flo, fhi] = block(n - n_mobile, t, nt);
+        for (std::size_t j = n_mobile + flo; j < n_mobile + fhi; ++j) {
+            sort_by_id(p, second.data() + row_begin[j], second.data() + row_begin[j + 1]);
+            for (std::uint32_t k = row_begin[j]; k < row_begin[j + 1]; ++k)
+                first[k] = static_cast<std::uint32_t>(j);
+        }
     }
 }
 

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "sim/particles.h"
@@ -94,7 +95,9 @@ private:
     std::vector<PairHistory> hist_;
     // per-thread row buffers
     std::vector<std::vector<std::uint32_t>> thread_pairs_;
-    std::vector<std::vector<std::uint32_t>> thread_counts_;
+    /// per thread: (fixed owner, mobile partner) pairs found from the mobile side
+    std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> thread_fixed_;
+    std::vector<std::uint32_t> fixed_begin_; ///< scratch: write positions of the fixed rows
 };
 
 } // namespace pilelab::sim

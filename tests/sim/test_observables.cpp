@@ -101,6 +101,15 @@ TEST_CASE("the pair list holds every pair within the cutoff", "[sim][neighbors]"
             }
         }
     CHECK(listed.size() == expected);
+    // rows are contiguous by owner and ordered by the partner's id (the gather order)
+    bool ordered = true;
+    for (std::size_t a = 0; a < p.size(); ++a)
+        for (std::uint32_t k = nl.row_begin[a]; k < nl.row_begin[a + 1]; ++k) {
+            ordered = ordered && nl.first[k] == a;
+            if (k > nl.row_begin[a])
+                ordered = ordered && p.id[nl.second[k - 1]] < p.id[nl.second[k]];
+        }
+    CHECK(ordered);
     // displacements up to (skin - gap)/2 keep every pair closer than gap listed
     for (std::size_t i = 0; i < p.n_mobile; ++i) {
         Vec3 d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
