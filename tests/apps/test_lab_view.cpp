@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: MIT
+// The whole chain a lab runs on its photos, applied to a simulated pile: pilelab simulate ->
+// pilelab render --view lab (a calibrated top view + its JSON scale) -> pilelab measure-pile.
+// The radius measured on the picture must agree with the simulation's own R_inf.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string exe = PILELAB_EXE;
+
+std::string dir() {
+    const std::string d = std::string(PILELAB_TEST_TMP) + "/lab_view";
+    fs::create_directories(d);
+    return d;
+}
+
+struct Out {
+    int code;
+    std::string text;
+};
+
+Out run(const std::string& args) {
+    const std::string cmd = "cd " + dir() + " && " + exe + " " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string text;
+    char buf[4096];
+    while (fgets(buf, sizeof buf, p)) text += buf;
+    const int st = pclose(p);
+    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, text};
+}
+
+double json_number(const std::string& json, const std::string& key) {
+    const std::regex re("\"" + key + "\": ?([-0-9.eE+]+)");
+    std::smatch m;
+    REQUIRE(std::regex_search(json, m, re));
+    return std::stod(m[1]);
+}
+
+// A low, wide column of 1 mm spheres (about 2,000 grains) on a rough base: the pile is some 30
+// grains across, so the grains at its edge weigh little in R_inf.
+const char* pile = R"(seed = 7
+[grains]
+diameter_m = 0.001
+[column]
+radius_m = 0.010
+aspect_ratio = 0.5
+[base]
+kind = "rough"
+[time]
+t_end_s = 1.0
+[output]
+snapshot_interval_s = 0
+)";
+
+} // namespace
+
+TEST_CASE("a lab-view render of a simulated pile measures the simulation's R_inf",
+          "[apps][vision][render]") {
+    std::ofstream(dir() + "/pile.toml") << pile;
+    fs::remove(dir() + "/pile.h5");
+    const Out sim = run("simulate pile.toml -o pile.h5 --quiet --threads 2");
+    INFO(sim.text);
+    REQUIRE(sim.code == 0);
+    const Out info = run("info pile.h5 --json");
+    REQUIRE(info.code == 0);
+    const double R_sim_mm = 1e3 * json_number(info.text, "R_inf");
+
+    const Out ren = run("render pile.h5 --view lab -o pile_lab.png");
+    INFO(ren.text);
+    REQUIRE(ren.code == 0);
+    REQUIRE(fs::exists(dir() + "/pile_lab.json"));
+    const Out m = run("measure-pile pile_lab.png --scale-json pile_lab.json --R-i 10 "
+                      "--grain-mm 1 --json");
+    INFO(m.text);
+    REQUIRE(m.code == 0);
+    const double R_photo_mm = json_number(m.text, "R_inf_mm");
+    // The photo sees the outline of the pile, the simulation the farthest grain of the main mass
+    // on each ray: they differ by a fraction of a grain at the edge; 3 % is the issue's bound.
+    INFO("R_inf: simulation " << R_sim_mm << " mm, measured on the picture " << R_photo_mm
+                              << " mm");
+    CHECK(std::abs(R_photo_mm - R_sim_mm) <= 0.03 * R_sim_mm);
+}
