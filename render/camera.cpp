@@ -148,7 +148,8 @@ Camera frame_camera(const RenderSettings& s, const SceneBounds& b) {
     Vec3 dir, up(0, 0, 1);
     switch (s.view) {
     case View::iso:
-        dir = s.cut == Cut::half ? Vec3(0.45, 1, 0.8) : Vec3(1, 1, 0.95);
+        // off the diagonal of the cut quadrant (x > 0, y > 0), so its two faces read as planes
+        dir = s.cut == Cut::half ? Vec3(0.45, 1, 0.8) : Vec3(1, 0.45, 0.8);
         break;
     case View::top:
         dir = Vec3(0, 0, 1);
