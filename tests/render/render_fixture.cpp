@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "data/h5.h"
 #include "render/instances.h"
@@ -134,7 +135,8 @@ cv::Vec3b at(const cv::Mat& img, double x, double y) {
 }
 
 int run_pilelab(const std::string& args, std::string& out, const std::string& env) {
-    const std::string log = tmp_path("cli_output.txt");
+    // one log per process: ctest runs the test cases as parallel processes
+    const std::string log = tmp_path("cli_output_" + std::to_string(::getpid()) + ".txt");
     const std::string cmd = env + (env.empty() ? "" : " ") + std::string(PILELAB_EXE) + " " + args +
                             " > " + log + " 2>&1";
     const int st = std::system(cmd.c_str());

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "vision/pile.h"
 #include "vision/synth.h"
@@ -71,9 +72,9 @@ struct Run {
 
 /// Runs pilelab with `args` (a shell-quoted string), capturing stdout and stderr.
 inline Run run_pilelab(const std::string& args) {
-    static int n = 0;
-    const std::string o = tmp_path("run" + std::to_string(++n) + ".out"),
-                      e = tmp_path("run" + std::to_string(n) + ".err");
+    static int n = 0; // ctest runs test cases as parallel processes: the pid keeps them apart
+    const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(++n);
+    const std::string o = tmp_path("run" + tag + ".out"), e = tmp_path("run" + tag + ".err");
     const std::string cmd = std::string("\"") + PILELAB_EXE + "\" " + args + " >" + o + " 2>" + e;
     const int st = std::system(cmd.c_str());
     Run r;
