@@ -4,6 +4,7 @@ add_library(pilelab_sim STATIC
   neighbor_list.cpp
   observables.cpp
   particles.cpp
+  poly_engine.cpp
   poly/contact.cpp
   poly/erosion.cpp
   poly/mass.cpp

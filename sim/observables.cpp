@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/poly_engine.h"
+
 namespace pilelab::sim {
 
 std::uint32_t Observer::find(std::uint32_t a) {
@@ -22,6 +24,8 @@ Observation Observer::observe(World& w) {
     o.t = w.time();
     o.max_overlap = w.stats().max_overlap;
     o.max_wall_overlap = w.stats().max_wall_overlap;
+    o.max_springs = w.stats().max_springs;
+    o.max_wall_springs = w.stats().max_wall_springs;
     w.reset_stats();
     if (n == 0) return o;
 
@@ -36,6 +40,10 @@ Observation Observer::observe(World& w) {
     }
     o.ke_mean = (ke_t + ke_r) / static_cast<double>(n);
     o.ke_rot_mean = ke_r / static_cast<double>(n);
+    if (w.poly()) { // [poly]
+        observe_poly(w, o);
+        return o;
+    }
 
     // clusters and contact types from the pair list (it holds every pair closer than keep_gap)
     parent_.resize(n);
@@ -66,18 +74,7 @@ Observation Observer::observe(World& w) {
             o.contact_fraction[t] =
                 static_cast<double>(type_count[t]) / static_cast<double>(o.contacts);
 
-    // main mass = largest cluster (ties: the one holding the smallest id)
-    std::uint32_t best = find(0);
-    for (std::uint32_t i = 0; i < n; ++i) {
-        const std::uint32_t r = find(i);
-        if (size_[r] > size_[best]) best = r;
-    }
-    std::uint32_t best_min_id = UINT32_MAX;
-    for (std::uint32_t i = 0; i < n; ++i) {
-        const std::uint32_t r = find(i);
-        if (size_[r] == size_[best]) best_min_id = std::min(best_min_id, p.id[i]);
-    }
-    best = find(p.index_of_id[best_min_id]);
+    const std::uint32_t best = main_cluster(p, n);
     o.n_cluster = size_[best];
 
     extent_.resize(n);
@@ -107,6 +104,26 @@ Observation Observer::observe(World& w) {
     double sum = 0;
     for (double r : o.radii) sum += r;
     o.r_front = sum / 8.0;
+    o.r99 = percentile99(n);
+    return o;
+}
+
+std::uint32_t Observer::main_cluster(const Particles& p, std::size_t n) {
+    // main mass = largest cluster (ties: the one holding the smallest id)
+    std::uint32_t best = find(0);
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const std::uint32_t r = find(i);
+        if (size_[r] > size_[best]) best = r;
+    }
+    std::uint32_t best_min_id = UINT32_MAX;
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const std::uint32_t r = find(i);
+        if (size_[r] == size_[best]) best_min_id = std::min(best_min_id, p.id[i]);
+    }
+    return find(p.index_of_id[best_min_id]);
+}
+
+double Observer::percentile99(std::size_t n) {
     // 99th percentile with linear interpolation between order statistics (numpy's default)
     const double pos = 0.99 * static_cast<double>(n - 1);
     const auto lo = static_cast<std::size_t>(std::floor(pos));
@@ -117,8 +134,71 @@ Observation Observer::observe(World& w) {
     if (lo + 1 < n)
         v_hi =
             *std::min_element(extent_.begin() + static_cast<std::ptrdiff_t>(lo) + 1, extent_.end());
-    o.r99 = v_lo + (pos - static_cast<double>(lo)) * (v_hi - v_lo);
-    return o;
+    return v_lo + (pos - static_cast<double>(lo)) * (v_hi - v_lo);
+}
+
+void Observer::observe_poly(World& w, Observation& o) { // [poly]
+    const Particles& p = w.particles();
+    const NeighborList& nl = w.neighbors();
+    const PolyEngine& e = *w.poly();
+    const std::size_t n = p.n_mobile;
+    parent_.resize(n);
+    size_.assign(n, 1);
+    for (std::uint32_t i = 0; i < n; ++i) parent_[i] = i;
+    const int ns = c_.n_species;
+    std::vector<std::uint64_t> type_count(static_cast<std::size_t>(ns * (ns + 1) / 2), 0);
+    for (std::size_t k = 0; k < nl.size(); ++k) {
+        const std::uint32_t a = nl.first[k], b = nl.second[k];
+        const std::uint32_t springs = e.pair_springs(k);
+        if (springs > 0) {
+            ++o.contacts;
+            o.springs += springs;
+            ++type_count[static_cast<std::size_t>(pair_index(p.species[a], p.species[b], ns))];
+        }
+        if (springs > 0 || e.pair_within(w, k, c_.cluster_gap)) {
+            std::uint32_t ra = find(a), rb = find(b);
+            if (ra == rb) continue;
+            if (size_[ra] < size_[rb] || (size_[ra] == size_[rb] && p.id[ra] > p.id[rb]))
+                std::swap(ra, rb);
+            parent_[rb] = ra;
+            size_[ra] += size_[rb];
+        }
+    }
+    o.contact_fraction.assign(type_count.size(), 0.0);
+    if (o.contacts > 0)
+        for (std::size_t t = 0; t < type_count.size(); ++t)
+            o.contact_fraction[t] =
+                static_cast<double>(type_count[t]) / static_cast<double>(o.contacts);
+    const std::uint32_t best = main_cluster(p, n);
+    o.n_cluster = size_[best];
+
+    extent_.resize(n);
+    std::array<double, 8> cs{}, sn{};
+    for (int k = 0; k < 8; ++k) {
+        cs[static_cast<std::size_t>(k)] = std::cos(k * pi / 4);
+        sn[static_cast<std::size_t>(k)] = std::sin(k * pi / 4);
+    }
+    double h = 0;
+    for (std::uint32_t i = 0; i < n; ++i) {
+        const Vec3& x = p.x[i];
+        const double R = std::hypot(x.x(), x.y());
+        const double ri = p.r[i]; // bounding radius: cheap rejections only
+        extent_[i] = e.grain_radial_extent(i);
+        if (R < c_.axis_radius) h = std::max(h, e.grain_top(i) - c_.z_ref);
+        if (find(i) != best) continue;
+        o.r_cluster = std::max(o.r_cluster, extent_[i]);
+        for (std::size_t k = 0; k < 8; ++k) {
+            const double along = x.x() * cs[k] + x.y() * sn[k];
+            const double perp = -x.x() * sn[k] + x.y() * cs[k];
+            if (std::abs(perp) >= ri || along + ri <= o.radii[k]) continue;
+            o.radii[k] = std::max(o.radii[k], e.grain_ray_reach(i, cs[k], sn[k]));
+        }
+    }
+    o.h_axis = h;
+    double sum = 0;
+    for (double r : o.radii) sum += r;
+    o.r_front = sum / 8.0;
+    o.r99 = percentile99(n);
 }
 
 } // namespace pilelab::sim

@@ -13,6 +13,13 @@
 //  - E: (translational + rotational) kinetic energy divided by the number of mobile grains;
 //  - P_ij: fraction of touching mobile grain pairs whose species are {i, j}, upper triangle
 //    order (11, 12, ..., 1n, 22, ...).
+// [poly] Sphero-polyhedra use their rounded shapes instead of the bounding spheres: surface gaps
+// between the cores' features (touching = some feature spring with delta > 0; a pair touching
+// at several feature pairs counts once in P_ij); the front along a ray is exact for the
+// projection seen from above (far end over the stadiums of the projected edges dilated by R_s);
+// R99 and R_cluster use each grain's largest distance from the axis (max over its vertices +
+// R_s, exact for a convex grain); h_axis uses the highest point (max vertex z + R_s) of grains
+// whose centre is within axis_radius. Overlaps are per feature spring.
 #pragma once
 
 #include <array>
@@ -37,6 +44,10 @@ struct Observation {
     std::vector<double> contact_fraction; ///< P_ij, upper triangle (-)
     double max_overlap = 0;      ///< largest grain-grain overlap since the previous sample (m)
     double max_wall_overlap = 0; ///< largest grain-wall / base-grain overlap since then (m)
+    // [poly] contact multiplicity of sphero-polyhedra (0 for spheres)
+    std::uint64_t springs = 0;          ///< touching feature springs between mobile grains
+    std::uint32_t max_springs = 0;      ///< most springs of one grain pair since the last sample
+    std::uint32_t max_wall_springs = 0; ///< most vertex springs of a grain on a wall since then
 };
 
 struct ObserverConfig {
@@ -56,6 +67,9 @@ public:
 
 private:
     std::uint32_t find(std::uint32_t a);
+    void observe_poly(World& w, Observation& o); // [poly]
+    std::uint32_t main_cluster(const Particles& p, std::size_t n);
+    double percentile99(std::size_t n);
     ObserverConfig c_;
     std::vector<std::uint32_t> parent_, size_;
     std::vector<double> extent_;

@@ -51,6 +51,11 @@ WorldState save_state(const World& w) {
         s.shape[id] = p.shape[i];
     }
     s.pairs = w.neighbors().history(p);
+    if (const PolyEngine* e = w.poly()) { // [poly]
+        s.shapes = e->shared_shapes();
+        s.poly = e->history(w);
+        s.feature_skin = e->params().feature_skin;
+    }
     return s;
 }
 
@@ -89,17 +94,29 @@ World restore_world(const WorldState& s, const Scenario& sc) {
         if (!s.mobile[id]) put(id);
     World w(std::move(p), sc.contact, sc.plane_z, sc.skin, sc.keep_gap);
     w.set_sort_every(sc.settings.neighbor.sort_every);
+    if (s.shapes) { // [poly]
+        PolyParams pp;
+        pp.feature_skin = sc.feature_skin;
+        pp.refresh_fraction = sc.settings.neighbor.refresh_fraction;
+        w.attach_polyhedra(std::make_unique<PolyEngine>(s.shapes, pp));
+    }
     w.tube() = s.tube;
     if (s.lifting) w.set_tube_lift(s.lift_rim0, s.lift_speed, s.lift_t0);
     w.set_time(s.t);
     w.set_step_count(s.steps);
-    w.restore_contacts(s.pairs, s.stats);
+    if (s.shapes)
+        w.restore_contacts(s.poly, s.stats); // [poly]
+    else
+        w.restore_contacts(s.pairs, s.stats);
     return w;
 }
 
 RunState begin_run(const World& w, const Scenario& sc) {
     RunState st;
     st.H_i = column_height(w, sc.z_ref);
+    // [poly] a Voronoi column's H_i is its carving height (cells with centroid in 0 < z < H_i):
+    // the jagged top pokes out by up to ~1 cell, which the highest point would count
+    if (w.poly()) st.H_i = sc.settings.column.height_m;
     st.phi_i = solid_fraction(w, sc.settings.column.radius_m, st.H_i);
     return st;
 }
@@ -170,6 +187,8 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
         st.series.push_back(o);
         st.max_overlap = std::max(st.max_overlap, o.max_overlap);
         st.max_wall_overlap = std::max(st.max_wall_overlap, o.max_wall_overlap);
+        st.max_springs = std::max(st.max_springs, o.max_springs);
+        st.max_wall_springs = std::max(st.max_wall_springs, o.max_wall_springs);
         if (o.ke_mean > st.e_max) {
             st.e_max = o.ke_mean;
             st.t_max = o.t;
@@ -283,6 +302,19 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
     r.halted = st.t_f_set;
     r.max_overlap_over_d = st.max_overlap / d;
     r.max_wall_overlap_over_d = st.max_wall_overlap / d;
+    r.max_springs = st.max_springs; // [poly]
+    r.max_wall_springs = st.max_wall_springs;
+    r.springs_per_contact =
+        last.contacts ? static_cast<double>(last.springs) / static_cast<double>(last.contacts) : 0;
+    r.t_c = sc.t_c;
+    if (w.poly()) {
+        // a vertex spring on a wall has m_e = m (twice the pair's), hence sqrt(2) longer t_c
+        const double n_pair = std::max<double>(st.max_springs, 1.0);
+        const double n_wall = std::max<double>(st.max_wall_springs, 1.0) / 2.0;
+        r.dt_over_tc_worst = dt / (sc.t_c / std::sqrt(std::max(n_pair, n_wall)));
+    } else {
+        r.dt_over_tc_worst = dt / sc.t_c;
+    }
     r.dt = dt;
     r.kn = sc.contact.kn;
     r.steps = w.step_count();

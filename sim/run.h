@@ -9,10 +9,13 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "sim/neighbor_list.h"
 #include "sim/observables.h"
+#include "sim/poly/shape_table.h"
+#include "sim/poly_engine.h"
 #include "sim/scenario.h"
 #include "sim/world.h"
 
@@ -33,6 +36,10 @@ struct WorldState {
     std::vector<std::int32_t> shape;
     std::vector<PairHistory> pairs;
     StepStats stats; ///< overlap maxima since the last observation
+    // [poly] sphero-polyhedra: the shapes (null for spheres) and the feature/vertex springs
+    std::shared_ptr<const poly::ShapeTable> shapes;
+    PolyHistory poly;
+    double feature_skin = 0; ///< (m)
 };
 
 WorldState save_state(const World& w);
@@ -42,7 +49,8 @@ World restore_world(const WorldState& s, const Scenario& sc);
 /// Results of a run (SI). Definitions: observables.h and sim/README.md.
 struct RunResult {
     std::uint64_t n_grains = 0, n_fixed = 0;
-    double R_i = 0, H_i = 0, alpha = 0, phi_i = 0, d_mean = 0;
+    double R_i = 0, H_i = 0, alpha = 0, phi_i = 0, d_mean = 0; ///< Voronoi: H_i = carving height,
+                                                               ///< d_mean = cell size
     double R_inf = 0;                ///< mean front radius of the final pile (m)
     std::array<double, 8> radii_8{}; ///< final front radius in the 8 directions (m)
     double R99 = 0, R_cluster = 0;   ///< (m)
@@ -57,6 +65,13 @@ struct RunResult {
     bool halted = false;             ///< the flow stopped before t_end
     double max_overlap_over_d = 0;   ///< largest grain-grain overlap / d_mean (-)
     double max_wall_overlap_over_d = 0; ///< largest grain-base/tube overlap / d_mean (-)
+    // [poly] contact multiplicity (0 for spheres)
+    std::uint32_t max_springs = 0;      ///< most touching feature springs of one grain pair
+    std::uint32_t max_wall_springs = 0; ///< most touching vertex springs of a grain on a wall
+    double springs_per_contact = 0;     ///< final touching springs / touching grain pairs (-)
+    double t_c = 0;                     ///< contact time of one spring, lightest pair (s)
+    /// dt / (t_c / sqrt(max_springs)): above 0.2 the worst contact was under-resolved (-)
+    double dt_over_tc_worst = 0;
     double dt = 0, kn = 0;
     std::uint64_t steps = 0;
     double t_end = 0;                     ///< simulated time reached (s)
@@ -73,11 +88,12 @@ struct RunState {
     std::vector<Observation> series;
     double e_max = 0, t_max = 0, t_f = 0;
     bool t_f_set = false;
-    double max_overlap = 0, max_wall_overlap = 0;      ///< over the run so far (m)
-    std::uint64_t next_observe = 0, next_snapshot = 0; ///< step numbers
-    std::uint32_t snapshots = 0;                       ///< snapshots written so far
-    double wall_s = 0;                                 ///< wall time spent so far (s)
-    double H_i = 0, phi_i = 0;                         ///< initial column (m, -)
+    double max_overlap = 0, max_wall_overlap = 0;        ///< over the run so far (m)
+    std::uint32_t max_springs = 0, max_wall_springs = 0; ///< [poly] over the run so far
+    std::uint64_t next_observe = 0, next_snapshot = 0;   ///< step numbers
+    std::uint32_t snapshots = 0;                         ///< snapshots written so far
+    double wall_s = 0;                                   ///< wall time spent so far (s)
+    double H_i = 0, phi_i = 0;                           ///< initial column (m, -)
 };
 
 /// A snapshot of the mobile grains, in id order.

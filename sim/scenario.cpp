@@ -5,12 +5,17 @@
 #include <cmath>
 #include <sstream>
 
+#include "sim/poly_engine.h"
 #include "sim/random.h"
 
 namespace pilelab::sim {
 
 double auto_kn(double density, double height, double d_mean) {
     return 2000.0 * density * g_earth * height * d_mean;
+}
+
+double auto_kn_poly(double density, double height, double d) {
+    return 2500.0 * density * g_earth * height * d;
 }
 
 double default_base_half_width(double R_i, double H_i) {
@@ -30,7 +35,14 @@ Scenario resolve_scenario(const Settings& s, const GrainStats& g) {
             rho_min = std::min(rho_min, x.density_kg_m3);
         }
     ContactParams& c = sc.contact;
-    if (std::isnan(s.contact.kn_N_m)) {
+    const bool poly = s.grains.shape == GrainShape::voronoi; // [poly]
+    if (std::isnan(s.contact.kn_N_m) && poly) {
+        c.kn = auto_kn_poly(rho_max, g.height, g.d_mean);
+        std::ostringstream os;
+        os << "auto (per feature spring): K_n = 2500 rho g H_i d = 2500 * " << rho_max << " * "
+           << g_earth << " * " << g.height << " * " << g.d_mean;
+        sc.kn_rule = os.str();
+    } else if (std::isnan(s.contact.kn_N_m)) {
         c.kn = auto_kn(rho_max, g.height, g.d_mean);
         std::ostringstream os;
         os << "auto: K_n = 2000 rho g H_i d = 2000 * " << rho_max << " * " << g_earth << " * "
@@ -58,19 +70,31 @@ Scenario resolve_scenario(const Settings& s, const GrainStats& g) {
     c.friction = make_friction_table(s.grains, s.tube.mu);
 
     // lightest grain: a sphere of the smallest diameter and density (polyhedra: set by builder)
-    sc.m_min = rho_min * pi / 6.0 * g.d_min * g.d_min * g.d_min;
+    sc.m_min = std::isnan(g.m_min) ? rho_min * pi / 6.0 * g.d_min * g.d_min * g.d_min : g.m_min;
     sc.t_c = contact_time(c.kn, 0.5 * sc.m_min);
-    sc.dt_max = sc.t_c / 5.0;
+    // [poly] N coincident feature springs act as one spring N K_n: t_c(N) = t_c / sqrt(N)
+    sc.dt_multiplicity = poly ? (std::isnan(s.time.dt_multiplicity) ? default_dt_multiplicity
+                                                                    : s.time.dt_multiplicity)
+                              : 1.0;
+    const double t_c_n = sc.t_c / std::sqrt(sc.dt_multiplicity);
+    sc.dt_max = t_c_n / 5.0;
     if (std::isnan(s.time.dt_s)) {
-        c.dt = sc.t_c / 20.0;
+        c.dt = t_c_n / 20.0;
     } else {
         if (s.time.dt_s > sc.dt_max) {
             std::ostringstream os;
             os << "dt = " << s.time.dt_s << " s does not resolve the contacts: the lightest pair "
-               << "(d = " << g.d_min << " m) has t_c = pi/sqrt(K_n/m_e) = " << sc.t_c
-               << " s with K_n = " << c.kn
-               << " N/m; the largest allowed dt is t_c/5 = " << sc.dt_max
-               << " s (default t_c/20 = " << sc.t_c / 20 << " s)";
+               << "(" << (poly ? "m" : "d") << " = " << (poly ? sc.m_min : g.d_min)
+               << (poly ? " kg" : " m") << ") has t_c = pi/sqrt(K_n/m_e) = " << sc.t_c
+               << " s with K_n = " << c.kn << " N/m";
+            if (poly)
+                os << " per spring, t_c/sqrt(N) = " << t_c_n << " s for N = " << sc.dt_multiplicity
+                   << " coincident springs (time.dt_multiplicity); the largest allowed dt is "
+                      "t_c/(5 sqrt(N)) = "
+                   << sc.dt_max << " s (default t_c/(20 sqrt(N)) = " << t_c_n / 20 << " s)";
+            else
+                os << "; the largest allowed dt is t_c/5 = " << sc.dt_max
+                   << " s (default t_c/20 = " << sc.t_c / 20 << " s)";
             throw SettingsError("time.dt_s", os.str());
         }
         c.dt = s.time.dt_s;
@@ -79,6 +103,7 @@ Scenario resolve_scenario(const Settings& s, const GrainStats& g) {
     sc.z_ref = g.z_ref;
     sc.skin = s.neighbor.skin_over_d * g.d_mean;
     sc.keep_gap = 0.02 * g.d_mean;
+    sc.feature_skin = poly ? s.neighbor.feature_skin_over_d * g.d_mean : 0.0; // [poly]
     sc.base_half_width = std::isnan(s.base.half_width_m)
                              ? default_base_half_width(s.column.radius_m, g.height)
                              : s.base.half_width_m;
@@ -343,6 +368,10 @@ void release_tube(World& w, const Scenario& sc) {
 double column_height(const World& w, double z_ref) {
     const auto& p = w.particles();
     double top = z_ref;
+    if (const PolyEngine* e = w.poly()) { // [poly] highest point of the rounded shapes
+        for (std::size_t i = 0; i < p.n_mobile; ++i) top = std::max(top, e->grain_top(i));
+        return top - z_ref;
+    }
     for (std::size_t i = 0; i < p.n_mobile; ++i) top = std::max(top, p.x[i].z() + p.r[i]);
     return top - z_ref;
 }
@@ -350,8 +379,92 @@ double column_height(const World& w, double z_ref) {
 double solid_fraction(const World& w, double R_i, double H_i) {
     const auto& p = w.particles();
     double v = 0;
+    if (const PolyEngine* e = w.poly()) { // [poly] grain volumes of the shape table
+        for (std::size_t i = 0; i < p.n_mobile; ++i) v += e->shapes()[p.shape[i]].volume;
+        return v / (pi * R_i * R_i * H_i);
+    }
     for (std::size_t i = 0; i < p.n_mobile; ++i) v += 4.0 / 3.0 * pi * std::pow(p.r[i], 3);
     return v / (pi * R_i * R_i * H_i);
+}
+
+// ---- [poly] Voronoi columns
+
+poly::VoronoiColumnSettings voronoi_builder_settings(const Settings& s) {
+    poly::VoronoiColumnSettings v = poly::voronoi_column_settings(s, 0.0);
+    v.jitter_q = s.voronoi.jitter_q;
+    v.removal = s.voronoi.removal == VoronoiRemoval::target_volume
+                    ? poly::RemovalRule::target_volume
+                    : poly::RemovalRule::bernoulli;
+    const bool inside = s.voronoi.carve == VoronoiCarve::inside ||
+                        (s.voronoi.carve == VoronoiCarve::automatic && s.tube.lift_speed_m_s > 0);
+    v.carve = inside ? poly::CarveRule::inside : poly::CarveRule::centroid;
+    v.mass =
+        s.voronoi.mass_model == VoronoiMass::exact ? poly::MassModel::exact : poly::MassModel::cell;
+    return v;
+}
+
+GrainStats voronoi_stats(const Settings& s, const poly::PolyGrains& g) {
+    GrainStats st;
+    st.d_mean = s.grains.diameter_m;
+    st.z_ref = 0.0;
+    double vmin = 1e300, vmax = 0, top = 0, mmin = 1e300;
+    for (std::size_t k = 0; k < g.size(); ++k) {
+        vmin = std::min(vmin, g.volume[k]);
+        vmax = std::max(vmax, g.volume[k]);
+        mmin = std::min(mmin, g.mass[k]);
+        const poly::ShapeRecord& r = g.shapes[g.shape[k]];
+        const Mat3 R = g.q[k].toRotationMatrix();
+        for (std::size_t v = 0; v < r.nv; ++v)
+            top = std::max(top, (g.x[k] + R * g.shapes.vert[r.v0 + v]).z() + r.sphero_radius);
+    }
+    if (g.size() == 0) throw SettingsError("column.height_m", "the Voronoi column has no grains");
+    st.d_min = std::cbrt(vmin);
+    st.d_max = std::cbrt(vmax);
+    st.height = top;
+    st.m_min = mmin;
+    return st;
+}
+
+World make_poly_world(const Scenario& sc, poly::PolyGrains g) {
+    const Settings& s = sc.settings;
+    const std::size_t n = g.size();
+    Particles p;
+    p.resize(n);
+    p.n_mobile = n;
+    for (std::size_t k = 0; k < n; ++k) {
+        p.x[k] = g.x[k];
+        p.q[k] = g.q[k];
+        p.r[k] = g.bound_radius[k];
+        p.m[k] = g.mass[k];
+        p.inv_m[k] = 1.0 / g.mass[k];
+        p.inertia[k] = g.inertia[k];
+        p.inv_inertia[k] = g.inertia[k].cwiseInverse();
+        p.species[k] = g.species[k];
+        p.id[k] = static_cast<std::uint32_t>(k);
+        p.shape[k] = static_cast<std::int32_t>(g.shape[k]);
+    }
+    World w(std::move(p), sc.contact, sc.plane_z, sc.skin, sc.keep_gap);
+    w.set_sort_every(s.neighbor.sort_every);
+    auto shapes = std::make_shared<const poly::ShapeTable>(std::move(g.shapes));
+    PolyParams pp;
+    pp.feature_skin = sc.feature_skin;
+    pp.refresh_fraction = s.neighbor.refresh_fraction;
+    w.attach_polyhedra(std::make_unique<PolyEngine>(std::move(shapes), pp));
+    w.tube().active = true;
+    w.tube().radius = s.column.radius_m;
+    w.tube().rim_z = sc.plane_z - 1.0;
+    return w;
+}
+
+VoronoiColumn build_voronoi_column_world(const Settings& s) {
+    s.validate();
+    if (s.grains.shape != GrainShape::voronoi)
+        throw SettingsError("grains.shape", "build_voronoi_column_world needs \"voronoi\"");
+    VoronoiColumn c;
+    poly::PolyGrains g = poly::build_voronoi_column(voronoi_builder_settings(s), &c.report);
+    c.sc = resolve_scenario(s, voronoi_stats(s, g));
+    c.world = make_poly_world(c.sc, std::move(g));
+    return c;
 }
 
 } // namespace pilelab::sim

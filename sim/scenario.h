@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sim/contact_law.h"
+#include "sim/poly/voronoi_column.h"
 #include "sim/settings.h"
 #include "sim/world.h"
 
@@ -29,6 +30,8 @@ struct GrainStats {
     double d_mean = 0, d_min = 0, d_max = 0; ///< mobile grains (m)
     double height = 0;                       ///< column height H_i the stiffness is sized for (m)
     double z_ref = 0;                        ///< level heights are measured from (m)
+    /// [poly] lightest mobile grain (kg); unset = a sphere of d_min (spheres)
+    double m_min = unset;
 };
 
 /// Grain statistics of a column to be poured (from the settings).
@@ -48,6 +51,9 @@ struct Scenario {
     double skin = 0;            ///< Verlet skin (m)
     double keep_gap = 0;        ///< pairs closer than this are always listed (m): cluster gap
     std::string kn_rule;        ///< how K_n was chosen, for the run file
+    // [poly] sphero-polyhedra (grains.shape = "voronoi"); t_c above is that of one spring
+    double dt_multiplicity = 1; ///< N: dt is sized for N coincident springs, t_c / sqrt(N) (-)
+    double feature_skin = 0;    ///< margin of the per-pair feature lists (m)
 };
 
 /// Resolves contact parameters and checks the time step (throws SettingsError with the largest
@@ -58,6 +64,12 @@ Scenario resolve_scenario(const Settings& s, const GrainStats& g);
 double auto_kn(double density, double height, double d_mean);
 /// Default half width of the rough base (m): R_i (2 + 2.5 sqrt(alpha)) covers the final pile.
 double default_base_half_width(double R_i, double H_i);
+/// [poly] The automatic stiffness of one feature spring between sphero-polyhedra (N/m):
+/// K_n = 2500 rho g H d, which keeps the largest overlap below 1 % of the cell size d at
+/// alpha = 2 to 8 with the summed feature-pair model (calibrated, see sim/README.md).
+double auto_kn_poly(double density, double height, double d);
+/// [poly] Default N of time.dt_multiplicity (see sim/README.md, "time step").
+inline constexpr double default_dt_multiplicity = 4.0;
 
 /// Progress of a long preparation stage (column filling).
 struct PrepProgress {
@@ -104,8 +116,33 @@ double packing_z_ref(const Packing& pk, double plane_z);
 /// Removes the tube at t = 0 (lift speed 0) or starts lifting it.
 void release_tube(World& w, const Scenario& sc);
 
-/// Column height above z_ref (max z + r of the mobile grains) and solid fraction in R_i.
+/// Column height above z_ref (max z + r of the mobile grains; polyhedra: their highest point)
+/// and solid fraction in R_i (grain volume / pi R_i^2 H_i).
 double column_height(const World& w, double z_ref);
 double solid_fraction(const World& w, double R_i, double H_i);
+
+// ---- [poly] Voronoi sphero-polyhedra (physics.md 2.1, 2.4)
+
+/// The builder settings of a run: grains (cell size d, R_s/d), column (R_i, H_i, phi_i),
+/// species (fractions, densities), [voronoi] (jitter, removal, carve, mass model) and the seed.
+/// voronoi.carve = "auto" carves by centroid for an instantaneous release and keeps every grain
+/// inside r <= R_i for a lifted tube.
+poly::VoronoiColumnSettings voronoi_builder_settings(const Settings& s);
+/// Grain statistics of a built column: d_mean = the cell size d; d_min, d_max = cube roots of
+/// the smallest and largest grain volumes; height = highest grain point above the base;
+/// m_min = the lightest grain.
+GrainStats voronoi_stats(const Settings& s, const poly::PolyGrains& g);
+/// A world of the given grains on the flat base plane, tube in place (every grain mobile).
+World make_poly_world(const Scenario& sc, poly::PolyGrains g);
+
+/// A Voronoi column ready for the collapse (no settling: Man releases the carved column at once).
+struct VoronoiColumn {
+    Scenario sc;
+    World world;
+    poly::VoronoiColumnReport report;
+};
+/// Builds the column of the settings, resolves the scenario from its grains and makes the
+/// world; call release_tube to start.
+VoronoiColumn build_voronoi_column_world(const Settings& s);
 
 } // namespace pilelab::sim

@@ -116,7 +116,28 @@ void Settings::validate() const {
         require(column.solid_fraction > 0.3 && column.solid_fraction <= 1.0,
                 "column.solid_fraction",
                 "must be in (0.3, 1] for a Voronoi column, got " + num(column.solid_fraction));
+        // [poly]
+        require(std::isfinite(voronoi.jitter_q) && voronoi.jitter_q >= 0 && voronoi.jitter_q <= 1,
+                "voronoi.jitter_q", "must be in [0, 1], got " + num(voronoi.jitter_q));
+        require(!(voronoi.carve == VoronoiCarve::centroid && tube.lift_speed_m_s > 0),
+                "voronoi.carve",
+                "\"centroid\" lets grains poke through the tube wall (up to ~1 cell), which a "
+                "lifted tube (tube.lift_speed_m_s > 0) cannot hold: use \"inside\" or \"auto\"");
+        require(std::isfinite(neighbor.feature_skin_over_d) &&
+                    neighbor.feature_skin_over_d > 0.005 &&
+                    neighbor.feature_skin_over_d <= neighbor.skin_over_d,
+                "neighbor.feature_skin_over_d",
+                "must be in (0.005, neighbor.skin_over_d = " + num(neighbor.skin_over_d) +
+                    "], got " + num(neighbor.feature_skin_over_d));
+        require(std::isfinite(neighbor.refresh_fraction) && neighbor.refresh_fraction >= 0 &&
+                    neighbor.refresh_fraction < 1,
+                "neighbor.refresh_fraction",
+                "must be in [0, 1), got " + num(neighbor.refresh_fraction));
     }
+    if (!std::isnan(time.dt_multiplicity))
+        require(std::isfinite(time.dt_multiplicity) && time.dt_multiplicity >= 1 &&
+                    time.dt_multiplicity <= 1000,
+                "time.dt_multiplicity", "must be in [1, 1000], got " + num(time.dt_multiplicity));
     positive(column.settle_speed_m_s, "column.settle_speed_m_s", "m/s");
 
     // base
@@ -174,6 +195,23 @@ const char* to_string(DampingModel d) {
 }
 const char* to_string(RollingModel r) {
     return r == RollingModel::none ? "none" : "epsd";
+}
+const char* to_string(VoronoiRemoval r) {
+    return r == VoronoiRemoval::target_volume ? "target_volume" : "bernoulli";
+}
+const char* to_string(VoronoiCarve c) {
+    switch (c) {
+    case VoronoiCarve::automatic:
+        return "auto";
+    case VoronoiCarve::centroid:
+        return "centroid";
+    case VoronoiCarve::inside:
+        return "inside";
+    }
+    return "?";
+}
+const char* to_string(VoronoiMass m) {
+    return m == VoronoiMass::exact ? "exact" : "cell";
 }
 const char* to_string(FrictionRule f) {
     switch (f) {

@@ -82,6 +82,30 @@ struct ColumnSettings {
     double settle_speed_m_s = 1e-3; ///< pour: settling ends when rms speed is below this (m/s)
 };
 
+// [poly] Voronoi column builder options (grains.shape = "voronoi"; sim/poly/README.md).
+/// How cells are removed to reach column.solid_fraction.
+enum class VoronoiRemoval {
+    target_volume, ///< seeded random order until the grain volume is closest to the target
+    bernoulli,     ///< MechSys: keep each cell with probability column.solid_fraction
+};
+/// Which cells form the column.
+enum class VoronoiCarve {
+    automatic, ///< centroid for an instantaneous release, inside for a lifted tube
+    centroid,  ///< cell centroid within r < R_i (Man's rule; grains poke out up to ~1 cell)
+    inside,    ///< centroid rule and the whole grain within r <= R_i
+};
+/// Mass properties of a grain.
+enum class VoronoiMass {
+    exact, ///< the sphero-polyhedron itself
+    cell,  ///< the un-eroded Voronoi cell (MechSys; 0.4 % heavier at R_s/d = 0.05)
+};
+struct VoronoiSettings {
+    double jitter_q = 0.0; ///< MechSys q in [0, 1]: 0 = seeds uniform in their lattice cell (-)
+    VoronoiRemoval removal = VoronoiRemoval::target_volume;
+    VoronoiCarve carve = VoronoiCarve::automatic;
+    VoronoiMass mass_model = VoronoiMass::exact;
+};
+
 struct BaseSettings {
     BaseKind kind = BaseKind::rough;
     double coverage = 0.5;       ///< rough: area fraction covered by the fixed grains (-)
@@ -100,6 +124,9 @@ struct TimeSettings {
     bool stop_when_halted = true;   ///< end early once the flow has stopped (see README: t_f)
     double halt_ke_fraction = 1e-3; ///< t_f: first time after t_max with E < this * E_max (-)
     double halt_extra_s = 0.05;     ///< keep running this long after t_f before stopping (s)
+    /// [poly] Number N of coincident feature springs the default time step resolves:
+    /// dt = t_c / (20 sqrt(N)), and dt above t_c / (5 sqrt(N)) is refused (-). unset = 4.
+    double dt_multiplicity = unset;
 };
 
 struct OutputSettings {
@@ -111,6 +138,11 @@ struct OutputSettings {
 struct NeighborSettings {
     double skin_over_d = 0.2; ///< Verlet skin / mean diameter (-)
     int sort_every = 20;      ///< spatially re-sort the grains every this many list rebuilds
+    /// [poly] margin of the per-pair feature lists / d (-); at most skin_over_d
+    double feature_skin_over_d = 0.05;
+    /// [poly] at a rebuild, grains that moved more than this fraction of half the feature skin
+    /// get new feature lists; the others keep theirs (-); 0 = all
+    double refresh_fraction = 0.5;
 };
 
 struct Settings {
@@ -122,7 +154,8 @@ struct Settings {
     TimeSettings time;
     OutputSettings output;
     NeighborSettings neighbor;
-    std::uint64_t seed = 1; ///< seeds every random choice of the run (packing, species)
+    VoronoiSettings voronoi; ///< [poly]
+    std::uint64_t seed = 1;  ///< seeds every random choice of the run (packing, species)
 
     /// Throws SettingsError naming the first key that is out of range or inconsistent.
     void validate() const;
@@ -134,5 +167,8 @@ const char* to_string(PackingSource);
 const char* to_string(DampingModel);
 const char* to_string(RollingModel);
 const char* to_string(FrictionRule);
+const char* to_string(VoronoiRemoval);
+const char* to_string(VoronoiCarve);
+const char* to_string(VoronoiMass);
 
 } // namespace pilelab::sim

@@ -3,8 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include <omp.h>
+
+#include "sim/poly_engine.h" // [poly]
 
 namespace pilelab::sim {
 namespace {
@@ -32,6 +35,26 @@ inline double pair_friction(const FrictionTable& ft, const Particles& p, std::ui
 }
 
 } // namespace
+
+// [poly] special members out of line (PolyEngine is complete here)
+World::World() = default;
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+World::~World() = default;
+
+void World::attach_polyhedra(std::unique_ptr<PolyEngine> engine) {
+    if (p_.n_mobile != p_.size())
+        throw std::invalid_argument("World: a world of polyhedra has no fixed grains");
+    poly_ = std::move(engine);
+    poly_->attach(*this);
+    rebuild_needed_ = true;
+}
+
+void World::restore_contacts(const PolyHistory& h, const StepStats& stats) {
+    poly_->restore(*this, h);
+    stats_ = stats;
+    rebuild_needed_ = false;
+}
 
 World::World(Particles particles, const ContactParams& contact, double base_z, double skin,
              double keep_gap)
@@ -71,6 +94,7 @@ void World::prime() {
     double v2max = 0;
     for (std::size_t i = 0; i < p_.n_mobile; ++i) v2max = std::max(v2max, p_.v[i].squaredNorm());
     vmax_ = 2.0 * std::sqrt(v2max);
+    if (poly_) vmax_ = poly_->speed_bound(*this); // [poly] rotation moves surface points too
     broad_phase();
     narrow_phase();
     priming_ = true;
@@ -90,6 +114,8 @@ void World::step() {
 
 void World::kick_drift() {
     StageTimer st(times_.kick_drift);
+    // [poly]
+    if (poly_) return poly_->kick_drift(*this);
     const double dt = c_.dt, h = 0.5 * c_.dt;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.n_mobile);
     const std::vector<Vec3>& x_ref = nl_.reference_positions();
@@ -115,6 +141,8 @@ void World::move_walls() {
 
 void World::broad_phase() {
     StageTimer st(times_.broad_phase);
+    // [poly]
+    if (poly_) return poly_->broad_phase(*this);
     if (!rebuild_needed_) return; // kick_drift flags grains that moved too far
     const bool sort =
         sort_every_ > 0 && rebuilds_since_sort_ % static_cast<std::uint64_t>(sort_every_) == 0;
@@ -125,6 +153,8 @@ void World::broad_phase() {
 
 void World::narrow_phase() {
     StageTimer st(times_.narrow_phase);
+    // [poly]
+    if (poly_) return poly_->narrow_phase(*this);
     const bool roll = c_.rolling == RollingModel::epsd;
     if (c_.damping == DampingModel::restitution) {
         if (c_.lever_full_radius)
@@ -145,6 +175,8 @@ void World::narrow_phase() {
 
 void World::gather() {
     StageTimer st(times_.gather);
+    // [poly]
+    if (poly_) return poly_->gather(*this);
     const bool roll = c_.rolling == RollingModel::epsd;
     if (c_.damping == DampingModel::restitution) {
         if (c_.lever_full_radius)
@@ -394,12 +426,15 @@ void World::gather_impl() {
 }
 
 std::uint64_t World::touching_pairs() const {
+    if (poly_) return poly_->touching_pairs(); // [poly]
     std::uint64_t c = 0;
     for (std::uint8_t t : nl_.active) c += t == 2 ? 1 : 0;
     return c;
 }
 
 Energy World::energy() const {
+    // [poly]
+    if (poly_) return poly_->energy(*this);
     Energy e;
     for (std::size_t i = 0; i < p_.n_mobile; ++i) {
         e.kinetic_translational += 0.5 * p_.m[i] * p_.v[i].squaredNorm();
@@ -424,6 +459,8 @@ Energy World::energy() const {
 }
 
 void World::remove_mobile(const std::vector<char>& drop) {
+    if (poly_) // [poly] Voronoi columns are carved before the run, never trimmed in it
+        throw std::logic_error("World::remove_mobile: not available for polyhedra");
     std::vector<PairHistory> hist = nl_.history(p_);
     const std::size_t n = p_.size();
     // survivors keep their relative id order; ids are renumbered 0..n'-1

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "sim/contact_law.h"
@@ -20,6 +21,9 @@
 #include "sim/types.h"
 
 namespace pilelab::sim {
+
+class PolyEngine;   // [poly] sim/poly_engine.h
+struct PolyHistory; // [poly]
 
 /// The confining tube: a vertical cylinder about the z axis, open at the bottom rim.
 struct Tube {
@@ -34,6 +38,9 @@ struct StepStats {
     double max_overlap = 0;       ///< largest grain-grain overlap since the reset (m)
     double max_wall_overlap = 0;  ///< largest grain-wall overlap since the reset (m)
     std::uint64_t non_finite = 0; ///< grains whose position became NaN/inf (should stay 0)
+    // [poly] contact multiplicity of sphero-polyhedra (0 for spheres)
+    std::uint32_t max_springs = 0;      ///< most touching feature springs of one grain pair
+    std::uint32_t max_wall_springs = 0; ///< most touching vertex springs of one grain on a wall
 };
 
 /// Wall-clock seconds spent in each stage (accumulated).
@@ -52,9 +59,22 @@ struct Energy {
 
 class World {
 public:
-    World() = default;
+    World();
     World(Particles particles, const ContactParams& contact, double base_z, double skin,
           double keep_gap);
+    // [poly] out of line because of the PolyEngine member
+    World(World&&) noexcept;
+    World& operator=(World&&) noexcept;
+    ~World();
+
+    /// [poly] Makes this a world of sphero-polyhedra (every grain has a shape): the stages then
+    /// run the PolyEngine (sim/poly_engine.h). Call before prime().
+    void attach_polyhedra(std::unique_ptr<PolyEngine> engine);
+    /// [poly] The polyhedra engine, or nullptr for a sphere world.
+    const PolyEngine* poly() const { return poly_.get(); }
+    PolyEngine* poly() { return poly_.get(); }
+    /// [poly] restore_contacts for a world of polyhedra.
+    void restore_contacts(const PolyHistory& h, const StepStats& stats);
 
     /// Advances one time step.
     void step();
@@ -130,7 +150,7 @@ private:
     std::uint64_t rebuilds_since_sort_ = 0;
     int sort_every_ = 20;
     double gravity_ = g_earth;
-    double vmax_ = 0; ///< bound on relative grain speed this step (m/s)
+    double vmax_ = 0;      ///< bound on relative grain speed this step (m/s)
     bool priming_ = false; ///< gather without the half kick
 
     // per-pair results of narrow_phase (force on first, torque on first and second)
@@ -140,6 +160,9 @@ private:
     std::vector<double> ph_;
     StepStats stats_;
     StageTimes times_;
+    // [poly] the polyhedra engine (null for spheres); it works on the members above
+    std::unique_ptr<PolyEngine> poly_;
+    friend class PolyEngine;
 
 public:
     void set_sort_every(int n) { sort_every_ = n; }

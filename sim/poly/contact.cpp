@@ -96,22 +96,28 @@ bool feature_pair_geometry(const GrainView& a, const GrainView& b, PairType type
 }
 
 bool eval_feature_pair(const GrainView& a, const GrainView& b, PairType type, std::uint16_t fa,
-                       std::uint16_t fb, FeaturePair& out) {
+                       std::uint16_t fb, FeaturePair& out, double margin, double* dist_lower) {
+    double scratch = 0;
+    double& low = dist_lower ? *dist_lower : scratch;
     const ShapeTable& T = *a.table;
     const ShapeRecord& sa = *a.shape;
     const ShapeRecord& sb = *b.shape;
     const double Ra = sa.sphero_radius, Rb = sb.sphero_radius;
-    const double reach = Ra + Rb, reach2 = reach * reach;
+    const double reach = Ra + Rb + margin, reach2 = reach * reach;
     Vec3 q = Vec3::Zero();
     double s = 0;
     switch (type) {
     case PairType::vertex_face: {
         const Vec3& p = a.v[fa];
         const double sd = b.n[fb].dot(p) - b.h[fb];
-        if (sd >= reach || sd <= -reach) return false;
+        if (sd >= reach || sd <= -reach) { // the plane is no farther than the polygon
+            low = std::abs(sd);
+            return false;
+        }
         const std::size_t g = sb.f0 + fb;
         const double d2 = point_polygon(p, b.v, T.loop.data() + T.face_loop[g], T.face_nv[g],
                                         b.n[fb], b.h[fb], q, s);
+        low = std::sqrt(d2);
         if (d2 >= reach2) return false;
         fill(out, type, fa, fb, p, q, d2, Ra, Rb, b.n[fb]);
         return true;
@@ -119,10 +125,14 @@ bool eval_feature_pair(const GrainView& a, const GrainView& b, PairType type, st
     case PairType::face_vertex: {
         const Vec3& p = b.v[fb];
         const double sd = a.n[fa].dot(p) - a.h[fa];
-        if (sd >= reach || sd <= -reach) return false;
+        if (sd >= reach || sd <= -reach) {
+            low = std::abs(sd);
+            return false;
+        }
         const std::size_t g = sa.f0 + fa;
         const double d2 = point_polygon(p, a.v, T.loop.data() + T.face_loop[g], T.face_nv[g],
                                         a.n[fa], a.h[fa], q, s);
+        low = std::sqrt(d2);
         if (d2 >= reach2) return false;
         fill(out, type, fa, fb, q, p, d2, Ra, Rb, Vec3(-a.n[fa]));
         return true;
@@ -131,11 +141,17 @@ bool eval_feature_pair(const GrainView& a, const GrainView& b, PairType type, st
         const auto& ea = T.edge_vert[sa.e0 + fa];
         const auto& eb = T.edge_vert[sb.e0 + fb];
         const Vec3 &a0 = a.v[ea[0]], &a1 = a.v[ea[1]], &b0 = b.v[eb[0]], &b1 = b.v[eb[1]];
-        const double r = T.edge_half[sa.e0 + fa] + T.edge_half[sb.e0 + fb] + reach;
-        if ((0.5 * (a0 + a1 - b0 - b1)).squaredNorm() >= r * r) return false;
+        const double hh = T.edge_half[sa.e0 + fa] + T.edge_half[sb.e0 + fb];
+        const double r = hh + reach;
+        const double m2 = (0.5 * (a0 + a1 - b0 - b1)).squaredNorm();
+        if (m2 >= r * r) { // points of the edges lie within their half lengths of the midpoints
+            low = std::sqrt(m2) - hh;
+            return false;
+        }
         Vec3 cp = Vec3::Zero(), cq = Vec3::Zero();
         double ps = 0, pt = 0;
         const double d2 = segment_segment(a0, a1, b0, b1, cp, cq, ps, pt);
+        low = std::sqrt(d2);
         if (d2 >= reach2) return false;
         fill(out, type, fa, fb, cp, cq, d2, Ra, Rb,
              edge_fallback_normal(a1 - a0, b1 - b0, a.x - b.x));

@@ -85,7 +85,13 @@ bool feature_pair_geometry(const GrainView& a, const GrainView& b, PairType type
 /// as margin): returns whether it touches (dist < R_sA + R_sB) and fills `out` only then.
 /// Rejects by the face plane distance (vertex-face) or the edge midpoint spheres (edge-edge)
 /// before the exact distance, as MechSys checks its feature spheres before the distance.
+/// `margin` >= 0 (m) widens the test to dist < R_sA + R_sB + margin (out.delta is then negative
+/// for pairs that do not touch yet): the engine's window-averaged law needs the pairs that may
+/// touch within half a step (sim/contact_law.h). If `dist_lower` is given it receives a lower
+/// bound of the core distance dist (m): dist itself when computed, else the bound the early
+/// rejection used (distance to the face plane, or between the edges' midpoint spheres).
 bool eval_feature_pair(const GrainView& a, const GrainView& b, PairType type, std::uint16_t fa,
-                       std::uint16_t fb, FeaturePair& out);
+                       std::uint16_t fb, FeaturePair& out, double margin = 0.0,
+                       double* dist_lower = nullptr);
 
 } // namespace pilelab::sim::poly

@@ -142,7 +142,7 @@ void WorldFeatures::update(std::span<const Vec3> x, std::span<const Quat> q) {
     const auto n = static_cast<std::ptrdiff_t>(shape_.size());
     if (x.size() < shape_.size() || q.size() < shape_.size())
         throw std::invalid_argument("WorldFeatures::update: fewer poses than grains");
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > 256) // tiny worlds: a barrier costs more
     for (std::ptrdiff_t g = 0; g < n; ++g) {
         const auto k = static_cast<std::size_t>(g);
         x_[k] = x[k];

@@ -6,8 +6,10 @@ pilelab_add_tests(test_sim
     test_impacts.cpp
     test_observables.cpp
     test_poly_bench.cpp
+    test_poly_column.cpp
     test_poly_contact.cpp
     test_poly_distance.cpp
+    test_poly_engine.cpp
     test_poly_mass.cpp
     test_poly_voronoi.cpp
     test_rest.cpp

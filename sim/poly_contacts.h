@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: MIT
+// The contact law of one sphero-polyhedral spring (a touching feature pair between two grains,
+// or a vertex against a wall): physics.md 2.2 with exactly the sphere functions of
+// sim/contact_law.h (window-averaged spring-dashpot with restitution damping, or the LAMMPS
+// gamma form; tangential spring with Coulomb cap).
+//
+// Multiplicity (MechSys summed feature-pair model, sim/poly/README.md): the N springs a grain
+// pair has at one time each use the same K_n, K_t and the pair's reduced mass m_e, so the pair
+// acts with N K_n normal stiffness, N c_n damping (c_n = 2 zeta sqrt(K_n m_e)), i.e. a damping
+// ratio sqrt(N) zeta. The one place where N enters explicitly is the semi-implicit estimate of
+// the dashpot velocity at t_{n+1} (dashpot_velocity): the pair's N springs change the relative
+// acceleration together, so it is taken with the mass m_e / N. For N = 1 this is the sphere law;
+// for N coincident springs it is the sphere law of one spring N K_n, N c_n, whose dashpot stays
+// stable (N c_n dt / m_e > 2 makes the explicit dashpot of each spring alone unstable: zeta =
+// 0.59 (e = 0.1) and N = 30 reach that at dt = t_c/55). The continuous model is unchanged.
+#pragma once
+
+#include <cmath>
+
+#include "sim/contact_law.h"
+#include "sim/settings.h"
+#include "sim/types.h"
+
+namespace pilelab::sim {
+
+/// Parameters of one kind of spring (grain-grain or grain-wall).
+struct SpringParams {
+    double kn = 0;   ///< normal stiffness per spring (N/m)
+    double kt = 0;   ///< tangential stiffness per spring (N/m)
+    double zeta = 0; ///< damping ratio (restitution model) (-)
+    double gn = 0;   ///< gamma model: normal damping rate (1/s)
+    double gt = 0;   ///< gamma model: tangential damping rate (1/s)
+    double dt = 0;   ///< time step (s)
+};
+
+/// Force on body A of one spring (N) with normal n (B -> A), overlap delta (m; < 0 = a gap that
+/// may close within the step window), relative velocity vrel of A's surface point against B's
+/// (m/s), reduced mass m_eff (kg), n_springs >= 1 springs of this pair acting together, the
+/// pair's relative normal acceleration a_n from the previous forces (m/s^2) and friction mu.
+/// io_xi (m) and io_fprev (N) are the spring's history. Returns false, with no force, when the
+/// spring does not touch during the step (the caller clears the history).
+template <DampingModel D>
+inline bool spring_force(const SpringParams& sp, const Vec3& n, double delta, const Vec3& vrel,
+                         double m_eff, double n_springs, double a_n, double mu, Vec3& io_xi,
+                         double& io_fprev, Vec3& out_f) {
+    const double vn = vrel.dot(n);
+    const Vec3 vt = vrel - vn * n;
+    double fn;
+    Vec3 ft;
+    if constexpr (D == DampingModel::restitution) {
+        const double c_n = damping_coefficient_restitution(sp.kn, m_eff, sp.zeta);
+        const double v_est =
+            dashpot_velocity(vn, a_n, sp.kn, delta, io_fprev, c_n, m_eff / n_springs, sp.dt);
+        const WindowForce wf = normal_force_window(sp.kn, c_n, delta, v_est, sp.dt);
+        if (wf.contact_time <= 0) return false;
+        fn = wf.fn;
+        ft = tangential_force_spec(io_xi, n, vt, wf.contact_time, sp.kt, mu * std::abs(fn));
+    } else {
+        (void)n_springs;
+        (void)a_n;
+        if (delta <= 0) return false;
+        fn = normal_force(sp.kn, delta, m_eff * sp.gn, vn);
+        ft = tangential_force_gamma(io_xi, n, vt, sp.dt, sp.kt, m_eff * sp.gt, mu * std::abs(fn));
+    }
+    io_fprev = fn;
+    out_f = fn * n + ft;
+    return true;
+}
+
+} // namespace pilelab::sim

@@ -1,0 +1,933 @@
+// SPDX-License-Identifier: MIT
+#include "sim/poly_engine.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include <omp.h>
+
+#include "sim/poly_contacts.h"
+#include "sim/rigid_rotation.h"
+#include "sim/world.h"
+
+namespace pilelab::sim {
+namespace {
+
+using poly::FeaturePair;
+using poly::GrainView;
+using poly::PairType;
+using poly::WallContact;
+
+/// Scoped accumulation of wall time into one counter.
+class Timer {
+public:
+    explicit Timer(double& acc) : acc_(acc), t0_(omp_get_wtime()) {}
+    ~Timer() { acc_ += omp_get_wtime() - t0_; }
+    Timer(const Timer&) = delete;
+    Timer& operator=(const Timer&) = delete;
+
+private:
+    double& acc_;
+    double t0_;
+};
+
+inline PairType key_type(std::uint32_t k) {
+    return static_cast<PairType>(k >> 30);
+}
+inline std::uint16_t key_fa(std::uint32_t k) {
+    return static_cast<std::uint16_t>((k >> 15) & 0x7fffu);
+}
+inline std::uint16_t key_fb(std::uint32_t k) {
+    return static_cast<std::uint16_t>(k & 0x7fffu);
+}
+
+/// Window margin of the grain-grain springs: pairs approaching at up to vmax may touch within
+/// half a step on either side (as the sphere narrow phase, 5 % spare) (m).
+inline double window_margin(double vmax, double dt) {
+    return 1.05 * vmax * dt;
+}
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+/// Rounding allowance of the slack test (m): far above the rounding of gaps and displacement
+/// bounds of millimetre grains (~1e-19 m), far below any physical length.
+constexpr double slack_eps = 1e-12;
+
+/// Largest t >= 0 at which the point t (c, s) of the horizontal ray is within R of the
+/// segment a-b (2D); -inf if never. The set of such t is an interval (distance to a segment is
+/// convex along a line); its far end lies on one of the two end circles or the two offset
+/// lines of the segment.
+double ray_stadium_reach(double ax, double ay, double bx, double by, double R, double c, double s) {
+    double best = -inf;
+    auto circle = [&](double px, double py) {
+        const double along = px * c + py * s;
+        const double perp = -px * s + py * c;
+        if (std::abs(perp) < R) best = std::max(best, along + std::sqrt(R * R - perp * perp));
+    };
+    circle(ax, ay);
+    circle(bx, by);
+    const double ex = bx - ax, ey = by - ay;
+    const double len2 = ex * ex + ey * ey;
+    if (len2 > 0) {
+        const double len = std::sqrt(len2);
+        const double nx = -ey / len, ny = ex / len; // unit normal of the segment
+        for (double side : {-R, R}) {
+            // point t(c, s) on the offset line a + side n + u e, u in [0, 1]
+            const double ox = ax + side * nx, oy = ay + side * ny;
+            // solve t c = ox + u ex, t s = oy + u ey  ->  cross products
+            const double det = c * (-ey) - s * (-ex); // = -(c ey - s ex)
+            if (std::abs(det) < 1e-300) continue;     // ray parallel to the segment
+            const double t = (ox * (-ey) - oy * (-ex)) / det;
+            const double u = (c * oy - s * ox) / det;
+            if (u >= 0 && u <= 1) best = std::max(best, t);
+        }
+    }
+    return best;
+}
+
+} // namespace
+
+PolyEngine::PolyEngine(std::shared_ptr<const poly::ShapeTable> shapes, const PolyParams& params)
+    : shapes_(std::move(shapes)), prm_(params) {
+    if (!shapes_) throw std::invalid_argument("PolyEngine: no shape table");
+    if (!(prm_.feature_skin > 0))
+        throw std::invalid_argument("PolyEngine: the feature skin must be positive");
+}
+
+void PolyEngine::attach(World& w) {
+    const Particles& p = w.p_;
+    for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.shape[i] < 0 || static_cast<std::size_t>(p.shape[i]) >= shapes_->size())
+            throw std::invalid_argument("PolyEngine: grain without a valid shape");
+    size_wall_history(p);
+    wf_.assign(*shapes_, p.shape);
+    wf_.update(p.x, p.q);
+    xr_.clear();
+    qr_.clear();
+}
+
+double PolyEngine::speed_bound(const World& w) const {
+    const Particles& p = w.p_;
+    double smax = 0;
+    for (std::size_t i = 0; i < p.n_mobile; ++i)
+        smax = std::max(smax, p.v[i].norm() + p.w[i].norm() * p.r[i]);
+    return 2.0 * smax;
+}
+
+// ------------------------------------------------------------------ integration
+
+void PolyEngine::kick_drift(World& w) {
+    Timer tt(tm_.integrate);
+    Particles& p = w.p_;
+    const double dt = w.c_.dt, h = 0.5 * dt;
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.n_mobile);
+    const std::ptrdiff_t par_grains = par_grains_;
+    const std::vector<Vec3>& x_nl = w.nl_.reference_positions();
+    const bool have_ref = x_nl.size() == p.n_mobile && xr_.size() == p.n_mobile;
+    dcur_.resize(p.n_mobile);
+    double smax = 0, dmax = 0, bmax = 0;
+#pragma omp parallel for schedule(static) reduction(max : smax, dmax, bmax) if (n > par_grains)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+        p.v[i] += (h * p.inv_m[i]) * p.f[i];
+        p.x[i] += dt * p.v[i];
+        const Vec3& I = p.inertia[i];
+        const Quat q0 = p.q[i];
+        Vec3 L = body_momentum(q0, I, p.w[i]) + h * (q0.conjugate() * p.tq[i]);
+        free_rotation(dt, I, L, p.q[i]);
+        p.w[i] = world_velocity(p.q[i], I, L);
+        smax = std::max(smax, p.v[i].norm() + p.w[i].norm() * p.r[i]);
+        if (!S_.empty()) // path-length bound of the culling (|dx| + 2 r sin(dtheta/2))
+            S_[i] += dt * p.v[i].norm() + 2.0 * p.r[i] * (q0.conjugate() * p.q[i]).vec().norm();
+        if (have_ref) {
+            const double D = pose_displacement_bound(p.x[i], p.q[i], xr_[i], qr_[i], p.r[i]);
+            dcur_[i] = D;
+            dmax = std::max(dmax, D);
+            bmax = std::max(bmax, (p.x[i] - x_nl[i]).squaredNorm());
+        }
+    }
+    vmax_ = 2.0 * smax;
+    w.vmax_ = vmax_;
+    const double m = window_margin(vmax_, dt);
+    const double lim_f = 0.5 * (prm_.feature_skin - m);
+    const double lim_b = 0.5 * (w.nl_.skin() - std::max(w.nl_.keep_gap(), m));
+    if (!have_ref || dmax > lim_f || std::sqrt(bmax) > lim_b) w.rebuild_needed_ = true;
+}
+
+// ------------------------------------------------------------------ lists
+
+void PolyEngine::broad_phase(World& w) {
+    if (!w.rebuild_needed_) {
+        Timer tt(tm_.features);
+        wf_.update(w.p_.x, w.p_.q);
+        return;
+    }
+    rebuild(w, xr_.size() != w.p_.n_mobile);
+}
+
+void PolyEngine::size_wall_history(const Particles& p) {
+    const std::size_t n = p.size();
+    if (wbeg_.size() == n + 1) return;
+    wbeg_.assign(n + 1, 0);
+    std::vector<std::uint32_t> nv(n, 0);
+    for (std::size_t i = 0; i < n; ++i) nv[p.id[i]] = shapes_->shapes[p.shape[i]].nv;
+    for (std::size_t id = 0; id < n; ++id) wbeg_[id + 1] = wbeg_[id] + nv[id];
+    const std::size_t nvt = wbeg_[n];
+    base_xi_.assign(nvt, Vec3::Zero());
+    tube_xi_.assign(nvt, Vec3::Zero());
+    base_fn_.assign(nvt, 0.0);
+    tube_fn_.assign(nvt, 0.0);
+    base_act_.assign(nvt, 0);
+    tube_act_.assign(nvt, 0);
+    base_on_.assign(n, 0);
+    tube_on_.assign(n, 0);
+}
+
+void PolyEngine::save_old_lists(const World& w) {
+    const Particles& p = w.p_;
+    const NeighborList& nl = w.nl_;
+    const std::size_t n = p.size();
+    orow_b_.assign(n, 0);
+    orow_e_.assign(n, 0);
+    const bool have = fbeg_.size() == nl.size() + 1 && nl.row_begin.size() == n + 1;
+    if (!have) {
+        ofbeg_.assign(1, 0);
+        okey_.clear();
+        onext_.clear();
+        oxi_.clear();
+        ofn_.clear();
+        oact_.clear();
+        osecond_.clear();
+        return;
+    }
+    for (std::size_t a = 0; a < n; ++a) {
+        orow_b_[p.id[a]] = nl.row_begin[a];
+        orow_e_[p.id[a]] = nl.row_begin[a + 1];
+    }
+    osecond_.resize(nl.size());
+    for (std::size_t k = 0; k < nl.size(); ++k) osecond_[k] = p.id[nl.second[k]];
+    ofbeg_.swap(fbeg_);
+    okey_.swap(fkey_);
+    onext_.swap(fnext_);
+    oxi_.swap(fxi_);
+    ofn_.swap(ffn_);
+    oact_.swap(fact_);
+}
+
+void PolyEngine::old_lists_from_history(const World& w, const PolyHistory& h) {
+    const std::size_t n = w.p_.size();
+    orow_b_.assign(n, 0);
+    orow_e_.assign(n, 0);
+    std::vector<PolyPairHistory> hs = h.pairs;
+    std::sort(hs.begin(), hs.end(), [](const PolyPairHistory& a, const PolyPairHistory& b) {
+        if (a.id_a != b.id_a) return a.id_a < b.id_a;
+        if (a.id_b != b.id_b) return a.id_b < b.id_b;
+        return a.key < b.key;
+    });
+    ofbeg_.assign(1, 0);
+    okey_.clear();
+    onext_.clear();
+    oxi_.clear();
+    ofn_.clear();
+    oact_.clear();
+    osecond_.clear();
+    for (std::size_t r = 0; r < hs.size(); ++r) {
+        const bool new_pair =
+            r == 0 || hs[r].id_a != hs[r - 1].id_a || hs[r].id_b != hs[r - 1].id_b;
+        if (new_pair) {
+            if (r > 0) ofbeg_.push_back(static_cast<std::uint32_t>(okey_.size()));
+            const auto k = static_cast<std::uint32_t>(osecond_.size());
+            if (hs[r].id_a >= n || hs[r].id_b >= n)
+                throw std::invalid_argument("PolyEngine::restore: history names a missing grain");
+            if (orow_e_[hs[r].id_a] == 0) orow_b_[hs[r].id_a] = k;
+            orow_e_[hs[r].id_a] = k + 1;
+            osecond_.push_back(hs[r].id_b);
+        }
+        okey_.push_back(hs[r].key);
+        onext_.push_back(-inf); // not used: restore enumerates every pair
+        oxi_.push_back(hs[r].xi);
+        ofn_.push_back(hs[r].fn);
+        oact_.push_back(1);
+    }
+    if (!hs.empty()) ofbeg_.push_back(static_cast<std::uint32_t>(okey_.size()));
+}
+
+void PolyEngine::rebuild(World& w, bool all) {
+    Particles& p = w.p_;
+    const std::size_t n = p.size();
+    {
+        Timer tt(tm_.lists);
+        size_wall_history(p);
+        // refresh decision and the new reference poses, by stable id (storage order may change)
+        idx_.resize(n);
+        idq_.resize(n);
+        idd_.resize(n);
+        idr_.resize(n);
+        const double tau = prm_.refresh_fraction * 0.5 * prm_.feature_skin;
+        const bool have_ref = xr_.size() == n && !all;
+        std::uint64_t refreshed = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::uint32_t id = p.id[i];
+            const double D =
+                have_ref ? pose_displacement_bound(p.x[i], p.q[i], xr_[i], qr_[i], p.r[i]) : inf;
+            const bool fresh = !have_ref || D > tau;
+            idr_[id] = fresh ? 1 : 0;
+            idx_[id] = fresh ? p.x[i] : xr_[i];
+            idq_[id] = fresh ? p.q[i] : qr_[i];
+            idd_[id] = fresh ? 0.0 : D;
+            refreshed += fresh ? 1 : 0;
+        }
+        ids_.assign(n, 0.0);
+        if (S_.size() == n)
+            for (std::size_t i = 0; i < n; ++i) ids_[p.id[i]] = S_[i];
+        cnt_.refreshed_grains += refreshed;
+        save_old_lists(w);
+    }
+    {
+        Timer tt(tm_.neighbor);
+        const bool sort = w.sort_every_ > 0 &&
+                          w.rebuilds_since_sort_ % static_cast<std::uint64_t>(w.sort_every_) == 0;
+        w.nl_.rebuild(p, sort);
+        ++w.rebuilds_since_sort_;
+        w.rebuild_needed_ = false;
+    }
+    {
+        Timer tt(tm_.features);
+        wf_.assign(*shapes_, p.shape);
+        wf_.update(p.x, p.q);
+    }
+    Timer tt(tm_.lists);
+    xr_.resize(n);
+    qr_.resize(n);
+    dcur_.resize(n);
+    S_.assign(n, 0.0); // thresholds are made relative to now below
+    for (std::size_t i = 0; i < n; ++i) {
+        xr_[i] = idx_[p.id[i]];
+        qr_[i] = idq_[p.id[i]];
+        dcur_[i] = idd_[p.id[i]];
+    }
+    build_lists(w, all);
+    ++cnt_.rebuilds;
+}
+
+void PolyEngine::build_lists(World& w, bool all) {
+    const Particles& p = w.p_;
+    const NeighborList& nl = w.nl_;
+    const std::size_t np = nl.size();
+    const int nt = omp_get_max_threads();
+    const poly::ShapeTable& T = *shapes_;
+    const std::size_t cap = 2 * T.max_nv * T.max_nf + T.max_ne * T.max_ne;
+    tkeys_.resize(static_cast<std::size_t>(nt));
+    tgap_.resize(static_cast<std::size_t>(nt));
+    tbuf_.resize(static_cast<std::size_t>(nt));
+    for (auto& b : tbuf_)
+        if (b.size() < cap) b.resize(cap);
+    old_of_new_.resize(np);
+    src_.resize(np);
+    soff_.resize(np);
+    scnt_.resize(np);
+    const double sf = prm_.feature_skin;
+    std::uint64_t enumerated = 0, kept = 0;
+    const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(np);
+    const std::ptrdiff_t par_pairs = 8 * par_grains_;
+
+#pragma omp parallel num_threads(nt) reduction(+ : enumerated, kept) if (nn > par_pairs)
+    {
+        const int t = omp_get_thread_num();
+        std::vector<std::uint32_t>& keys = tkeys_[static_cast<std::size_t>(t)];
+        std::vector<double>& slack = tgap_[static_cast<std::size_t>(t)];
+        FeaturePair* buf = tbuf_[static_cast<std::size_t>(t)].data();
+        keys.clear();
+        slack.clear();
+#pragma omp for schedule(dynamic, 64)
+        for (std::ptrdiff_t kk = 0; kk < nn; ++kk) {
+            const auto k = static_cast<std::size_t>(kk);
+            const std::uint32_t ia = nl.first[k], ib = nl.second[k];
+            const std::uint32_t ida = p.id[ia], idb = p.id[ib];
+            // the same pair in the old lists (rows by id_a, partners ascending)
+            std::int64_t old = -1;
+            {
+                const std::uint32_t* b = osecond_.data() + orow_b_[ida];
+                const std::uint32_t* e = osecond_.data() + orow_e_[ida];
+                const std::uint32_t* it = std::lower_bound(b, e, idb);
+                if (it != e && *it == idb) old = it - osecond_.data();
+            }
+            old_of_new_[k] = old;
+            if (old >= 0 && !all && !idr_[ida] && !idr_[idb]) {
+                src_[k] = -1;
+                scnt_[k] = ofbeg_[static_cast<std::size_t>(old) + 1] -
+                           ofbeg_[static_cast<std::size_t>(old)];
+                ++kept;
+                continue;
+            }
+            const double dab = idd_[ida] + idd_[idb];
+            const GrainView va = wf_.view(ia), vb = wf_.view(ib);
+            // cap >= max_feature_pairs(A, B), so the count never exceeds it
+            const std::size_t c =
+                std::min(poly::find_feature_pairs(va, vb, sf + dab, buf, cap), cap);
+            src_[k] = t;
+            soff_[k] = static_cast<std::uint32_t>(keys.size());
+            scnt_[k] = static_cast<std::uint32_t>(c);
+            const double reach = va.shape->sphero_radius + vb.shape->sphero_radius;
+            for (std::size_t r = 0; r < c; ++r) {
+                keys.push_back(poly::feature_key(buf[r]));
+                slack.push_back(buf[r].dist - reach); // the gap now (S = 0 after the rebuild)
+            }
+            ++enumerated;
+        }
+    }
+    cnt_.enumerated_pairs += enumerated;
+    cnt_.kept_pairs += kept;
+
+    fbeg_.assign(np + 1, 0);
+    for (std::size_t k = 0; k < np; ++k) fbeg_[k + 1] = fbeg_[k] + scnt_[k];
+    const std::size_t nf = fbeg_[np];
+    fkey_.resize(nf);
+    fnext_.resize(nf);
+    fxi_.resize(nf);
+    ffn_.resize(nf);
+    fact_.resize(nf);
+    pf_.assign(np, Vec3::Zero());
+    ta_.assign(np, Vec3::Zero());
+    tb_.assign(np, Vec3::Zero());
+    pact_.assign(np, 0);
+    ptouch_.assign(np, 0);
+    pnext_.assign(np, inf);
+    std::uint32_t longest = 0;
+#pragma omp parallel for schedule(dynamic, 256) reduction(max : longest) if (nn > par_pairs)
+    for (std::ptrdiff_t kk = 0; kk < nn; ++kk) {
+        const auto k = static_cast<std::size_t>(kk);
+        const std::uint32_t f0 = fbeg_[k], f1 = fbeg_[k + 1];
+        longest = std::max(longest, f1 - f0);
+        const std::int64_t old = old_of_new_[k];
+        std::uint8_t any = 0;
+        double ps = inf;
+        if (src_[k] < 0) { // kept: copy the list with its history
+            const std::uint32_t o0 = ofbeg_[static_cast<std::size_t>(old)];
+            const double s_ab = ids_[p.id[nl.first[k]]] + ids_[p.id[nl.second[k]]];
+            for (std::uint32_t f = f0; f < f1; ++f) {
+                const std::uint32_t o = o0 + (f - f0);
+                fkey_[f] = okey_[o];
+                fnext_[f] = onext_[o] - s_ab; // relative to S = 0 from now
+                ps = std::min(ps, fnext_[f]);
+                fxi_[f] = oxi_[o];
+                ffn_[f] = ofn_[o];
+                fact_[f] = oact_[o];
+                any |= oact_[o];
+            }
+        } else { // enumerated: keys from the thread buffer, history merged by key
+            const std::size_t ts = static_cast<std::size_t>(src_[k]);
+            const std::uint32_t* keys = tkeys_[ts].data() + soff_[k];
+            const double* slack = tgap_[ts].data() + soff_[k];
+            std::uint32_t o = 0, oe = 0;
+            if (old >= 0) {
+                o = ofbeg_[static_cast<std::size_t>(old)];
+                oe = ofbeg_[static_cast<std::size_t>(old) + 1];
+            }
+            for (std::uint32_t f = f0; f < f1; ++f) {
+                const std::uint32_t key = keys[f - f0];
+                fkey_[f] = key;
+                fnext_[f] = slack[f - f0];
+                ps = std::min(ps, slack[f - f0]);
+                fxi_[f].setZero();
+                ffn_[f] = 0.0;
+                fact_[f] = 0;
+                while (o < oe && okey_[o] < key) ++o; // lists are ascending by key
+                if (o < oe && okey_[o] == key && oact_[o]) {
+                    fxi_[f] = oxi_[o];
+                    ffn_[f] = ofn_[o];
+                    fact_[f] = 1;
+                    any = 1;
+                }
+            }
+        }
+        pact_[k] = any;
+        pnext_[k] = ps;
+    }
+    max_list_ = longest;
+    cnt_.listed_features = nf;
+}
+
+void PolyEngine::restore(World& w, const PolyHistory& h) {
+    Particles& p = w.p_;
+    size_wall_history(p);
+    std::fill(base_act_.begin(), base_act_.end(), 0);
+    std::fill(tube_act_.begin(), tube_act_.end(), 0);
+    std::fill(base_on_.begin(), base_on_.end(), 0);
+    std::fill(tube_on_.begin(), tube_on_.end(), 0);
+    for (const PolyWallHistory& e : h.walls) {
+        if (e.id >= p.size() || wbeg_[e.id] + e.vertex >= wbeg_[e.id + 1])
+            throw std::invalid_argument("PolyEngine::restore: wall history names a missing vertex");
+        const std::uint32_t v = wbeg_[e.id] + e.vertex;
+        if (e.wall == 0) {
+            base_xi_[v] = e.xi;
+            base_fn_[v] = e.fn;
+            base_act_[v] = 1;
+            base_on_[e.id] = 1;
+        } else {
+            tube_xi_[v] = e.xi;
+            tube_fn_[v] = e.fn;
+            tube_act_[v] = 1;
+            tube_on_[e.id] = 1;
+        }
+    }
+    // a complete rebuild for the current poses, the pair history standing in for old lists
+    const std::size_t n = p.size();
+    idx_.resize(n);
+    idq_.resize(n);
+    idd_.assign(n, 0.0);
+    idr_.assign(n, 1);
+    for (std::size_t i = 0; i < n; ++i) {
+        idx_[p.id[i]] = p.x[i];
+        idq_[p.id[i]] = p.q[i];
+    }
+    old_lists_from_history(w, h);
+    w.nl_.rebuild(p, false);
+    wf_.assign(*shapes_, p.shape);
+    wf_.update(p.x, p.q);
+    xr_.assign(p.x.begin(), p.x.end());
+    qr_.assign(p.q.begin(), p.q.end());
+    dcur_.assign(n, 0.0);
+    S_.assign(n, 0.0);
+    ids_.assign(n, 0.0);
+    build_lists(w, true);
+    // every spring with history must be listed (it touched at the checkpoint)
+    std::size_t carried = 0;
+    for (std::uint8_t a : fact_) carried += a;
+    if (carried != h.pairs.size())
+        throw std::runtime_error(
+            "PolyEngine::restore: " + std::to_string(h.pairs.size() - carried) +
+            " feature springs of the checkpoint are not listed");
+    vmax_ = speed_bound(w);
+}
+
+PolyHistory PolyEngine::history(const World& w) const {
+    const Particles& p = w.p_;
+    const NeighborList& nl = w.nl_;
+    PolyHistory h;
+    for (std::size_t k = 0; k + 1 < fbeg_.size(); ++k) {
+        if (!pact_[k]) continue;
+        const std::uint32_t ida = p.id[nl.first[k]], idb = p.id[nl.second[k]];
+        for (std::uint32_t f = fbeg_[k]; f < fbeg_[k + 1]; ++f)
+            if (fact_[f]) h.pairs.push_back({ida, idb, fkey_[f], fxi_[f], ffn_[f]});
+    }
+    std::sort(h.pairs.begin(), h.pairs.end(),
+              [](const PolyPairHistory& a, const PolyPairHistory& b) {
+                  if (a.id_a != b.id_a) return a.id_a < b.id_a;
+                  if (a.id_b != b.id_b) return a.id_b < b.id_b;
+                  return a.key < b.key;
+              });
+    for (std::size_t id = 0; id + 1 < wbeg_.size(); ++id) {
+        for (std::uint32_t v = wbeg_[id]; v < wbeg_[id + 1]; ++v)
+            if (base_act_[v])
+                h.walls.push_back({static_cast<std::uint32_t>(id), 0,
+                                   static_cast<std::uint16_t>(v - wbeg_[id]), base_xi_[v],
+                                   base_fn_[v]});
+        for (std::uint32_t v = wbeg_[id]; v < wbeg_[id + 1]; ++v)
+            if (tube_act_[v])
+                h.walls.push_back({static_cast<std::uint32_t>(id), 1,
+                                   static_cast<std::uint16_t>(v - wbeg_[id]), tube_xi_[v],
+                                   tube_fn_[v]});
+    }
+    return h;
+}
+
+// ------------------------------------------------------------------ forces
+
+void PolyEngine::narrow_phase(World& w) {
+    Timer tt(tm_.narrow);
+    if (w.c_.damping == DampingModel::restitution)
+        narrow_impl<0>(w);
+    else
+        narrow_impl<1>(w);
+}
+
+void PolyEngine::gather(World& w) {
+    if (w.c_.damping == DampingModel::restitution)
+        gather_impl<0>(w);
+    else
+        gather_impl<1>(w);
+}
+
+template <int DM>
+void PolyEngine::narrow_impl(World& w) {
+    constexpr DampingModel D = DM == 0 ? DampingModel::restitution : DampingModel::gamma;
+    const Particles& p = w.p_;
+    const NeighborList& nl = w.nl_;
+    const ContactParams& c = w.c_;
+    const std::size_t np = nl.size();
+    const int nt = omp_get_max_threads();
+    tbuf_.resize(static_cast<std::size_t>(nt));
+    tidx_.resize(static_cast<std::size_t>(nt));
+    for (auto& b : tbuf_)
+        if (b.size() < max_list_) b.resize(max_list_);
+    for (auto& b : tidx_)
+        if (b.size() < max_list_) b.resize(max_list_);
+    SpringParams sp;
+    sp.kn = c.kn;
+    sp.kt = c.kt;
+    sp.zeta = c.zeta;
+    sp.gn = c.gamma_n;
+    sp.gt = c.gamma_t;
+    sp.dt = c.dt;
+    const double margin = D == DampingModel::restitution ? window_margin(vmax_, c.dt) : 0.0;
+    const FrictionTable& ftab = c.friction;
+    double max_ov = 0;
+    std::uint32_t max_n = 0;
+    std::uint64_t evaluated = 0, springs = 0;
+    const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(np);
+    const std::ptrdiff_t par_pairs = 8 * par_grains_;
+
+#pragma omp parallel num_threads(nt) reduction(max : max_ov, max_n)                               \
+    reduction(+ : evaluated, springs) if (nn > par_pairs)
+    {
+        FeaturePair* buf = tbuf_[static_cast<std::size_t>(omp_get_thread_num())].data();
+        std::uint32_t* idx = tidx_[static_cast<std::size_t>(omp_get_thread_num())].data();
+#pragma omp for schedule(dynamic, 128)
+        for (std::ptrdiff_t kk = 0; kk < nn; ++kk) {
+            const auto k = static_cast<std::size_t>(kk);
+            const std::uint32_t f0 = fbeg_[k], f1 = fbeg_[k + 1];
+            ptouch_[k] = 0;
+            if (f0 == f1) continue;
+            const std::uint32_t a = nl.first[k], b = nl.second[k];
+            auto clear_all = [&] {
+                if (!pact_[k]) return;
+                for (std::uint32_t f = f0; f < f1; ++f)
+                    if (fact_[f]) {
+                        fxi_[f].setZero();
+                        ffn_[f] = 0.0;
+                        fact_[f] = 0;
+                    }
+                pact_[k] = 0;
+            };
+            // gaps now >= (gap + S_A + S_B at the last check) - S_A - S_B: pairs that cannot
+            // reach the window are skipped unevaluated
+            const double s_ab = S_[a] + S_[b];
+            const double skip = s_ab + margin + slack_eps;
+            if (pnext_[k] > skip) {
+                clear_all();
+                continue;
+            }
+            const Vec3 d = p.x[a] - p.x[b];
+            const double reach = p.r[a] + p.r[b] + margin;
+            if (d.squaredNorm() >= reach * reach) { // bounding spheres apart
+                clear_all();
+                pnext_[k] = std::sqrt(d.squaredNorm()) - p.r[a] - p.r[b] + s_ab;
+                continue;
+            }
+            const GrainView va = wf_.view(a), vb = wf_.view(b);
+            const double rs = va.shape->sphero_radius + vb.shape->sphero_radius;
+            // 1. geometry of every listed feature pair within reach (+ window margin)
+            std::uint32_t m = 0, touching = 0, tested = 0;
+            double pn = inf;
+            for (std::uint32_t f = f0; f < f1; ++f) {
+                if (fnext_[f] > skip) {
+                    pn = std::min(pn, fnext_[f]);
+                    if (fact_[f]) {
+                        fxi_[f].setZero();
+                        ffn_[f] = 0.0;
+                        fact_[f] = 0;
+                    }
+                    continue;
+                }
+                ++tested;
+                const std::uint32_t key = fkey_[f];
+                FeaturePair& fp = buf[m];
+                double low = 0;
+                const bool near = poly::eval_feature_pair(va, vb, key_type(key), key_fa(key),
+                                                          key_fb(key), fp, margin, &low);
+                fnext_[f] = low - rs + s_ab;
+                pn = std::min(pn, fnext_[f]);
+                if (near) {
+                    touching += fp.delta > 0 ? 1 : 0;
+                    idx[m] = f;
+                    ++m;
+                } else if (fact_[f]) {
+                    fxi_[f].setZero();
+                    ffn_[f] = 0.0;
+                    fact_[f] = 0;
+                }
+            }
+            pnext_[k] = pn;
+            evaluated += tested;
+            // 2. one spring each; all springs of the pair use its reduced mass (MechSys)
+            const Vec3 &xa = p.x[a], &xb = p.x[b], &vA = p.v[a], &vB = p.v[b];
+            const Vec3 &wA = p.w[a], &wB = p.w[b];
+            const double m_eff = 1.0 / (p.inv_m_contact[a] + p.inv_m_contact[b]);
+            const Vec3 acc = p.inv_m[a] * p.f[a] - p.inv_m[b] * p.f[b];
+            const double mu = ftab.mu[p.species[a]][p.species[b]];
+            const double ns = std::max<double>(touching, 1.0);
+            Vec3 F = Vec3::Zero(), TA = Vec3::Zero(), TB = Vec3::Zero();
+            std::uint8_t any = 0;
+            for (std::uint32_t r = 0; r < m; ++r) {
+                const FeaturePair& fp = buf[r];
+                const std::uint32_t f = idx[r];
+                const Vec3 ra = fp.c - xa, rb = fp.c - xb;
+                const Vec3 vrel = vA + wA.cross(ra) - vB - wB.cross(rb);
+                Vec3 Fs;
+                if (!spring_force<D>(sp, fp.n, fp.delta, vrel, m_eff, ns, acc.dot(fp.n), mu,
+                                     fxi_[f], ffn_[f], Fs)) {
+                    fxi_[f].setZero();
+                    ffn_[f] = 0.0;
+                    fact_[f] = 0;
+                    continue;
+                }
+                fact_[f] = 1;
+                any = 1;
+                F += Fs;
+                TA += ra.cross(Fs);
+                TB -= rb.cross(Fs);
+                max_ov = std::max(max_ov, fp.delta);
+            }
+            pf_[k] = F;
+            ta_[k] = TA;
+            tb_[k] = TB;
+            pact_[k] = any;
+            ptouch_[k] = static_cast<std::uint16_t>(std::min<std::uint32_t>(touching, 65535u));
+            max_n = std::max(max_n, touching);
+            springs += touching;
+        }
+    }
+    w.stats_.max_overlap = std::max(w.stats_.max_overlap, max_ov);
+    w.stats_.max_springs = std::max(w.stats_.max_springs, max_n);
+    cnt_.evaluated += evaluated;
+    cnt_.springs += springs;
+    ++cnt_.steps;
+}
+
+template <int DM>
+void PolyEngine::gather_impl(World& w) {
+    constexpr DampingModel D = DM == 0 ? DampingModel::restitution : DampingModel::gamma;
+    Particles& p = w.p_;
+    const NeighborList& nl = w.nl_;
+    const ContactParams& c = w.c_;
+    const double dt = c.dt, h = 0.5 * dt;
+    SpringParams sp;
+    sp.kn = c.kn;
+    sp.kt = c.kt;
+    sp.zeta = c.zeta;
+    sp.gn = c.wall_gamma_n;
+    sp.gt = c.wall_gamma_t;
+    sp.dt = dt;
+    const FrictionTable& ftab = c.friction;
+    const double plane = w.base_z_;
+    const Tube tube = w.tube_;
+    const double grav = w.gravity_;
+    const bool kick = !w.priming_;
+    const std::uint32_t* row_begin = nl.row_begin.data();
+    const std::uint32_t* rev_begin = nl.rev_begin.data();
+    const std::uint32_t* rev_pair = nl.rev_pair.data();
+    const double wfac = D == DampingModel::restitution ? 1.05 * dt : 0.0;
+    double max_wall_ov = 0;
+    std::uint32_t max_wn = 0;
+    std::uint64_t bad = 0;
+    Timer tt(tm_.gather);
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.n_mobile);
+    const std::ptrdiff_t par_grains = par_grains_;
+
+    // one wall (base = 0, tube = 1) against grain i: vertex springs, history by (id, vertex)
+    auto wall = [&](std::size_t i, const GrainView& g, const WallContact* wc, std::size_t nc,
+                    const Vec3& v_wall, double mu, Vec3* xi, double* fnv, std::uint8_t* act,
+                    std::uint8_t& on, const Vec3& f_old, Vec3& io_f, Vec3& io_t, double& io_ov,
+                    std::uint32_t& io_n) {
+        std::uint32_t touching = 0;
+        for (std::size_t r = 0; r < nc; ++r) touching += wc[r].delta > 0 ? 1 : 0;
+        io_n = std::max(io_n, touching);
+        const double ns = std::max<double>(touching, 1.0);
+        bool used[poly::max_shape_features] = {};
+        std::uint8_t any = 0;
+        for (std::size_t r = 0; r < nc; ++r) {
+            const WallContact& ct = wc[r];
+            const Vec3 arm = ct.point - g.x;
+            const Vec3 vrel = p.v[i] + p.w[i].cross(arm) - v_wall;
+            Vec3 Fs;
+            const std::uint16_t vtx = ct.vertex;
+            if (!spring_force<D>(sp, ct.n, ct.delta, vrel, p.m[i], ns, p.inv_m[i] * f_old.dot(ct.n),
+                                 mu, xi[vtx], fnv[vtx], Fs))
+                continue;
+            used[vtx] = true;
+            act[vtx] = 1;
+            any = 1;
+            io_f += Fs;
+            io_t += arm.cross(Fs);
+            io_ov = std::max(io_ov, ct.delta);
+        }
+        if (on) // clear the vertices that had history and did not push now
+            for (std::size_t v = 0; v < g.shape->nv; ++v)
+                if (act[v] && !used[v]) {
+                    xi[v].setZero();
+                    fnv[v] = 0.0;
+                    act[v] = 0;
+                }
+        on = any;
+    };
+
+#pragma omp parallel for schedule(dynamic, 64) reduction(max : max_wall_ov, max_wn)              \
+    reduction(+ : bad) if (n > par_grains)
+    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+        // pairs in which i is second (partners with smaller ids), then first: id order
+        for (std::uint32_t s = rev_begin[i]; s < rev_begin[i + 1]; ++s) {
+            const std::uint32_t k = rev_pair[s];
+            if (!pact_[k]) continue;
+            f -= pf_[k];
+            t += tb_[k];
+        }
+        for (std::uint32_t k = row_begin[i]; k < row_begin[i + 1]; ++k) {
+            if (!pact_[k]) continue;
+            f += pf_[k];
+            t += ta_[k];
+        }
+        const GrainView g = wf_.view(i);
+        const std::uint32_t id = p.id[i];
+        const std::uint32_t vb = wbeg_[id];
+        const Vec3 f_old = p.f[i];
+        const std::uint8_t sp_i = p.species[i];
+        const double wmargin = wfac * (p.v[i].norm() + p.w[i].norm() * p.r[i]);
+        WallContact wc[poly::max_shape_features];
+        // flat base plane z = plane, normal +z
+        std::size_t nc = poly::base_plane_contacts(g, plane, wmargin, wc, poly::max_shape_features);
+        if (nc > 0 || base_on_[id])
+            wall(i, g, wc, nc, Vec3::Zero(), ftab.mu_base[sp_i], &base_xi_[vb], &base_fn_[vb],
+                 &base_act_[vb], base_on_[id], f_old, f, t, max_wall_ov, max_wn);
+        // tube: vertices at or above the rim (a lifted tube's lower rim circle is not modelled)
+        nc = tube.active ? poly::cylinder_contacts(g, tube.radius, tube.rim_z, wmargin, wc,
+                                                   poly::max_shape_features)
+                         : 0;
+        if (nc > 0 || tube_on_[id])
+            wall(i, g, wc, nc, Vec3(0.0, 0.0, tube.velocity), ftab.mu_tube, &tube_xi_[vb],
+                 &tube_fn_[vb], &tube_act_[vb], tube_on_[id], f_old, f, t, max_wall_ov, max_wn);
+        f.z() -= p.m[i] * grav;
+        p.f[i] = f;
+        p.tq[i] = t;
+        // second half kick of velocity Verlet (not when priming the forces)
+        if (kick) {
+            p.v[i] += (h * p.inv_m[i]) * f;
+            const Vec3& I = p.inertia[i];
+            const Vec3 L = body_momentum(p.q[i], I, p.w[i]) + h * (p.q[i].conjugate() * t);
+            p.w[i] = world_velocity(p.q[i], I, L);
+        }
+        bad += p.x[i].allFinite() && p.q[i].coeffs().allFinite() ? 0 : 1;
+    }
+    w.stats_.max_wall_overlap = std::max(w.stats_.max_wall_overlap, max_wall_ov);
+    w.stats_.max_wall_springs = std::max(w.stats_.max_wall_springs, max_wn);
+    w.stats_.non_finite += bad;
+}
+
+template void PolyEngine::narrow_impl<0>(World&);
+template void PolyEngine::narrow_impl<1>(World&);
+template void PolyEngine::gather_impl<0>(World&);
+template void PolyEngine::gather_impl<1>(World&);
+
+// ------------------------------------------------------------------ measures
+
+std::uint64_t PolyEngine::touching_pairs() const {
+    std::uint64_t c = 0;
+    for (std::uint16_t t : ptouch_) c += t > 0 ? 1 : 0;
+    return c;
+}
+
+Energy PolyEngine::energy(const World& w) const {
+    const Particles& p = w.p_;
+    const NeighborList& nl = w.nl_;
+    const ContactParams& c = w.c_;
+    Energy e;
+    for (std::size_t i = 0; i < p.n_mobile; ++i) {
+        e.kinetic_translational += 0.5 * p.m[i] * p.v[i].squaredNorm();
+        const Vec3 wb = p.q[i].conjugate() * p.w[i];
+        e.kinetic_rotational += 0.5 * wb.cwiseProduct(wb).dot(p.inertia[i]);
+        e.gravitational += p.m[i] * w.gravity_ * p.x[i].z();
+        const GrainView g = wf_.view(i);
+        const double R = g.shape->sphero_radius;
+        const std::uint32_t vb = wbeg_.empty() ? 0 : wbeg_[p.id[i]];
+        for (std::size_t v = 0; v < g.shape->nv; ++v) {
+            const double db = R - (g.v[v].z() - w.base_z_);
+            if (db > 0) {
+                e.elastic += 0.5 * c.kn * db * db;
+                if (!wbeg_.empty()) e.elastic += 0.5 * c.kt * base_xi_[vb + v].squaredNorm();
+            }
+            if (w.tube_.active && g.v[v].z() >= w.tube_.rim_z) {
+                const double dc = std::hypot(g.v[v].x(), g.v[v].y()) + R - w.tube_.radius;
+                if (dc > 0) {
+                    e.elastic += 0.5 * c.kn * dc * dc;
+                    if (!wbeg_.empty()) e.elastic += 0.5 * c.kt * tube_xi_[vb + v].squaredNorm();
+                }
+            }
+        }
+    }
+    for (std::size_t k = 0; k + 1 < fbeg_.size(); ++k) {
+        const GrainView va = wf_.view(nl.first[k]), vb = wf_.view(nl.second[k]);
+        for (std::uint32_t f = fbeg_[k]; f < fbeg_[k + 1]; ++f) {
+            FeaturePair fp;
+            const std::uint32_t key = fkey_[f];
+            if (poly::feature_pair_geometry(va, vb, key_type(key), key_fa(key), key_fb(key), fp))
+                e.elastic += 0.5 * c.kn * fp.delta * fp.delta + 0.5 * c.kt * fxi_[f].squaredNorm();
+        }
+    }
+    return e;
+}
+
+bool PolyEngine::pair_within(const World& w, std::size_t k, double gap) const {
+    if (k < ptouch_.size() && ptouch_[k] > 0) return true;
+    const NeighborList& nl = w.nl_;
+    const std::uint32_t a = nl.first[k], b = nl.second[k];
+    const Vec3 d = w.p_.x[a] - w.p_.x[b];
+    const double reach = w.p_.r[a] + w.p_.r[b] + gap;
+    if (d.squaredNorm() >= reach * reach) return false;
+    const GrainView va = wf_.view(a), vb = wf_.view(b);
+    // unlisted feature pairs had gaps >= s_f at the reference poses (now >= s_f - D_A - D_B),
+    // listed ones have gaps >= their threshold - S_A - S_B
+    const double dab = dcur_[a] + dcur_[b] + slack_eps;
+    const double sab = S_[a] + S_[b] + slack_eps;
+    const double sf = prm_.feature_skin;
+    if (pnext_[k] - sab > gap && sf - dab > gap) return false;
+    if (sf - dab > gap) { // only listed pairs can be this close
+        const double rs = va.shape->sphero_radius + vb.shape->sphero_radius;
+        for (std::uint32_t f = fbeg_[k]; f < fbeg_[k + 1]; ++f) {
+            if (fnext_[f] - sab > gap) continue;
+            FeaturePair fp;
+            const std::uint32_t key = fkey_[f];
+            poly::feature_pair_geometry(va, vb, key_type(key), key_fa(key), key_fb(key), fp);
+            if (fp.dist - rs < gap) return true;
+        }
+        return false;
+    }
+    FeaturePair fp[1];
+    return poly::find_feature_pairs(va, vb, gap, fp, 1) > 0;
+}
+
+double PolyEngine::grain_top(std::size_t i) const {
+    const GrainView g = wf_.view(i);
+    double top = -inf;
+    for (std::size_t v = 0; v < g.shape->nv; ++v) top = std::max(top, g.v[v].z());
+    return top + g.shape->sphero_radius;
+}
+
+double PolyEngine::grain_radial_extent(std::size_t i) const {
+    const GrainView g = wf_.view(i);
+    double r2 = 0;
+    for (std::size_t v = 0; v < g.shape->nv; ++v)
+        r2 = std::max(r2, g.v[v].x() * g.v[v].x() + g.v[v].y() * g.v[v].y());
+    return std::sqrt(r2) + g.shape->sphero_radius;
+}
+
+double PolyEngine::grain_ray_reach(std::size_t i, double c, double s) const {
+    // the projection of core (+) ball(R_s) on the plane is the projected core dilated by R_s;
+    // its boundary lies within R_s of projected edges, and every edge's stadium lies inside it,
+    // so the far end of the ray is the largest far end over the edges' stadiums
+    const GrainView g = wf_.view(i);
+    const poly::ShapeTable& T = *shapes_;
+    const poly::ShapeRecord& sh = *g.shape;
+    const double R = sh.sphero_radius;
+    double best = -inf;
+    for (std::size_t e = 0; e < sh.ne; ++e) {
+        const auto& ev = T.edge_vert[sh.e0 + e];
+        const Vec3 &a = g.v[ev[0]], &b = g.v[ev[1]];
+        best = std::max(best, ray_stadium_reach(a.x(), a.y(), b.x(), b.y(), R, c, s));
+    }
+    return best;
+}
+
+} // namespace pilelab::sim

@@ -1,0 +1,223 @@
+// SPDX-License-Identifier: MIT
+// The sphero-polyhedra engine: what World does for Voronoi grains (sim/README.md, "Polyhedra").
+// World keeps its stages (kick_drift -> move_walls -> broad_phase -> narrow_phase -> gather) and
+// hands them to a PolyEngine when it holds polyhedra; the geometry comes from sim/poly.
+//
+//   kick_drift    v += dt/2 a; x += dt v; body angular momentum L += dt/2 R^T T, free rotation
+//                 over dt (sim/rigid_rotation.h); rebuild test on vertex displacements
+//   broad_phase   world vertices x + R(q) v_body (poly::WorldFeatures::update, never
+//                 accumulated); at a rebuild: the bounding-sphere Verlet list (NeighborList) and
+//                 the per-grain-pair feature lists (poly::find_feature_pairs, margin = feature
+//                 skin) in CSR form, with the spring history carried by (ids, feature_key)
+//   narrow_phase  every listed feature pair: poly::eval_feature_pair, then one spring each
+//                 (sim/poly_contacts.h); per grain pair the force on the first grain and the
+//                 torques on both go to pair-indexed arrays
+//   gather        per grain, pairs summed in stable-id order (as for spheres: bitwise identical
+//                 on any number of threads), vertex springs on the base plane and the tube,
+//                 gravity, second half kick
+//
+// Rebuild rule. Every point of a rigid grain moved at most D_i = |x - x_ref| + 2 r sin(theta/2)
+// since its reference pose (r the bounding radius, theta the rotation angle). A grain pair's
+// feature list holds every feature pair whose distance at the two reference poses is below
+// R_sA + R_sB + s_f (s_f = feature skin; it is enumerated at the current poses with margin
+// s_f + D_A + D_B), so it stays complete while max D_i <= (s_f - m)/2, m the contact window
+// margin. When that fails (or a centre moved beyond the bounding-sphere list's allowance) the
+// lists are rebuilt: the bounding-sphere list entirely, the feature lists only for pairs with a
+// grain whose D_i exceeds refresh_fraction * s_f/2 (those grains get a new reference pose);
+// the other pairs keep their lists. Which lists exist never changes a force: a step's result is
+// the same whatever the skins and the refresh rule, bitwise.
+//
+// Culling. Each grain accumulates S_i, the sum over steps of its displacement bound (|dx| +
+// 2 r sin(dtheta/2)) since the last rebuild. Each listed feature pair keeps g_f + S_A + S_B
+// from its last evaluation, g_f a lower bound of its surface gap then (the gap, or the bound
+// of eval_feature_pair's early rejection). Its gap now is at least that minus S_A + S_B, so
+// while it exceeds the window margin m (+1e-12 m for rounding) the pair cannot touch and is
+// skipped without a distance evaluation: exactly what the evaluation would have decided. A
+// feature pair at gap g is therefore evaluated about once per g / (relative speed dt) steps,
+// and a whole grain pair is skipped on the minimum over its list.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "sim/poly/contact.h"
+#include "sim/poly/shape_table.h"
+#include "sim/poly/walls.h"
+#include "sim/types.h"
+
+namespace pilelab::sim {
+
+class World;
+struct Energy;
+struct Particles;
+
+/// History of one feature spring between two grains (a checkpoint row).
+struct PolyPairHistory {
+    std::uint32_t id_a = 0, id_b = 0; ///< stable ids, id_a < id_b
+    std::uint32_t key = 0;            ///< poly::feature_key(type, feature of a, feature of b)
+    Vec3 xi = Vec3::Zero();           ///< tangential displacement (m)
+    double fn = 0;                    ///< normal force of the last step (N)
+};
+
+/// History of one vertex spring against a wall (a checkpoint row).
+struct PolyWallHistory {
+    std::uint32_t id = 0;     ///< stable id of the grain
+    std::uint8_t wall = 0;    ///< 0 = base plane, 1 = tube
+    std::uint16_t vertex = 0; ///< shape-local vertex id
+    Vec3 xi = Vec3::Zero();   ///< tangential displacement (m)
+    double fn = 0;            ///< normal force of the last step (N)
+};
+
+/// All contact history of a polyhedral world, in canonical order.
+struct PolyHistory {
+    std::vector<PolyPairHistory> pairs; ///< by (id_a, id_b, key)
+    std::vector<PolyWallHistory> walls; ///< by (id, wall, vertex)
+};
+
+struct PolyParams {
+    double feature_skin = 0;       ///< s_f: margin of the per-pair feature lists (m)
+    double refresh_fraction = 0.5; ///< grains with D_i > this * s_f/2 get new lists (-); 0 = all
+};
+
+/// Counters of the list maintenance (accumulated until reset_counters()).
+struct PolyCounters {
+    std::uint64_t rebuilds = 0;         ///< list rebuilds
+    std::uint64_t refreshed_grains = 0; ///< grains given a new reference pose
+    std::uint64_t enumerated_pairs = 0; ///< grain pairs whose feature list was enumerated
+    std::uint64_t kept_pairs = 0;       ///< grain pairs whose feature list was kept
+    std::uint64_t listed_features = 0;  ///< feature pairs listed after the last rebuild
+    std::uint64_t evaluated = 0;        ///< feature pairs evaluated (narrow phase)
+    std::uint64_t springs = 0;          ///< touching feature springs found (narrow phase)
+    std::uint64_t steps = 0;            ///< narrow phases
+};
+
+/// Wall-clock seconds per engine stage (accumulated until reset_times()).
+struct PolyTimes {
+    double integrate = 0; ///< kicks, drift, rotation, rebuild test
+    double features = 0;  ///< world vertices and face planes
+    double neighbor = 0;  ///< bounding-sphere list (incl. spatial sort)
+    double lists = 0;     ///< feature-pair enumeration and history carry-over
+    double narrow = 0;    ///< feature pairs: distances and spring law
+    double gather = 0;    ///< per-grain sums, walls, gravity (the second kick is in integrate)
+    double total() const { return integrate + features + neighbor + lists + narrow + gather; }
+};
+
+class PolyEngine {
+public:
+    PolyEngine(std::shared_ptr<const poly::ShapeTable> shapes, const PolyParams& params);
+
+    const poly::ShapeTable& shapes() const { return *shapes_; }
+    std::shared_ptr<const poly::ShapeTable> shared_shapes() const { return shapes_; }
+    const PolyParams& params() const { return prm_; }
+
+    /// Sizes the per-grain state for the world's grains (World::attach_polyhedra calls it).
+    void attach(World& w);
+
+    // ---- stages (World calls these from its own stages)
+    void kick_drift(World& w);
+    void broad_phase(World& w);
+    void narrow_phase(World& w);
+    void gather(World& w);
+    /// 2 max_i (|v_i| + |w_i| r_i): bound on the relative speed of two surface points (m/s).
+    double speed_bound(const World& w) const;
+
+    // ---- history (checkpoints)
+    PolyHistory history(const World& w) const;
+    /// Rebuilds all lists for the current poses and installs the history.
+    void restore(World& w, const PolyHistory& h);
+
+    // ---- measures
+    Energy energy(const World& w) const;
+    std::uint64_t touching_pairs() const;
+    /// Touching springs (delta > 0) of neighbour-list pair k at the last narrow phase.
+    std::uint32_t pair_springs(std::size_t k) const { return k < ptouch_.size() ? ptouch_[k] : 0; }
+    /// True if the surfaces of the grains of neighbour-list pair k are closer than gap (m).
+    bool pair_within(const World& w, std::size_t k, double gap) const;
+    /// Highest point (m), largest distance from the z axis (m) of grain i (storage index).
+    double grain_top(std::size_t i) const;
+    double grain_radial_extent(std::size_t i) const;
+    /// Farthest point of grain i seen from above along the ray from the axis in direction
+    /// (c, s) (unit, horizontal), exact for the rounded shape; -inf if the ray misses it (m).
+    double grain_ray_reach(std::size_t i, double c, double s) const;
+    const poly::WorldFeatures& features() const { return wf_; }
+
+    /// Loops over fewer grains (grain pairs: 8x) than this run on one thread, where an OpenMP
+    /// barrier costs more than the work; results never depend on it (default 384).
+    void set_parallel_threshold(std::size_t grains) {
+        par_grains_ = static_cast<std::ptrdiff_t>(grains);
+    }
+
+    const PolyCounters& counters() const { return cnt_; }
+    void reset_counters() { cnt_ = {}; }
+    const PolyTimes& times() const { return tm_; }
+    void reset_times() { tm_ = {}; }
+
+private:
+    void rebuild(World& w, bool all);
+    void save_old_lists(const World& w);
+    void old_lists_from_history(const World& w, const PolyHistory& h);
+    void build_lists(World& w, bool all);
+    void size_wall_history(const Particles& p);
+    template <int D>
+    void narrow_impl(World& w);
+    template <int D>
+    void gather_impl(World& w);
+
+    std::shared_ptr<const poly::ShapeTable> shapes_;
+    PolyParams prm_;
+    poly::WorldFeatures wf_;
+    double vmax_ = 0; ///< speed_bound at the last kick (m/s)
+    std::ptrdiff_t par_grains_ = 384;
+
+    // reference poses (storage order) for the rebuild rule
+    std::vector<Vec3> xr_;
+    std::vector<Quat> qr_;
+    std::vector<double> dcur_; ///< D_i now (storage order) (m)
+    std::vector<double> S_;    ///< path-length bound since the last rebuild (storage order) (m)
+
+    // per neighbour-list pair k
+    std::vector<std::uint32_t> fbeg_;   ///< feature list of pair k: [fbeg_[k], fbeg_[k+1])
+    std::vector<Vec3> pf_, ta_, tb_;    ///< force on first, torque on first / second (N, N m)
+    std::vector<std::uint8_t> pact_;    ///< 1 = a spring of the pair exerted a force
+    std::vector<std::uint16_t> ptouch_; ///< touching springs (delta > 0)
+    // per listed feature pair
+    std::vector<double> pnext_;       ///< lower bound of min_f (gap_f + S_A + S_B) (m)
+    std::vector<std::uint32_t> fkey_; ///< poly::feature_key
+    std::vector<double> fnext_;       ///< gap lower bound + S_A + S_B at the last check (m)
+    std::vector<Vec3> fxi_;           ///< tangential history (m)
+    std::vector<double> ffn_;         ///< normal force of the last step (N)
+    std::vector<std::uint8_t> fact_;  ///< 1 = exerted a force at the last step (history)
+    std::uint32_t max_list_ = 0;      ///< longest feature list of a pair
+
+    // per-vertex wall history, indexed by stable id: vertices of grain id at wbeg_[id] + v
+    std::vector<std::uint32_t> wbeg_;
+    std::vector<Vec3> base_xi_, tube_xi_;
+    std::vector<double> base_fn_, tube_fn_;
+    std::vector<std::uint8_t> base_act_, tube_act_; ///< per vertex
+    std::vector<std::uint8_t> base_on_, tube_on_;   ///< per grain: some vertex has history
+
+    // rebuild scratch (kept to avoid allocations)
+    std::vector<Vec3> idx_;         ///< new reference position by id
+    std::vector<Quat> idq_;         ///< new reference orientation by id
+    std::vector<double> idd_;       ///< D_i after the refresh, by id
+    std::vector<std::uint8_t> idr_; ///< refreshed, by id
+    std::vector<std::uint32_t> orow_b_, orow_e_, osecond_, ofbeg_, okey_;
+    std::vector<double> onext_;
+    std::vector<double> ids_; ///< S_i at the rebuild, by id
+    std::vector<Vec3> oxi_;
+    std::vector<double> ofn_;
+    std::vector<std::uint8_t> oact_;
+    std::vector<std::int64_t> old_of_new_; ///< old pair of each new pair (-1 none)
+    std::vector<std::int32_t> src_;        ///< -1 = copied, else the enumerating thread
+    std::vector<std::uint32_t> soff_, scnt_;
+    std::vector<std::vector<std::uint32_t>> tkeys_;
+    std::vector<std::vector<double>> tgap_;
+    std::vector<std::vector<poly::FeaturePair>> tbuf_;
+    std::vector<std::vector<std::uint32_t>> tidx_;
+
+    PolyCounters cnt_;
+    PolyTimes tm_;
+};
+
+} // namespace pilelab::sim
