@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <sys/resource.h>
 
 #include <omp.h>
 
@@ -17,6 +18,7 @@
 #include "apps/terminal.h"
 #include "data/lammps_dump.h"
 #include "data/packing_file.h"
+#include "sim/poly_engine.h"
 #include "sim/scenario.h"
 
 namespace pilelab::apps {
@@ -26,10 +28,11 @@ namespace {
 
 struct BenchOptions {
     std::string shape = "sphere";
-    std::vector<std::size_t> grains{5000, 20000, 80000};
+    std::vector<std::size_t> grains; ///< default: 5k/20k/80k spheres, 2k/10k/40k Voronoi
     std::vector<int> threads{1, 2};
-    double alpha = 2.0;
-    std::uint64_t steps = 2000, warmup = 500;
+    std::vector<double> alpha{2.0};
+    std::uint64_t steps = 0, warmup = 500; ///< steps default: 2000 spheres, 500 Voronoi
+    double warmup_s = 0;                   ///< Voronoi: simulated warm-up time (s), 0 = steps
     std::string cache, config;
     bool json = false;
 };
@@ -42,7 +45,19 @@ struct BenchResult {
     double wall_s = 0, grain_steps_per_s = 0, contacts_per_s = 0, mean_contacts = 0;
     sim::StageTimes stages;
     std::uint64_t builds = 0;
+    // [poly]
+    double alpha = 0, cpu_s = 0, t0 = 0; ///< aspect ratio, process CPU time, simulated start (s)
+    sim::PolyTimes poly;                 ///< engine stages (s)
+    sim::PolyCounters counters;
+    double build_s = 0; ///< building the Voronoi column (s)
 };
+
+double cpu_seconds() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 std::string cache_dir(const std::string& given) {
     if (!given.empty()) return given;
@@ -98,6 +113,70 @@ Column sphere_bench_column(std::size_t n, double alpha, const std::string& dir, 
     const double z_ref = sim::packing_z_ref(c.pk, 0.0);
     c.sc = sim::resolve_scenario(s, sim::packing_stats(c.pk, z_ref));
     return c;
+}
+
+// [poly] Settings of a Voronoi column of about n grains at alpha (d = 2 mm, phi_i = 0.8):
+// n = 0.8 pi R^2 H / d^3, H = alpha R.
+sim::Settings voronoi_column(std::size_t n, double alpha) {
+    sim::Settings s;
+    s.grains.shape = sim::GrainShape::voronoi;
+    s.column.packing = sim::PackingSource::voronoi;
+    const double d = s.grains.diameter_m;
+    const double R = std::cbrt(static_cast<double>(n) * d * d * d / (0.8 * sim::pi * alpha));
+    s.column.radius_m = R;
+    s.column.height_m = alpha * R;
+    s.grains.species = {{"glass", 0.5, 2678, 0.3, 0.4}, {"sand", 0.5, 2664, 0.6, 0.4}};
+    s.seed = 1;
+    return s;
+}
+
+BenchResult measure_voronoi(std::size_t n, double alpha, int threads, const BenchOptions& o,
+                            std::uint64_t steps) {
+    omp_set_num_threads(threads);
+    const double b0 = omp_get_wtime();
+    sim::VoronoiColumn c = sim::build_voronoi_column_world(voronoi_column(n, alpha));
+    BenchResult r;
+    r.build_s = omp_get_wtime() - b0;
+    sim::World& w = c.world;
+    sim::release_tube(w, c.sc);
+    w.prime();
+    const auto warm = o.warmup_s > 0
+                          ? static_cast<std::uint64_t>(std::llround(o.warmup_s / c.sc.contact.dt))
+                          : o.warmup;
+    for (std::uint64_t k = 0; k < warm; ++k) {
+        if ((k & 255) == 0 && stop_requested()) break;
+        w.step();
+    }
+    w.reset_stage_times();
+    w.poly()->reset_times();
+    w.poly()->reset_counters();
+    const std::uint64_t builds0 = w.neighbors().builds();
+    r.t0 = w.time();
+    double contacts = 0;
+    std::uint64_t samples = 0;
+    const double c0 = cpu_seconds(), t0 = omp_get_wtime();
+    for (std::uint64_t k = 0; k < steps; ++k) {
+        w.step();
+        if (k % 50 == 0) {
+            contacts += static_cast<double>(w.touching_pairs());
+            ++samples;
+        }
+    }
+    r.wall_s = omp_get_wtime() - t0;
+    r.cpu_s = cpu_seconds() - c0;
+    r.shape = "voronoi";
+    r.alpha = alpha;
+    r.grains = w.particles().n_mobile;
+    r.threads = threads;
+    r.steps = steps;
+    r.grain_steps_per_s = static_cast<double>(r.grains) * static_cast<double>(steps) / r.wall_s;
+    r.mean_contacts = samples ? contacts / static_cast<double>(samples) : 0.0;
+    r.contacts_per_s = r.mean_contacts * static_cast<double>(steps) / r.wall_s;
+    r.stages = w.stage_times();
+    r.poly = w.poly()->times();
+    r.counters = w.poly()->counters();
+    r.builds = w.neighbors().builds() - builds0;
+    return r;
 }
 
 Column config_column(const std::string& path) {
@@ -185,19 +264,85 @@ std::string result_json(const BenchResult& r) {
     st.num("narrow_phase_s", r.stages.narrow_phase);
     st.num("gather_s", r.stages.gather);
     j.raw("stages", st.text());
+    if (r.shape == "voronoi") { // [poly]
+        j.num("alpha", r.alpha);
+        j.num("cpu_s", r.cpu_s);
+        j.num("t_start_s", r.t0);
+        j.num("build_column_s", r.build_s);
+        Json ps;
+        ps.num("integrate_s", r.poly.integrate + r.poly.features);
+        ps.num("broad_phase_s", r.poly.neighbor);
+        ps.num("lists_s", r.poly.lists);
+        ps.num("narrow_phase_s", r.poly.narrow);
+        ps.num("gather_s", r.poly.gather);
+        j.raw("poly_stages", ps.text());
+        j.num("rebuilds", static_cast<double>(r.counters.rebuilds));
+        j.num("pairs_enumerated", static_cast<double>(r.counters.enumerated_pairs));
+        j.num("pairs_kept", static_cast<double>(r.counters.kept_pairs));
+        j.num("feature_evaluations_per_step",
+              static_cast<double>(r.counters.evaluated) / static_cast<double>(r.steps));
+        j.num("springs_per_step",
+              static_cast<double>(r.counters.springs) / static_cast<double>(r.steps));
+    }
     return j.text();
 }
 
-int bench(const BenchOptions& o) {
+int bench_voronoi(const BenchOptions& o) { // [poly]
+    const std::vector<std::size_t> grains =
+        o.grains.empty() ? std::vector<std::size_t>{2000, 10000, 40000} : o.grains;
+    const std::uint64_t steps = o.steps ? o.steps : 500;
+    std::vector<BenchResult> rs;
+    if (!o.json)
+        std::printf("%-8s %5s %7s %3s %5s %8s %8s %12s %10s %8s %7s  stage share: integrate "
+                    "broad lists narrow gather\n",
+                    "shape", "alpha", "grains", "thr", "steps", "wall_s", "cpu_s", "grain-steps/s",
+                    "cpu_us/gs", "contacts", "springs");
+    for (double alpha : o.alpha)
+        for (std::size_t n : grains)
+            for (int t : o.threads) {
+                if (stop_requested()) return 130;
+                const BenchResult r = measure_voronoi(n, alpha, t, o, steps);
+                rs.push_back(r);
+                if (o.json) continue;
+                const sim::PolyTimes& p = r.poly;
+                const double tot = std::max(p.total(), 1e-12);
+                std::printf("%-8s %5.1f %7zu %3d %5llu %8.2f %8.2f %12.3e %10.3f %8.0f %7.0f   "
+                            "%4.0f%% %4.0f%% %4.0f%% %5.0f%% %5.0f%%\n",
+                            "voronoi", r.alpha, r.grains, r.threads,
+                            static_cast<unsigned long long>(r.steps), r.wall_s, r.cpu_s,
+                            r.grain_steps_per_s,
+                            1e6 * r.cpu_s / (static_cast<double>(r.grains) * r.steps),
+                            r.mean_contacts,
+                            static_cast<double>(r.counters.springs) / static_cast<double>(r.steps),
+                            100 * (p.integrate + p.features) / tot, 100 * p.neighbor / tot,
+                            100 * p.lists / tot, 100 * p.narrow / tot, 100 * p.gather / tot);
+                std::fflush(stdout);
+            }
+    if (o.json) {
+        std::string arr = "[";
+        for (std::size_t k = 0; k < rs.size(); ++k) arr += (k ? ", " : "") + result_json(rs[k]);
+        Json j;
+        j.raw("results", arr + "]");
+        j.num("omp_max_threads", omp_get_num_procs());
+        std::cout << j.text() << "\n";
+    }
+    return 0;
+}
+
+int bench(BenchOptions o) {
     install_stop_handlers();
+    if (o.shape == "voronoi" && o.config.empty()) return bench_voronoi(o); // [poly]
+    if (o.grains.empty()) o.grains = {5000, 20000, 80000};
+    if (o.steps == 0) o.steps = 2000;
     std::vector<Column> columns;
     if (!o.config.empty()) {
         columns.push_back(config_column(o.config));
     } else if (o.shape == "sphere") {
-        for (std::size_t n : o.grains)
-            columns.push_back(sphere_bench_column(n, o.alpha, cache_dir(o.cache), o.json));
+        for (double a : o.alpha)
+            for (std::size_t n : o.grains)
+                columns.push_back(sphere_bench_column(n, a, cache_dir(o.cache), o.json));
     } else {
-        throw InputError("bench --shape " + o.shape + ": unknown shape (sphere)");
+        throw InputError("bench --shape " + o.shape + ": unknown shape (sphere, voronoi)");
     }
     std::vector<BenchResult> rs;
     if (!o.json)
@@ -251,16 +396,26 @@ void add_bench_command(CLI::App& app, Globals& g) {
         "threads\n"
         "  pilelab bench --grains 20000 --threads 2 --json\n"
         "  pilelab bench --config examples/peer_lammps_a2r.toml --steps 5000   a given packing\n"
-        "Columns are poured once and cached (--cache DIR, default ~/.cache/pilelab).");
+        "  pilelab bench --shape voronoi --alpha 2,8     Voronoi sphero-polyhedra, ~2k/10k/40k\n"
+        "                                                grains (CPU time, stage breakdown)\n"
+        "Columns are poured once and cached (--cache DIR, default ~/.cache/pilelab); Voronoi\n"
+        "columns are built each time (seconds).");
     auto o = std::make_shared<BenchOptions>();
-    b->add_option("--shape", o->shape, "grain shape: sphere")->capture_default_str();
-    b->add_option("--grains", o->grains, "approximate grain counts")->delimiter(',');
+    b->add_option("--shape", o->shape, "grain shape: sphere or voronoi")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"sphere", "voronoi"}));
+    b->add_option("--grains", o->grains,
+                  "approximate grain counts (default 5000,20000,80000; voronoi 2000,10000,40000)")
+        ->delimiter(',');
     b->add_option("--threads", o->threads, "thread counts to measure")->delimiter(',');
-    b->add_option("--alpha", o->alpha, "aspect ratio H_i/R_i of the columns")
-        ->capture_default_str();
-    b->add_option("--steps", o->steps, "measured steps per case")->capture_default_str();
+    b->add_option("--alpha", o->alpha, "aspect ratios H_i/R_i of the columns, e.g. 2,8")
+        ->delimiter(',');
+    b->add_option("--steps", o->steps, "measured steps per case (default 2000; voronoi 500)");
     b->add_option("--warmup", o->warmup, "steps after the release before measuring")
         ->capture_default_str();
+    b->add_option("--warmup-time", o->warmup_s,
+                  "voronoi: simulated seconds after the release before measuring (overrides "
+                  "--warmup; e.g. 0.05 to measure the flowing column)");
     b->add_option("--cache", o->cache, "folder for the poured columns");
     b->add_option("--config", o->config, "measure the column of this configuration instead");
     b->add_flag("--json", o->json, "print one JSON object");

@@ -82,6 +82,17 @@ void print_result(const sim::RunResult& r, const std::string& out) {
     s << "  overlaps    max grain-grain " << num("%.2f", 100 * r.max_overlap_over_d)
       << " % of d, grain-base/tube " << num("%.2f", 100 * r.max_wall_overlap_over_d) << " % of d"
       << (r.max_overlap_over_d > 0.01 ? "  (above 1 %: raise contact.kn_N_m)" : "") << "\n";
+    if (r.max_springs > 0) { // [poly] contact multiplicity and the time step
+        s << "  springs     up to " << r.max_springs << " feature springs per grain pair, "
+          << r.max_wall_springs << " vertex springs per grain on a wall; "
+          << num("%.2f", r.springs_per_contact) << " per touching pair at the end\n";
+        s << "              dt = t_c(N K_n)/" << num("%.1f", 1.0 / r.dt_over_tc_worst)
+          << " for the worst contact (N = " << r.max_springs << ")"
+          << (r.dt_over_tc_worst > 0.2 ? "  (WARNING: above t_c(N K_n)/5: raise "
+                                         "time.dt_multiplicity)"
+                                       : "")
+          << "\n";
+    }
     s << "  written     " << out << " (ParaView: " << data::xdmf_path(out) << ")\n";
     std::cout << s.str() << std::flush;
 }
@@ -133,9 +144,27 @@ Prepared prepare(const Config& cfg, Progress& prog) {
         P.source = "pour (lattice insertion, settling in the tube, trimmed to H_i)";
         break;
     }
-    case sim::PackingSource::voronoi:
-        throw InputError("column.packing = \"voronoi\": Voronoi sphero-polyhedra are not "
-                         "available in this build yet (issue 3)");
+    case sim::PackingSource::voronoi: { // [poly]
+        if (!prog.quiet())
+            std::fprintf(stderr, "pilelab: building the Voronoi column (voro++, erosion)...\n");
+        sim::VoronoiColumn c = sim::build_voronoi_column_world(s);
+        P.sc = std::move(c.sc);
+        P.world = std::move(c.world);
+        const auto& r = c.report;
+        P.fill.inserted = r.carved;
+        P.fill.grains = r.grains;
+        std::ostringstream src;
+        src << "voronoi: " << r.carved << " cells carved (" << r.cells_computed << " computed), "
+            << r.removed << " removed to phi_i = " << num("%.4f", r.solid_fraction) << ", "
+            << r.grains << " grains (" << num("%.2f", r.mean_faces) << " faces, "
+            << num("%.2f", r.mean_vertices) << " vertices per core), carve "
+            << sim::poly::to_string(sim::voronoi_builder_settings(s).carve) << ", "
+            << r.dropped_thin + r.dropped_degenerate << " cells dropped, built in "
+            << num("%.2f", r.seconds_total) << " s";
+        P.source = src.str();
+        if (!prog.quiet()) std::fprintf(stderr, "pilelab: %s\n", P.source.c_str());
+        break;
+    }
     }
     return P;
 }
@@ -190,6 +219,12 @@ int simulate(const Config& cfg, const std::string& out, const Globals& g, bool q
         return 130;
     }
     const auto& sc = P.sc;
+    if (!quiet && sc.dt_multiplicity > 1) // [poly]
+        std::fprintf(stderr,
+                     "pilelab: sphero-polyhedra: dt sized for N = %g coincident feature springs, "
+                     "dt = t_c(N K_n)/%.1f; feature skin %.3g mm, Verlet skin %.3g mm\n",
+                     sc.dt_multiplicity, sc.t_c / std::sqrt(sc.dt_multiplicity) / sc.contact.dt,
+                     1000 * sc.feature_skin, 1000 * sc.skin);
     if (!quiet)
         std::fprintf(stderr,
                      "pilelab: %zu grains (+%zu fixed), H_i = %.1f mm, phi_i = %.3f; K_n = %.4g "
@@ -378,24 +413,32 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
     auto* demo = app.add_subcommand(
         "demo",
         "Run the built-in example: about 3,000 spheres, alpha = 2, rough base (under 2 minutes\n"
-        "on 2 cores). --print-config shows its configuration, a starting point for your own.");
+        "on 2 cores); --shape voronoi: about 330 Voronoi sphero-polyhedra. --print-config shows\n"
+        "its configuration, a starting point for your own.");
     struct DemoOpts {
         std::string out = "demo.h5";
+        std::string shape = "sphere";
         std::vector<std::string> sets;
         bool print = false, quiet = false;
     };
     auto dopt = std::make_shared<DemoOpts>();
     demo->add_option("-o,--output", dopt->out, "run file to write")->capture_default_str();
     demo->add_option("--set", dopt->sets, "override a key of the demo configuration")->take_all();
+    demo->add_option("--shape", dopt->shape,
+                     "sphere (about 3,000 spheres, rough base) or voronoi (about 330 Voronoi "
+                     "sphero-polyhedra, a 1:1 mixture, flat base)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"sphere", "voronoi"}));
     demo->add_flag("--print-config", dopt->print, "print the demo configuration and exit");
     demo->add_flag("-q,--quiet", dopt->quiet, "no progress output");
     demo->callback([&g, dopt] {
         apply_threads(g);
+        const char* text = dopt->shape == "voronoi" ? demo_voronoi_config : demo_config;
         if (dopt->print) {
-            std::cout << demo_config;
+            std::cout << text;
             return;
         }
-        const Config cfg = load_config_text(demo_config, "demo", dopt->sets);
+        const Config cfg = load_config_text(text, "demo", dopt->sets);
         g.exit_code = simulate(cfg, dopt->out, g, dopt->quiet);
     });
 

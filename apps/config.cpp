@@ -283,6 +283,10 @@ sim::Settings settings_from_toml(const toml::table& t, const std::string& origin
 
     Section b(subtable(t, "base", origin), "base.", origin);
     b.choice("kind", s.base.kind, {{"rough", BaseKind::rough}, {"flat", BaseKind::flat}});
+    // [poly] Voronoi grains always stand on the flat base plane (physics.md 2.4)
+    if (s.grains.shape == GrainShape::voronoi && b.has("kind") && s.base.kind != BaseKind::flat)
+        throw ConfigError(origin + ": base.kind: Voronoi grains (grains.shape = \"voronoi\") "
+                                   "run on the flat base plane; use \"flat\" or leave it out");
     b.number("coverage", s.base.coverage);
     b.number("half_width_m", s.base.half_width_m, true);
     b.finish();
@@ -298,6 +302,7 @@ sim::Settings settings_from_toml(const toml::table& t, const std::string& origin
     ti.boolean("stop_when_halted", s.time.stop_when_halted);
     ti.number("halt_ke_fraction", s.time.halt_ke_fraction);
     ti.number("halt_extra_s", s.time.halt_extra_s);
+    ti.number("dt_multiplicity", s.time.dt_multiplicity, true); // [poly]
     ti.finish();
 
     Section o(subtable(t, "output", origin), "output.", origin);
@@ -309,10 +314,28 @@ sim::Settings settings_from_toml(const toml::table& t, const std::string& origin
     Section nb(subtable(t, "neighbor", origin), "neighbor.", origin);
     nb.number("skin_over_d", s.neighbor.skin_over_d);
     nb.integer("sort_every", s.neighbor.sort_every);
+    nb.number("feature_skin_over_d", s.neighbor.feature_skin_over_d); // [poly]
+    nb.number("refresh_fraction", s.neighbor.refresh_fraction);
     nb.finish();
 
+    // [poly] the Voronoi column builder (sim/poly/README.md)
+    Section vo(subtable(t, "voronoi", origin), "voronoi.", origin);
+    vo.number("jitter_q", s.voronoi.jitter_q);
+    vo.choice("removal", s.voronoi.removal,
+              {{"target_volume", VoronoiRemoval::target_volume},
+               {"bernoulli", VoronoiRemoval::bernoulli}});
+    vo.choice("carve", s.voronoi.carve,
+              {{"auto", VoronoiCarve::automatic},
+               {"centroid", VoronoiCarve::centroid},
+               {"inside", VoronoiCarve::inside}});
+    vo.choice("mass_model", s.voronoi.mass_model,
+              {{"exact", VoronoiMass::exact}, {"cell", VoronoiMass::cell}});
+    vo.finish();
+    if (subtable(t, "voronoi", origin) && s.grains.shape != GrainShape::voronoi)
+        throw ConfigError(origin + ": [voronoi] applies to grains.shape = \"voronoi\" only");
+
     top.finish({"grains", "species", "friction", "contact", "column", "base", "tube", "time",
-                "output", "neighbor"});
+                "output", "neighbor", "voronoi"});
     try {
         s.validate();
     } catch (const SettingsError& e) {
@@ -432,6 +455,49 @@ kind = "rough"
 
 [time]
 t_end_s = 1.0             # at most; the run stops once the flow has halted
+
+[output]
+snapshot_interval_s = 0.01
+)";
+
+// [poly]
+const char* const demo_voronoi_config =
+    R"(# pilelab demo (Voronoi): a column of about 330 sphero-polyhedral grains cut from a Voronoi
+# tessellation (5 cells per cm, the paper's grain size), a 1:1 bi-frictional mixture,
+# alpha = H_i / R_i = 2, released at once on the flat base (Man et al.'s set-up, smaller).
+seed = 1
+
+[grains]
+shape = "voronoi"
+diameter_m = 0.002          # cell size d: 1 / (5 cells per cm)
+sphero_radius_over_d = 0.05 # rounding radius R_s = 0.1 mm
+
+[[species]]
+name = "glass"
+number_fraction = 0.5
+density_kg_m3 = 2678.0
+mu = 0.3                    # mu_11
+mu_base = 0.4               # mu_w
+
+[[species]]
+name = "sand"
+number_fraction = 0.5
+density_kg_m3 = 2664.0
+mu = 0.6                    # mu_22 (mu_12 = harmonic mean = 0.4)
+mu_base = 0.4
+
+[contact]
+kn_N_m = "auto"             # per feature spring: 2500 rho g H_i d
+restitution = 0.1
+
+[column]
+radius_m = 0.008            # R_i
+aspect_ratio = 2.0          # H_i = 2 R_i
+packing = "voronoi"
+solid_fraction = 0.8        # dense: 20 % of the cells removed
+
+[time]
+t_end_s = 1.0               # at most; the run stops once the flow has halted
 
 [output]
 snapshot_interval_s = 0.01

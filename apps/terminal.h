@@ -21,6 +21,7 @@ public:
     /// Ends the current terminal line.
     void done();
     bool terminal() const { return tty_; }
+    bool quiet() const { return quiet_; }
 
 private:
     void emit(const std::string& line, bool force_plain);

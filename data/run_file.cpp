@@ -9,6 +9,9 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "sim/poly/polyhedron.h"
+#include "sim/poly_engine.h"
+
 namespace pilelab::data {
 namespace fs = std::filesystem;
 using sim::Quat;
@@ -67,6 +70,84 @@ void atomic_rename(const std::string& from, const std::string& to) {
     fsync_path(fs::path(to).parent_path().empty() ? "." : fs::path(to).parent_path().string());
 }
 
+// [poly] The shape table of a polyhedral world (data/README layout in run_file.h). The first six
+// datasets are what renderers need; the last four make the table exact for resumes.
+void write_shapes(H5File& f, const sim::poly::ShapeTable& t) {
+    const std::string S = "/static/shapes/";
+    std::vector<std::uint32_t> voff{0}, foff{0}, fvoff{0}, fv;
+    std::vector<double> verts, rs, normals, planes, vol, inertia;
+    for (std::size_t k = 0; k < t.size(); ++k) {
+        const sim::poly::ShapeRecord& r = t[k];
+        for (std::size_t v = 0; v < r.nv; ++v)
+            for (int c = 0; c < 3; ++c) verts.push_back(t.vert[r.v0 + v][c]);
+        voff.push_back(voff.back() + r.nv);
+        for (std::size_t fc = 0; fc < r.nf; ++fc) {
+            const std::size_t g = r.f0 + fc;
+            for (std::size_t j = 0; j < t.face_nv[g]; ++j) fv.push_back(t.loop[t.face_loop[g] + j]);
+            fvoff.push_back(static_cast<std::uint32_t>(fv.size()));
+            for (int c = 0; c < 3; ++c) normals.push_back(t.face_normal[g][c]);
+            planes.push_back(t.face_offset[g]);
+        }
+        foff.push_back(foff.back() + r.nf);
+        rs.push_back(r.sphero_radius);
+        vol.push_back(r.volume);
+        for (int c = 0; c < 3; ++c) inertia.push_back(r.inertia_per_density[c]);
+    }
+    f.write(S + "vertex_offset", voff);
+    f.write(S + "vertices_m", verts, {hs(voff.back()), 3});
+    f.write(S + "face_offset", foff);
+    f.write(S + "face_vertex_offset", fvoff);
+    f.write(S + "face_vertices", fv);
+    f.write(S + "sphero_radius_m", rs);
+    f.write(S + "face_normal", normals, {hs(foff.back()), 3});
+    f.write(S + "face_plane_offset_m", planes);
+    f.write(S + "volume_m3", vol);
+    f.write(S + "inertia_per_density_m5", inertia, {hs(t.size()), 3});
+    f.attr("/static/shapes", "frame",
+           std::string("body frame: centre of mass at the origin, "
+                       "principal axes; world = x + R(q) v"));
+}
+
+std::shared_ptr<const sim::poly::ShapeTable> read_shapes(const H5File& f) {
+    const std::string S = "/static/shapes/";
+    if (!f.exists("/static/shapes/vertex_offset")) return nullptr;
+    const auto voff = f.read<std::uint32_t>(S + "vertex_offset");
+    const auto verts = f.read<double>(S + "vertices_m");
+    const auto foff = f.read<std::uint32_t>(S + "face_offset");
+    const auto fvoff = f.read<std::uint32_t>(S + "face_vertex_offset");
+    const auto fv = f.read<std::uint32_t>(S + "face_vertices");
+    const auto rs = f.read<double>(S + "sphero_radius_m");
+    const auto normals = f.read<double>(S + "face_normal");
+    const auto planes = f.read<double>(S + "face_plane_offset_m");
+    const auto vol = f.read<double>(S + "volume_m3");
+    const auto inertia = f.read<double>(S + "inertia_per_density_m5");
+    const std::size_t ns = rs.size();
+    if (voff.size() != ns + 1 || foff.size() != ns + 1 || vol.size() != ns ||
+        inertia.size() != 3 * ns || fvoff.size() != foff.back() + 1 ||
+        normals.size() != 3 * foff.back() || planes.size() != foff.back() ||
+        verts.size() != 3 * std::size_t{voff.back()} || fv.size() != fvoff.back())
+        throw H5Error(f.path() + ": /static/shapes: inconsistent sizes");
+    auto t = std::make_shared<sim::poly::ShapeTable>();
+    for (std::size_t k = 0; k < ns; ++k) {
+        std::vector<Vec3> v;
+        for (std::uint32_t j = voff[k]; j < voff[k + 1]; ++j)
+            v.emplace_back(verts[3 * j], verts[3 * j + 1], verts[3 * j + 2]);
+        std::vector<std::vector<std::uint32_t>> loops;
+        std::vector<Vec3> n;
+        std::vector<double> h;
+        for (std::uint32_t fc = foff[k]; fc < foff[k + 1]; ++fc) {
+            loops.emplace_back(fv.begin() + fvoff[fc], fv.begin() + fvoff[fc + 1]);
+            n.emplace_back(normals[3 * fc], normals[3 * fc + 1], normals[3 * fc + 2]);
+            h.push_back(planes[fc]);
+        }
+        sim::poly::ConvexPolyhedron p = sim::poly::make_polyhedron(std::move(v), loops, &n);
+        p.normal = n; // exactly as stored (make_polyhedron renormalises them)
+        p.offset = h;
+        t->add_body(p, rs[k], vol[k], Vec3(inertia[3 * k], inertia[3 * k + 1], inertia[3 * k + 2]));
+    }
+    return t;
+}
+
 void write_header(H5File& f, const RunHeader& h, const sim::World& w0) {
     const sim::Scenario& sc = *h.scenario;
     f.attr("/", "format", std::string("pilelab-run"));
@@ -110,6 +191,11 @@ void write_header(H5File& f, const RunHeader& h, const sim::World& w0) {
     f.attr(S, "fill_inserted", static_cast<std::int64_t>(h.fill.inserted));
     f.attr(S, "fill_steps", static_cast<std::int64_t>(h.fill.steps));
     f.attr(S, "fill_sim_time_s", h.fill.sim_time);
+    if (!std::isnan(sc.grains.m_min)) f.attr(S, "m_min_kg", sc.grains.m_min); // [poly]
+    f.attr(S, "dt_multiplicity", sc.dt_multiplicity);
+    f.attr(S, "feature_skin_m", sc.feature_skin);
+    f.attr(S, "grain_shape", std::string(sim::to_string(sc.settings.grains.shape)));
+    if (const sim::PolyEngine* e = w0.poly()) write_shapes(f, e->shapes());
 
     // static data: mobile grains in id order, fixed grains in id order
     const sim::Particles& p = w0.particles();
@@ -174,8 +260,11 @@ void write_series(H5File& f, const std::vector<sim::Observation>& s) {
     const std::size_t n = s.size();
     const std::size_t np = n ? s[0].contact_fraction.size() : 0;
     std::vector<double> t, ke, ker, rf, r99, rc, h, mo, mwo, radii, cf;
-    std::vector<std::uint64_t> ncl, con;
+    std::vector<std::uint64_t> ncl, con, spr, mspr, mwspr;
     for (const auto& o : s) {
+        spr.push_back(o.springs);
+        mspr.push_back(o.max_springs);
+        mwspr.push_back(o.max_wall_springs);
         t.push_back(o.t);
         ke.push_back(o.ke_mean);
         ker.push_back(o.ke_rot_mean);
@@ -204,6 +293,9 @@ void write_series(H5File& f, const std::vector<sim::Observation>& s) {
     f.write(T + "n_cluster", ncl);
     f.write(T + "contacts", con);
     f.write(T + "contact_fraction", cf, {hs(n), hs(np)});
+    f.write(T + "springs", spr); // [poly] touching feature springs (0 for spheres)
+    f.write(T + "max_springs", mspr);
+    f.write(T + "max_wall_springs", mwspr);
 }
 
 std::vector<sim::Observation> read_series(const H5File& f, std::size_t n) {
@@ -224,6 +316,12 @@ std::vector<sim::Observation> read_series(const H5File& f, std::size_t n) {
     std::vector<hsize_t> cd;
     auto cf = f.read<double>(T + "contact_fraction", &cd);
     const std::size_t np = cd.size() == 2 ? cd[1] : 0;
+    std::vector<std::uint64_t> spr(t.size(), 0), mspr(t.size(), 0), mwspr(t.size(), 0);
+    if (f.exists(T + "springs")) { // [poly]
+        spr = f.read<std::uint64_t>(T + "springs");
+        mspr = f.read<std::uint64_t>(T + "max_springs");
+        mwspr = f.read<std::uint64_t>(T + "max_wall_springs");
+    }
     std::vector<sim::Observation> s(n);
     for (std::size_t k = 0; k < n; ++k) {
         auto& o = s[k];
@@ -239,6 +337,9 @@ std::vector<sim::Observation> read_series(const H5File& f, std::size_t n) {
         o.max_wall_overlap = mwo[k];
         o.n_cluster = static_cast<std::uint32_t>(ncl[k]);
         o.contacts = con[k];
+        o.springs = spr[k];
+        o.max_springs = static_cast<std::uint32_t>(mspr[k]);
+        o.max_wall_springs = static_cast<std::uint32_t>(mwspr[k]);
         o.contact_fraction.assign(cf.begin() + static_cast<std::ptrdiff_t>(np * k),
                                   cf.begin() + static_cast<std::ptrdiff_t>(np * (k + 1)));
     }
@@ -262,6 +363,10 @@ void write_state(H5File& f, const sim::RunState& st) {
     f.attr(C, "stats_max_overlap_m", w.stats.max_overlap);
     f.attr(C, "stats_max_wall_overlap_m", w.stats.max_wall_overlap);
     f.attr(C, "stats_non_finite", static_cast<std::int64_t>(w.stats.non_finite));
+    f.attr(C, "stats_max_springs", static_cast<std::int64_t>(w.stats.max_springs));
+    f.attr(C, "stats_max_wall_springs", static_cast<std::int64_t>(w.stats.max_wall_springs));
+    f.attr(C, "max_springs", static_cast<std::int64_t>(st.max_springs));
+    f.attr(C, "max_wall_springs", static_cast<std::int64_t>(st.max_wall_springs));
     f.attr(C, "e_max_J", st.e_max);
     f.attr(C, "t_max_s", st.t_max);
     f.attr(C, "t_f_s", st.t_f);
@@ -309,6 +414,41 @@ void write_state(H5File& f, const sim::RunState& st) {
     f.write(C + "/pair_ids", ids, {hs(w.pairs.size()), 2});
     f.write(C + "/pair_xi_m", flat(xi), {hs(w.pairs.size()), 3});
     f.write(C + "/pair_mr_Nm", flat(mr), {hs(w.pairs.size()), 3});
+    if (w.shapes) { // [poly] feature springs by (ids, feature_key), vertex springs on walls
+        const auto& pp = w.poly.pairs;
+        std::vector<std::uint32_t> pid, key;
+        std::vector<Vec3> pxi;
+        std::vector<double> pfn2;
+        for (const auto& e : pp) {
+            pid.push_back(e.id_a);
+            pid.push_back(e.id_b);
+            key.push_back(e.key);
+            pxi.push_back(e.xi);
+            pfn2.push_back(e.fn);
+        }
+        f.write(C + "/poly_pair_ids", pid, {hs(pp.size()), 2});
+        f.write(C + "/poly_pair_key", key);
+        f.write(C + "/poly_pair_xi_m", flat(pxi), {hs(pp.size()), 3});
+        f.write(C + "/poly_pair_fn_N", pfn2);
+        const auto& pw = w.poly.walls;
+        std::vector<std::uint32_t> wid, wvx;
+        std::vector<std::uint8_t> wkind;
+        std::vector<Vec3> wxi;
+        std::vector<double> wfn;
+        for (const auto& e : pw) {
+            wid.push_back(e.id);
+            wkind.push_back(e.wall);
+            wvx.push_back(e.vertex);
+            wxi.push_back(e.xi);
+            wfn.push_back(e.fn);
+        }
+        f.write(C + "/poly_wall_id", wid);
+        f.write(C + "/poly_wall_kind", wkind);
+        f.write(C + "/poly_wall_vertex", wvx);
+        f.write(C + "/poly_wall_xi_m", flat(wxi), {hs(pw.size()), 3});
+        f.write(C + "/poly_wall_fn_N", wfn);
+        f.attr(C, "feature_skin_m", w.feature_skin);
+    }
     write_series(f, st.series);
 }
 
@@ -330,6 +470,13 @@ sim::RunState read_state(const H5File& f) {
     w.stats.max_overlap = f.attr_double(C, "stats_max_overlap_m");
     w.stats.max_wall_overlap = f.attr_double(C, "stats_max_wall_overlap_m");
     w.stats.non_finite = static_cast<std::uint64_t>(f.attr_int(C, "stats_non_finite"));
+    if (f.has_attr(C, "stats_max_springs")) { // [poly]
+        w.stats.max_springs = static_cast<std::uint32_t>(f.attr_int(C, "stats_max_springs"));
+        w.stats.max_wall_springs =
+            static_cast<std::uint32_t>(f.attr_int(C, "stats_max_wall_springs"));
+        st.max_springs = static_cast<std::uint32_t>(f.attr_int(C, "max_springs"));
+        st.max_wall_springs = static_cast<std::uint32_t>(f.attr_int(C, "max_wall_springs"));
+    }
     st.e_max = f.attr_double(C, "e_max_J");
     st.t_max = f.attr_double(C, "t_max_s");
     st.t_f = f.attr_double(C, "t_f_s");
@@ -369,6 +516,28 @@ sim::RunState read_state(const H5File& f) {
     w.pairs.resize(xi.size());
     for (std::size_t k = 0; k < xi.size(); ++k)
         w.pairs[k] = {ids[2 * k], ids[2 * k + 1], xi[k], mr[k], pfn[k]};
+    w.shapes = read_shapes(f); // [poly]
+    if (w.shapes) {
+        if (!f.exists(C + "/poly_pair_key"))
+            throw H5Error(f.path() + ": the checkpoint of a polyhedra run has no poly history");
+        const auto pid = f.read<std::uint32_t>(C + "/poly_pair_ids");
+        const auto key = f.read<std::uint32_t>(C + "/poly_pair_key");
+        const auto pxi = vec3s(f.read<double>(C + "/poly_pair_xi_m"));
+        const auto pfn2 = f.read<double>(C + "/poly_pair_fn_N");
+        w.poly.pairs.resize(key.size());
+        for (std::size_t k = 0; k < key.size(); ++k)
+            w.poly.pairs[k] = {pid[2 * k], pid[2 * k + 1], key[k], pxi[k], pfn2[k]};
+        const auto wid = f.read<std::uint32_t>(C + "/poly_wall_id");
+        const auto wkind = f.read<std::uint8_t>(C + "/poly_wall_kind");
+        const auto wvx = f.read<std::uint32_t>(C + "/poly_wall_vertex");
+        const auto wxi = vec3s(f.read<double>(C + "/poly_wall_xi_m"));
+        const auto wfn = f.read<double>(C + "/poly_wall_fn_N");
+        w.poly.walls.resize(wid.size());
+        for (std::size_t k = 0; k < wid.size(); ++k)
+            w.poly.walls[k] = {wid[k], wkind[k], static_cast<std::uint16_t>(wvx[k]), wxi[k],
+                               wfn[k]};
+        w.feature_skin = f.attr_double(C, "feature_skin_m");
+    }
     st.series = read_series(f, n_series);
     return st;
 }
@@ -545,6 +714,11 @@ void RunFileWriter::finish(const sim::RunResult& r) {
     f.attr(R, "neighbor_builds", static_cast<std::int64_t>(r.neighbor_builds));
     f.attr(R, "threads", static_cast<std::int64_t>(r.threads));
     f.attr(R, "radii_8", std::vector<double>(r.radii_8.begin(), r.radii_8.end()));
+    f.attr(R, "max_springs", static_cast<std::int64_t>(r.max_springs)); // [poly]
+    f.attr(R, "max_wall_springs", static_cast<std::int64_t>(r.max_wall_springs));
+    f.attr(R, "springs_per_contact", r.springs_per_contact);
+    f.attr(R, "t_c", r.t_c);
+    f.attr(R, "dt_over_tc_worst", r.dt_over_tc_worst);
     f.attr(R, "contact_fraction", r.contact_fraction);
     f.attr("/provenance", "finished_utc", utc_now());
     f.attr("/", "status", std::string("complete"));
@@ -623,6 +797,7 @@ sim::GrainStats RunFileReader::grain_stats() const {
     g.d_max = f_.attr_double("/scenario", "d_max_m");
     g.height = f_.attr_double("/scenario", "height_m");
     g.z_ref = f_.attr_double("/scenario", "z_ref_m");
+    if (f_.has_attr("/scenario", "m_min_kg")) g.m_min = f_.attr_double("/scenario", "m_min_kg");
     return g;
 }
 
@@ -645,6 +820,13 @@ std::vector<Quat> RunFileReader::snapshot_orientations(std::size_t k) const {
     if (k >= snapshot_count())
         throw H5Error(f_.path() + ": snapshot " + std::to_string(k) + " out of range");
     return quats(f_.read_rows<double>("/snapshots/orientation_wxyz", k, 1));
+}
+
+std::shared_ptr<const sim::poly::ShapeTable> RunFileReader::shapes() const {
+    return read_shapes(f_);
+}
+std::vector<std::int32_t> RunFileReader::grain_shapes() const {
+    return f_.read<std::int32_t>("/static/grains/shape");
 }
 
 std::vector<double> RunFileReader::grain_radii() const {

@@ -6,9 +6,29 @@
 //   <out>        appears only when the run has finished (the .part file renamed), with the
 //                final checkpoint, time series and results; <out-stem>.xdmf opens it in ParaView.
 // RunFileReader reads finished files (and .part / .ckpt files) for info, render and resume.
+//
+// [poly] Sphero-polyhedra runs also hold their shapes, for renderers (S shapes, V vertices,
+// F faces in all; body frame = centre of mass at the origin, principal axes; a grain's world
+// vertices are x + R(q) v with x, q from the snapshots):
+//   /static/shapes/vertex_offset       u32 [S+1]   shape s owns vertices [vo[s], vo[s+1])
+//   /static/shapes/vertices_m          f64 [V,3]   body-frame core vertices (m)
+//   /static/shapes/face_offset         u32 [S+1]   shape s owns faces [fo[s], fo[s+1])
+//   /static/shapes/face_vertex_offset  u32 [F+1]   face f's loop is face_vertices[fvo[f], fvo[f+1])
+//   /static/shapes/face_vertices       u32         vertex indices local to the shape, CCW seen
+//                                                  from outside
+//   /static/shapes/sphero_radius_m     f64 [S]     rounding radius R_s (m)
+//   /static/shapes/face_normal         f64 [F,3]   outward unit normals (exact cutting planes)
+//   /static/shapes/face_plane_offset_m f64 [F]     n . x on the face (m)
+//   /static/shapes/volume_m3           f64 [S]     grain volume (m^3)
+//   /static/shapes/inertia_per_density_m5 f64 [S,3] principal moments / density (m^5)
+//   /static/grains/shape               i32 [N]     shape index of each grain (-1 = sphere)
+// The checkpoint adds /checkpoint/poly_pair_{ids,key,xi_m,fn_N} (feature springs by stable ids
+// and poly::feature_key) and /checkpoint/poly_wall_{id,kind,vertex,xi_m,fn_N} (vertex springs;
+// kind 0 = base, 1 = tube); the time series add springs, max_springs, max_wall_springs.
 #pragma once
 
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -99,6 +119,10 @@ public:
     std::vector<sim::Vec3> snapshot_positions(std::size_t k) const;
     std::vector<sim::Quat> snapshot_orientations(std::size_t k) const;
     std::vector<double> grain_radii() const;
+    /// [poly] The shapes of a polyhedra run (null for spheres): /static/shapes (layout above).
+    std::shared_ptr<const sim::poly::ShapeTable> shapes() const;
+    /// Shape index of each mobile grain (-1 = sphere), id order.
+    std::vector<std::int32_t> grain_shapes() const;
     std::vector<std::uint8_t> grain_species() const;
     std::vector<sim::Vec3> fixed_positions() const;
     std::vector<double> fixed_radii() const;

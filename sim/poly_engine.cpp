@@ -138,8 +138,8 @@ void PolyEngine::kick_drift(World& w) {
         free_rotation(dt, I, L, p.q[i]);
         p.w[i] = world_velocity(p.q[i], I, L);
         smax = std::max(smax, p.v[i].norm() + p.w[i].norm() * p.r[i]);
-        if (!S_.empty()) // path-length bound of the culling (|dx| + 2 r sin(dtheta/2))
-            S_[i] += dt * p.v[i].norm() + 2.0 * p.r[i] * (q0.conjugate() * p.q[i]).vec().norm();
+        if (!R_.empty()) // rotation chord path of the culling, 2 r sin(dtheta/2) per step
+            R_[i] += 2.0 * p.r[i] * (q0.conjugate() * p.q[i]).vec().norm();
         if (have_ref) {
             const double D = pose_displacement_bound(p.x[i], p.q[i], xr_[i], qr_[i], p.r[i]);
             dcur_[i] = D;
@@ -210,6 +210,9 @@ void PolyEngine::save_old_lists(const World& w) {
     ofbeg_.swap(fbeg_);
     okey_.swap(fkey_);
     onext_.swap(fnext_);
+    opA_.swap(pA_);
+    opd0_.swap(pd0_);
+    opr0_.swap(pr0_);
     oxi_.swap(fxi_);
     ofn_.swap(ffn_);
     oact_.swap(fact_);
@@ -279,8 +282,8 @@ void PolyEngine::rebuild(World& w, bool all) {
             refreshed += fresh ? 1 : 0;
         }
         ids_.assign(n, 0.0);
-        if (S_.size() == n)
-            for (std::size_t i = 0; i < n; ++i) ids_[p.id[i]] = S_[i];
+        if (R_.size() == n)
+            for (std::size_t i = 0; i < n; ++i) ids_[p.id[i]] = R_[i];
         cnt_.refreshed_grains += refreshed;
         save_old_lists(w);
     }
@@ -301,7 +304,7 @@ void PolyEngine::rebuild(World& w, bool all) {
     xr_.resize(n);
     qr_.resize(n);
     dcur_.resize(n);
-    S_.assign(n, 0.0); // thresholds are made relative to now below
+    R_.assign(n, 0.0); // thresholds are made relative to now below
     for (std::size_t i = 0; i < n; ++i) {
         xr_[i] = idx_[p.id[i]];
         qr_[i] = idq_[p.id[i]];
@@ -394,6 +397,9 @@ void PolyEngine::build_lists(World& w, bool all) {
     pact_.assign(np, 0);
     ptouch_.assign(np, 0);
     pnext_.assign(np, inf);
+    pA_.assign(np, 0.0);
+    pd0_.resize(np);
+    pr0_.assign(np, 0.0);
     std::uint32_t longest = 0;
 #pragma omp parallel for schedule(dynamic, 256) reduction(max : longest) if (nn > par_pairs)
     for (std::ptrdiff_t kk = 0; kk < nn; ++kk) {
@@ -401,15 +407,20 @@ void PolyEngine::build_lists(World& w, bool all) {
         const std::uint32_t f0 = fbeg_[k], f1 = fbeg_[k + 1];
         longest = std::max(longest, f1 - f0);
         const std::int64_t old = old_of_new_[k];
+        const Vec3 dnow = p.x[nl.first[k]] - p.x[nl.second[k]];
+        pd0_[k] = dnow; // the pair's culling reference: now, with A = 0 and R = 0
         std::uint8_t any = 0;
         double ps = inf;
         if (src_[k] < 0) { // kept: copy the list with its history
-            const std::uint32_t o0 = ofbeg_[static_cast<std::size_t>(old)];
-            const double s_ab = ids_[p.id[nl.first[k]]] + ids_[p.id[nl.second[k]]];
+            const auto ok = static_cast<std::size_t>(old);
+            const std::uint32_t o0 = ofbeg_[ok];
+            // relative path of the pair up to now: at its last visit, plus the motion since
+            const double a_now = opA_[ok] + (dnow - opd0_[ok]).norm() +
+                                 (ids_[p.id[nl.first[k]]] + ids_[p.id[nl.second[k]]] - opr0_[ok]);
             for (std::uint32_t f = f0; f < f1; ++f) {
                 const std::uint32_t o = o0 + (f - f0);
                 fkey_[f] = okey_[o];
-                fnext_[f] = onext_[o] - s_ab; // relative to S = 0 from now
+                fnext_[f] = onext_[o] - a_now; // a gap bound now (A = 0 from here)
                 ps = std::min(ps, fnext_[f]);
                 fxi_[f] = oxi_[o];
                 ffn_[f] = ofn_[o];
@@ -489,7 +500,7 @@ void PolyEngine::restore(World& w, const PolyHistory& h) {
     xr_.assign(p.x.begin(), p.x.end());
     qr_.assign(p.q.begin(), p.q.end());
     dcur_.assign(n, 0.0);
-    S_.assign(n, 0.0);
+    R_.assign(n, 0.0);
     ids_.assign(n, 0.0);
     build_lists(w, true);
     // every spring with history must be listed (it touched at the checkpoint)
@@ -601,15 +612,19 @@ void PolyEngine::narrow_impl(World& w) {
                     }
                 pact_[k] = 0;
             };
-            // gaps now >= (gap + S_A + S_B at the last check) - S_A - S_B: pairs that cannot
-            // reach the window are skipped unevaluated
-            const double s_ab = S_[a] + S_[b];
+            // relative path of the pair: A at its last visit + |d - d0| + rotation chords since;
+            // gaps now >= (gap + A at the last check) - A: pairs that cannot reach the window
+            // are skipped unevaluated
+            const Vec3 d = p.x[a] - p.x[b];
+            const double s_ab = pA_[k] + (d - pd0_[k]).norm() + (R_[a] + R_[b] - pr0_[k]);
             const double skip = s_ab + margin + slack_eps;
             if (pnext_[k] > skip) {
                 clear_all();
                 continue;
             }
-            const Vec3 d = p.x[a] - p.x[b];
+            pA_[k] = s_ab; // visited: the reference moves to now
+            pd0_[k] = d;
+            pr0_[k] = R_[a] + R_[b];
             const double reach = p.r[a] + p.r[b] + margin;
             if (d.squaredNorm() >= reach * reach) { // bounding spheres apart
                 clear_all();
@@ -878,9 +893,9 @@ bool PolyEngine::pair_within(const World& w, std::size_t k, double gap) const {
     if (d.squaredNorm() >= reach * reach) return false;
     const GrainView va = wf_.view(a), vb = wf_.view(b);
     // unlisted feature pairs had gaps >= s_f at the reference poses (now >= s_f - D_A - D_B),
-    // listed ones have gaps >= their threshold - S_A - S_B
+    // listed ones have gaps >= their threshold - A_k(now)
     const double dab = dcur_[a] + dcur_[b] + slack_eps;
-    const double sab = S_[a] + S_[b] + slack_eps;
+    const double sab = pA_[k] + (d - pd0_[k]).norm() + (R_[a] + R_[b] - pr0_[k]) + slack_eps;
     const double sf = prm_.feature_skin;
     if (pnext_[k] - sab > gap && sf - dab > gap) return false;
     if (sf - dab > gap) { // only listed pairs can be this close

@@ -27,14 +27,16 @@
 // the other pairs keep their lists. Which lists exist never changes a force: a step's result is
 // the same whatever the skins and the refresh rule, bitwise.
 //
-// Culling. Each grain accumulates S_i, the sum over steps of its displacement bound (|dx| +
-// 2 r sin(dtheta/2)) since the last rebuild. Each listed feature pair keeps g_f + S_A + S_B
-// from its last evaluation, g_f a lower bound of its surface gap then (the gap, or the bound
-// of eval_feature_pair's early rejection). Its gap now is at least that minus S_A + S_B, so
-// while it exceeds the window margin m (+1e-12 m for rounding) the pair cannot touch and is
-// skipped without a distance evaluation: exactly what the evaluation would have decided. A
-// feature pair at gap g is therefore evaluated about once per g / (relative speed dt) steps,
-// and a whole grain pair is skipped on the minimum over its list.
+// Culling. Any point of A moves relative to any point of B by at most |d(t) - d(t0)| +
+// chord_A + chord_B (d = x_A - x_B; chord = 2 r sin(dtheta/2) summed over steps, R_i). Each
+// grain pair accumulates A_k, this relative path since the last rebuild, updated whenever the
+// pair is visited; each listed feature pair keeps g_f + A_k from its last evaluation, g_f a
+// lower bound of its surface gap then (the gap, or the bound of eval_feature_pair's early
+// rejection). Its gap now is at least that minus A_k(now), so while it exceeds the window
+// margin m (+1e-12 m for rounding) the feature pair cannot touch and is skipped without a
+// distance evaluation: exactly what the evaluation would have decided. A feature pair at gap g
+// is evaluated about once per g / (relative speed dt) steps (grains flowing together hardly
+// count), and a grain pair is skipped on the minimum over its list.
 #pragma once
 
 #include <cstdint>
@@ -174,17 +176,20 @@ private:
     std::vector<Vec3> xr_;
     std::vector<Quat> qr_;
     std::vector<double> dcur_; ///< D_i now (storage order) (m)
-    std::vector<double> S_;    ///< path-length bound since the last rebuild (storage order) (m)
+    std::vector<double> R_;    ///< rotation chord path since the last rebuild (storage order) (m)
 
     // per neighbour-list pair k
     std::vector<std::uint32_t> fbeg_;   ///< feature list of pair k: [fbeg_[k], fbeg_[k+1])
     std::vector<Vec3> pf_, ta_, tb_;    ///< force on first, torque on first / second (N, N m)
     std::vector<std::uint8_t> pact_;    ///< 1 = a spring of the pair exerted a force
     std::vector<std::uint16_t> ptouch_; ///< touching springs (delta > 0)
+    std::vector<double> pnext_;         ///< lower bound of min_f (gap_f + A_k) (m)
+    std::vector<double> pA_;            ///< A_k: relative path at the last visit (m)
+    std::vector<Vec3> pd0_;             ///< x_A - x_B at the last visit (m)
+    std::vector<double> pr0_;           ///< R_A + R_B at the last visit (m)
     // per listed feature pair
-    std::vector<double> pnext_;       ///< lower bound of min_f (gap_f + S_A + S_B) (m)
     std::vector<std::uint32_t> fkey_; ///< poly::feature_key
-    std::vector<double> fnext_;       ///< gap lower bound + S_A + S_B at the last check (m)
+    std::vector<double> fnext_;       ///< gap lower bound + A_k at the last check (m)
     std::vector<Vec3> fxi_;           ///< tangential history (m)
     std::vector<double> ffn_;         ///< normal force of the last step (N)
     std::vector<std::uint8_t> fact_;  ///< 1 = exerted a force at the last step (history)
@@ -204,7 +209,9 @@ private:
     std::vector<std::uint8_t> idr_; ///< refreshed, by id
     std::vector<std::uint32_t> orow_b_, orow_e_, osecond_, ofbeg_, okey_;
     std::vector<double> onext_;
-    std::vector<double> ids_; ///< S_i at the rebuild, by id
+    std::vector<double> ids_; ///< R_i at the rebuild, by id
+    std::vector<double> opA_, opr0_;
+    std::vector<Vec3> opd0_;
     std::vector<Vec3> oxi_;
     std::vector<double> ofn_;
     std::vector<std::uint8_t> oact_;

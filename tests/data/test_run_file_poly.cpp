@@ -1,0 +1,186 @@
+// SPDX-License-Identifier: MIT
+// Run files of sphero-polyhedra: the shapes in the layout renderers read (and exact enough to
+// continue a run), and a Voronoi run interrupted and resumed from its checkpoint ends bitwise
+// equal to an uninterrupted one (the feature-spring and vertex-spring history travel through
+// the file).
+#include <filesystem>
+
+#include <catch2/catch.hpp>
+
+#include "data/h5.h"
+#include "data/run_file.h"
+#include "sim/poly_engine.h"
+
+using namespace pilelab;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string tmp(const std::string& name) {
+    fs::create_directories(PILELAB_TEST_TMP);
+    const std::string p = std::string(PILELAB_TEST_TMP) + "/" + name;
+    for (const auto& q : {p, p + ".part", p + ".ckpt"}) fs::remove(q);
+    return p;
+}
+
+sim::Settings voronoi_settings() {
+    sim::Settings s;
+    s.grains.shape = sim::GrainShape::voronoi;
+    s.column.packing = sim::PackingSource::voronoi;
+    s.column.radius_m = 0.005;
+    s.column.height_m = 0.008;
+    s.grains.species = {{"glass", 0.5, 2678, 0.3, 0.4}, {"sand", 0.5, 2664, 0.6, 0.4}};
+    s.time.t_end_s = 0.03;
+    s.time.stop_when_halted = false;
+    s.output.snapshot_interval_s = 0.01;
+    s.seed = 23;
+    return s;
+}
+
+data::RunHeader header(const sim::Scenario& sc) {
+    data::RunHeader h;
+    h.input.config_toml = "seed = 23\n";
+    h.provenance.version = "test";
+    h.provenance.git_revision = "test";
+    h.provenance.seed = 23;
+    h.scenario = &sc;
+    h.packing_source = "voronoi";
+    return h;
+}
+
+sim::RunStatus run(sim::VoronoiColumn& c, const std::string& out, std::uint64_t stop_after,
+                   sim::RunResult* r) {
+    data::RunFileWriter writer(out, header(c.sc), c.world);
+    sim::RunState st = sim::begin_run(c.world, c.sc);
+    sim::RunControl ctl;
+    std::uint64_t polls = 0;
+    ctl.stop_requested = [&] { return stop_after > 0 && ++polls > stop_after; };
+    return sim::run_collapse(c.world, c.sc, st, ctl, writer, r);
+}
+
+sim::VoronoiColumn prepared() {
+    sim::VoronoiColumn c = sim::build_voronoi_column_world(voronoi_settings());
+    sim::release_tube(c.world, c.sc);
+    return c;
+}
+
+} // namespace
+
+TEST_CASE("a Voronoi run file holds the shapes as renderers read them", "[data][poly]") {
+    sim::VoronoiColumn c = prepared();
+    c.sc.settings.time.t_end_s = 0.002;
+    const std::string out = tmp("voronoi_shapes.h5");
+    sim::RunResult r;
+    REQUIRE(run(c, out, 0, &r) == sim::RunStatus::finished);
+    data::RunFileReader rd(out);
+    data::H5File& f = rd.file();
+    const sim::poly::ShapeTable& t = c.world.poly()->shapes();
+    const auto voff = f.read<std::uint32_t>("/static/shapes/vertex_offset");
+    std::vector<hsize_t> vd;
+    const auto verts = f.read<double>("/static/shapes/vertices_m", &vd);
+    const auto foff = f.read<std::uint32_t>("/static/shapes/face_offset");
+    const auto fvoff = f.read<std::uint32_t>("/static/shapes/face_vertex_offset");
+    const auto fv = f.read<std::uint32_t>("/static/shapes/face_vertices");
+    const auto rs = f.read<double>("/static/shapes/sphero_radius_m");
+    REQUIRE(voff.size() == t.size() + 1);
+    REQUIRE(foff.size() == t.size() + 1);
+    REQUIRE(vd == std::vector<hsize_t>{voff.back(), 3});
+    REQUIRE(fvoff.size() == foff.back() + 1);
+    REQUIRE(rs.size() == t.size());
+    // every face: local indices, CCW seen from outside (Newell normal along the outward side)
+    std::size_t bad = 0;
+    for (std::size_t s = 0; s < t.size(); ++s) {
+        CHECK(rs[s] == t[s].sphero_radius);
+        sim::Vec3 centre = sim::Vec3::Zero();
+        for (std::uint32_t v = voff[s]; v < voff[s + 1]; ++v)
+            centre += sim::Vec3(verts[3 * v], verts[3 * v + 1], verts[3 * v + 2]);
+        centre /= static_cast<double>(voff[s + 1] - voff[s]);
+        for (std::uint32_t fc = foff[s]; fc < foff[s + 1]; ++fc) {
+            sim::Vec3 n = sim::Vec3::Zero(), c0 = sim::Vec3::Zero();
+            const std::uint32_t m = fvoff[fc + 1] - fvoff[fc];
+            for (std::uint32_t j = 0; j < m; ++j) {
+                const std::uint32_t a = fv[fvoff[fc] + j], b = fv[fvoff[fc] + (j + 1) % m];
+                if (a >= voff[s + 1] - voff[s]) ++bad;
+                const sim::Vec3 pa(verts[3 * (voff[s] + a)], verts[3 * (voff[s] + a) + 1],
+                                   verts[3 * (voff[s] + a) + 2]);
+                const sim::Vec3 pb(verts[3 * (voff[s] + b)], verts[3 * (voff[s] + b) + 1],
+                                   verts[3 * (voff[s] + b) + 2]);
+                n += pa.cross(pb);
+                c0 += pa;
+            }
+            if (n.dot(c0 / m - centre) <= 0) ++bad;
+        }
+    }
+    CHECK(bad == 0);
+    // shapes of the grains, and centres near the origin of their body frames
+    const auto gs = rd.grain_shapes();
+    REQUIRE(gs.size() == c.world.particles().n_mobile);
+    for (std::int32_t s : gs) CHECK((s >= 0 && static_cast<std::size_t>(s) < t.size()));
+    // the table read back is the one that ran, bitwise
+    const auto back = rd.shapes();
+    REQUIRE(back);
+    REQUIRE(back->size() == t.size());
+    CHECK(back->vert == t.vert);
+    CHECK(back->edge_vert == t.edge_vert);
+    CHECK(back->edge_face == t.edge_face);
+    CHECK(back->edge_half == t.edge_half);
+    CHECK(back->loop == t.loop);
+    CHECK(back->face_normal == t.face_normal);
+    CHECK(back->face_offset == t.face_offset);
+    CHECK(back->face_centre == t.face_centre);
+    CHECK(back->face_radius == t.face_radius);
+    bool records = true;
+    for (std::size_t s = 0; s < t.size(); ++s)
+        records = records && (*back)[s].bound_radius == t[s].bound_radius &&
+                  (*back)[s].volume == t[s].volume &&
+                  (*back)[s].inertia_per_density == t[s].inertia_per_density;
+    CHECK(records);
+    CHECK(rd.results().at("max_springs") == r.max_springs);
+}
+
+TEST_CASE("a resumed Voronoi run equals an uninterrupted one", "[data][poly][resume]") {
+    sim::VoronoiColumn a = prepared();
+    sim::RunResult ra;
+    REQUIRE(run(a, tmp("voronoi_full.h5"), 0, &ra) == sim::RunStatus::finished);
+    const sim::WorldState fa = sim::save_state(a.world);
+
+    sim::VoronoiColumn b = prepared();
+    const std::string out = tmp("voronoi_stopped.h5");
+    sim::RunResult unused;
+    REQUIRE(run(b, out, 2777, &unused) == sim::RunStatus::interrupted);
+    REQUIRE(fs::exists(out + ".ckpt"));
+    sim::RunState st;
+    std::string warning;
+    data::RunFileWriter writer = data::RunFileWriter::resume(out, st, &warning);
+    CHECK(warning.empty());
+    REQUIRE(st.world.shapes);
+    CHECK(st.world.poly.pairs.size() > 0); // feature springs in the checkpoint
+    CHECK(st.world.poly.walls.size() > 0); // vertex springs on the base
+    // the scenario is resolved again from the file, as `pilelab simulate --resume` does
+    const sim::Scenario sc =
+        sim::resolve_scenario(b.sc.settings, data::RunFileReader(out + ".ckpt").grain_stats());
+    CHECK(sc.contact.dt == b.sc.contact.dt);
+    CHECK(sc.contact.kn == b.sc.contact.kn);
+    sim::World w = sim::restore_world(st.world, sc);
+    sim::RunResult rb;
+    REQUIRE(sim::run_collapse(w, sc, st, {}, writer, &rb) == sim::RunStatus::finished);
+    CHECK(ra.R_inf == rb.R_inf);
+    CHECK(ra.radii_8 == rb.radii_8);
+    CHECK(ra.R99 == rb.R99);
+    CHECK(ra.H_inf == rb.H_inf);
+    CHECK(ra.E_max == rb.E_max);
+    CHECK(ra.steps == rb.steps);
+    CHECK(ra.max_overlap_over_d == rb.max_overlap_over_d);
+    CHECK(ra.max_springs == rb.max_springs);
+    CHECK(ra.contact_fraction == rb.contact_fraction);
+    const sim::WorldState fb = sim::save_state(w);
+    REQUIRE(fa.x.size() == fb.x.size());
+    bool same = true;
+    for (std::size_t i = 0; i < fa.x.size(); ++i)
+        same = same && fa.x[i] == fb.x[i] && fa.q[i].coeffs() == fb.q[i].coeffs() &&
+               fa.w[i] == fb.w[i] && fa.v[i] == fb.v[i];
+    CHECK(same);
+    CHECK(fa.poly.pairs.size() == fb.poly.pairs.size());
+    CHECK(data::RunFileReader(out).snapshot_count() ==
+          data::RunFileReader(std::string(PILELAB_TEST_TMP) + "/voronoi_full.h5").snapshot_count());
+}
