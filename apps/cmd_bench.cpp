@@ -14,14 +14,15 @@
 
 #include "apps/commands.h"
 #include "apps/config.h"
-#include "apps/json.h"
 #include "apps/terminal.h"
+#include "data/json.h"
 #include "data/lammps_dump.h"
 #include "data/packing_file.h"
 #include "sim/poly_engine.h"
 #include "sim/scenario.h"
 
 namespace pilelab::apps {
+using data::Json;
 namespace fs = std::filesystem;
 
 namespace {

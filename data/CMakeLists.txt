@@ -1,9 +1,11 @@
 # pilelab_data: HDF5 run files, packing import, experiment tables. Reads sim types.
 find_package(ZLIB REQUIRED)
 add_library(pilelab_data STATIC
+  experiment_table.cpp
   h5.cpp
   lammps_dump.cpp
   packing_file.cpp
+  result_file.cpp
   run_file.cpp
 )
 add_library(pilelab::data ALIAS pilelab_data)

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <omp.h>
 
+#include "sim/parallel.h"
 #include "sim/run.h"
 #include "sim/scenario.h"
 
@@ -24,6 +25,7 @@ struct Outcome {
 
 Outcome collapse(int threads, int sort_every) {
     omp_set_num_threads(threads);
+    sim::parallel_min_items() = 0; // the small column must run on the threads too
     sim::Settings s;
     s.column.radius_m = 0.005;
     s.column.height_m = 0.01;
@@ -39,6 +41,7 @@ Outcome collapse(int threads, int sort_every) {
     Keep k;
     sim::run_collapse(w, sc, st, {}, k, nullptr);
     omp_set_num_threads(2);
+    sim::parallel_min_items() = 2048;
     return {k.obs, sim::save_state(w)};
 }
 
@@ -61,4 +64,22 @@ TEST_CASE("a collapse is bitwise identical on 1 and 2 threads", "[sim][determini
         CHECK(a.state.w[i] == b.state.w[i]);
     }
     CHECK(a.obs.back().ke_mean > 0); // it moved
+}
+
+TEST_CASE("run_column runs a column from settings alone", "[sim][run]") {
+    sim::Settings s;
+    s.column.radius_m = 0.005;
+    s.column.height_m = 0.006;
+    s.base.half_width_m = 0.013;
+    s.time.t_end_s = 0.4;
+    s.seed = 2;
+    sim::RunStatus st = sim::RunStatus::interrupted;
+    const sim::RunResult r = sim::run_column(s, nullptr, {}, nullptr, &st);
+    CHECK(st == sim::RunStatus::finished);
+    CHECK(r.n_grains > 50);
+    CHECK(r.R_inf > s.column.radius_m);
+    CHECK(r.halted);
+    CHECK(r.H_inf < r.H_i);
+    s.column.packing = sim::PackingSource::file;
+    CHECK_THROWS_AS(sim::run_column(s), sim::SettingsError);
 }
