@@ -78,15 +78,27 @@ inline double damping_coefficient_restitution(double kn, double m_eff, double ze
 /// dashpot velocity estimated at t_{n+1} semi-implicitly. Mid-contact this is the usual force;
 /// binary impacts then give the configured e within 1 % at dt = t_c/20 (tests/sim/test_impacts).
 
+/// The factor 1 + c dt / 2m of dashpot_velocity (-), for callers that reuse it over the springs
+/// of one pair (the same bits as inside dashpot_velocity).
+inline double dashpot_denominator(double c_n, double m_eff, double dt) {
+    const double h = 0.5 * dt;
+    return 1.0 + h * c_n / m_eff;
+}
+
 /// Normal velocity v_n (positive = separating) expected at t_{n+1}, from the half-step value,
 /// the pair's previous relative normal acceleration a_n and this contact's own change of force:
 /// v (1 + c dt / 2m) = v_half + dt/2 (a_n + (K delta - F_prev) / m). In a static contact
 /// (a_n = 0, F_prev = K delta) it is v_half; in a binary impact it is the implicit trapezoid.
-inline double dashpot_velocity(double vn_half, double a_n, double kn, double delta, double f_prev,
-                               double c_n, double m_eff, double dt) {
+inline double dashpot_velocity_over(double vn_half, double a_n, double kn, double delta,
+                                    double f_prev, double m_eff, double dt, double denominator) {
     const double h = 0.5 * dt;
     const double spring = kn * (delta > 0 ? delta : 0.0);
-    return (vn_half + h * (a_n + (spring - f_prev) / m_eff)) / (1.0 + h * c_n / m_eff);
+    return (vn_half + h * (a_n + (spring - f_prev) / m_eff)) / denominator;
+}
+inline double dashpot_velocity(double vn_half, double a_n, double kn, double delta, double f_prev,
+                               double c_n, double m_eff, double dt) {
+    return dashpot_velocity_over(vn_half, a_n, kn, delta, f_prev, m_eff, dt,
+                                 dashpot_denominator(c_n, m_eff, dt));
 }
 
 /// Result of the window average: the force (N, positive = repulsive) and the time within the

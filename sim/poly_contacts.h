@@ -33,34 +33,58 @@ struct SpringParams {
     double dt = 0;   ///< time step (s)
 };
 
+/// What the springs of one grain pair (or of one grain on a wall) share within a step: reduced
+/// mass, damping coefficient and the dashpot estimate's mass and denominator (computed once per
+/// pair; the same bits as computing them per spring).
+struct SpringPair {
+    double m_eff = 0;    ///< reduced mass (kg)
+    double c_n = 0;      ///< restitution model: 2 zeta sqrt(K_n m_e) (kg/s)
+    double m_dash = 0;   ///< m_e / n_springs (kg), the mass of the dashpot estimate
+    double dash_den = 1; ///< dashpot_denominator(c_n, m_dash, dt) (-)
+};
+
+/// The shared part for m_eff (kg) and n_springs >= 1 springs of this pair acting together.
+template <DampingModel D>
+inline SpringPair spring_pair(const SpringParams& sp, double m_eff, double n_springs) {
+    SpringPair q;
+    q.m_eff = m_eff;
+    if constexpr (D == DampingModel::restitution) {
+        q.c_n = damping_coefficient_restitution(sp.kn, m_eff, sp.zeta);
+        q.m_dash = m_eff / n_springs;
+        q.dash_den = dashpot_denominator(q.c_n, q.m_dash, sp.dt);
+    } else {
+        (void)n_springs;
+    }
+    return q;
+}
+
 /// Force on body A of one spring (N) with normal n (B -> A), overlap delta (m; < 0 = a gap that
 /// may close within the step window), relative velocity vrel of A's surface point against B's
-/// (m/s), reduced mass m_eff (kg), n_springs >= 1 springs of this pair acting together, the
-/// pair's relative normal acceleration a_n from the previous forces (m/s^2) and friction mu.
-/// io_xi (m) and io_fprev (N) are the spring's history. Returns false, with no force, when the
-/// spring does not touch during the step (the caller clears the history).
+/// (m/s), the pair's shared constants (spring_pair), the pair's relative normal acceleration a_n
+/// from the previous forces (m/s^2) and friction mu. io_xi (m) and io_fprev (N) are the spring's
+/// history. Returns false, with no force, when the spring does not touch during the step (the
+/// caller clears the history).
 template <DampingModel D>
 inline bool spring_force(const SpringParams& sp, const Vec3& n, double delta, const Vec3& vrel,
-                         double m_eff, double n_springs, double a_n, double mu, Vec3& io_xi,
-                         double& io_fprev, Vec3& out_f) {
+                         const SpringPair& pq, double a_n, double mu, Vec3& io_xi, double& io_fprev,
+                         Vec3& out_f) {
     const double vn = vrel.dot(n);
     const Vec3 vt = vrel - vn * n;
     double fn;
     Vec3 ft;
     if constexpr (D == DampingModel::restitution) {
-        const double c_n = damping_coefficient_restitution(sp.kn, m_eff, sp.zeta);
         const double v_est =
-            dashpot_velocity(vn, a_n, sp.kn, delta, io_fprev, c_n, m_eff / n_springs, sp.dt);
-        const WindowForce wf = normal_force_window(sp.kn, c_n, delta, v_est, sp.dt);
+            dashpot_velocity_over(vn, a_n, sp.kn, delta, io_fprev, pq.m_dash, sp.dt, pq.dash_den);
+        const WindowForce wf = normal_force_window(sp.kn, pq.c_n, delta, v_est, sp.dt);
         if (wf.contact_time <= 0) return false;
         fn = wf.fn;
         ft = tangential_force_spec(io_xi, n, vt, wf.contact_time, sp.kt, mu * std::abs(fn));
     } else {
-        (void)n_springs;
         (void)a_n;
         if (delta <= 0) return false;
-        fn = normal_force(sp.kn, delta, m_eff * sp.gn, vn);
-        ft = tangential_force_gamma(io_xi, n, vt, sp.dt, sp.kt, m_eff * sp.gt, mu * std::abs(fn));
+        fn = normal_force(sp.kn, delta, pq.m_eff * sp.gn, vn);
+        ft =
+            tangential_force_gamma(io_xi, n, vt, sp.dt, sp.kt, pq.m_eff * sp.gt, mu * std::abs(fn));
     }
     io_fprev = fn;
     out_f = fn * n + ft;

@@ -573,7 +573,10 @@ void PolyEngine::narrow_impl(World& w) {
     tidx_.resize(static_cast<std::size_t>(nt));
     for (auto& b : tbuf_)
         if (b.size() < max_list_) b.resize(max_list_);
+    tcand_.resize(static_cast<std::size_t>(nt));
     for (auto& b : tidx_)
+        if (b.size() < max_list_) b.resize(max_list_);
+    for (auto& b : tcand_)
         if (b.size() < max_list_) b.resize(max_list_);
     SpringParams sp;
     sp.kn = c.kn;
@@ -595,6 +598,7 @@ void PolyEngine::narrow_impl(World& w) {
     {
         FeaturePair* buf = tbuf_[static_cast<std::size_t>(omp_get_thread_num())].data();
         std::uint32_t* idx = tidx_[static_cast<std::size_t>(omp_get_thread_num())].data();
+        std::uint32_t* cand = tcand_[static_cast<std::size_t>(omp_get_thread_num())].data();
 #pragma omp for schedule(dynamic, 128)
         for (std::ptrdiff_t kk = 0; kk < nn; ++kk) {
             const auto k = static_cast<std::size_t>(kk);
@@ -636,17 +640,23 @@ void PolyEngine::narrow_impl(World& w) {
             // 1. geometry of every listed feature pair within reach (+ window margin)
             std::uint32_t m = 0, touching = 0, tested = 0;
             double pn = inf;
+            // 1a. the feature pairs that may reach the window, without branching on each test
+            //     (the outcome is data-dependent: mispredicted branches cost more than the test)
             for (std::uint32_t f = f0; f < f1; ++f) {
-                if (fnext_[f] > skip) {
-                    pn = std::min(pn, fnext_[f]);
-                    if (fact_[f]) {
-                        fxi_[f].setZero();
-                        ffn_[f] = 0.0;
-                        fact_[f] = 0;
-                    }
-                    continue;
+                const double g = fnext_[f];
+                const bool in = g <= skip;
+                cand[tested] = f;
+                tested += in ? 1u : 0u;
+                pn = std::min(pn, in ? inf : g);
+                if ((fact_[f] != 0) & !in) { // had a force, cannot touch now: history ends
+                    fxi_[f].setZero();
+                    ffn_[f] = 0.0;
+                    fact_[f] = 0;
                 }
-                ++tested;
+            }
+            // 1b. evaluate them
+            for (std::uint32_t ci = 0; ci < tested; ++ci) {
+                const std::uint32_t f = cand[ci];
                 const std::uint32_t key = fkey_[f];
                 FeaturePair& fp = buf[m];
                 double low = 0;
@@ -672,7 +682,7 @@ void PolyEngine::narrow_impl(World& w) {
             const double m_eff = 1.0 / (p.inv_m_contact[a] + p.inv_m_contact[b]);
             const Vec3 acc = p.inv_m[a] * p.f[a] - p.inv_m[b] * p.f[b];
             const double mu = ftab.mu[p.species[a]][p.species[b]];
-            const double ns = std::max<double>(touching, 1.0);
+            const SpringPair pq = spring_pair<D>(sp, m_eff, std::max<double>(touching, 1.0));
             Vec3 F = Vec3::Zero(), TA = Vec3::Zero(), TB = Vec3::Zero();
             std::uint8_t any = 0;
             for (std::uint32_t r = 0; r < m; ++r) {
@@ -681,8 +691,8 @@ void PolyEngine::narrow_impl(World& w) {
                 const Vec3 ra = fp.c - xa, rb = fp.c - xb;
                 const Vec3 vrel = vA + wA.cross(ra) - vB - wB.cross(rb);
                 Vec3 Fs;
-                if (!spring_force<D>(sp, fp.n, fp.delta, vrel, m_eff, ns, acc.dot(fp.n), mu,
-                                     fxi_[f], ffn_[f], Fs)) {
+                if (!spring_force<D>(sp, fp.n, fp.delta, vrel, pq, acc.dot(fp.n), mu, fxi_[f],
+                                     ffn_[f], Fs)) {
                     fxi_[f].setZero();
                     ffn_[f] = 0.0;
                     fact_[f] = 0;
@@ -749,7 +759,7 @@ void PolyEngine::gather_impl(World& w) {
         std::uint32_t touching = 0;
         for (std::size_t r = 0; r < nc; ++r) touching += wc[r].delta > 0 ? 1 : 0;
         io_n = std::max(io_n, touching);
-        const double ns = std::max<double>(touching, 1.0);
+        const SpringPair pq = spring_pair<D>(sp, p.m[i], std::max<double>(touching, 1.0));
         bool used[poly::max_shape_features] = {};
         std::uint8_t any = 0;
         for (std::size_t r = 0; r < nc; ++r) {
@@ -758,8 +768,8 @@ void PolyEngine::gather_impl(World& w) {
             const Vec3 vrel = p.v[i] + p.w[i].cross(arm) - v_wall;
             Vec3 Fs;
             const std::uint16_t vtx = ct.vertex;
-            if (!spring_force<D>(sp, ct.n, ct.delta, vrel, p.m[i], ns, p.inv_m[i] * f_old.dot(ct.n),
-                                 mu, xi[vtx], fnv[vtx], Fs))
+            if (!spring_force<D>(sp, ct.n, ct.delta, vrel, pq, p.inv_m[i] * f_old.dot(ct.n), mu,
+                                 xi[vtx], fnv[vtx], Fs))
                 continue;
             used[vtx] = true;
             act[vtx] = 1;

@@ -221,7 +221,7 @@ private:
     std::vector<std::vector<std::uint32_t>> tkeys_;
     std::vector<std::vector<double>> tgap_;
     std::vector<std::vector<poly::FeaturePair>> tbuf_;
-    std::vector<std::vector<std::uint32_t>> tidx_;
+    std::vector<std::vector<std::uint32_t>> tidx_, tcand_;
 
     PolyCounters cnt_;
     PolyTimes tm_;
