@@ -603,6 +603,12 @@ void PolyEngine::narrow_impl(World& w) {
         for (std::ptrdiff_t kk = 0; kk < nn; ++kk) {
             const auto k = static_cast<std::size_t>(kk);
             const std::uint32_t f0 = fbeg_[k], f1 = fbeg_[k + 1];
+            if (kk + 4 < nn) { // the list heads of a pair a few ahead (hides their latency)
+                const std::uint32_t fa4 = fbeg_[k + 4];
+                __builtin_prefetch(&fnext_[fa4]);
+                __builtin_prefetch(&fact_[fa4]);
+                __builtin_prefetch(&pnext_[k + 4]);
+            }
             ptouch_[k] = 0;
             if (f0 == f1) continue;
             const std::uint32_t a = nl.first[k], b = nl.second[k];
@@ -653,6 +659,12 @@ void PolyEngine::narrow_impl(World& w) {
                     ffn_[f] = 0.0;
                     fact_[f] = 0;
                 }
+            }
+            // their history and keys are scattered through the lists: fetch them ahead of use
+            for (std::uint32_t ci = 0; ci < tested; ++ci) {
+                __builtin_prefetch(&fkey_[cand[ci]]);
+                __builtin_prefetch(&ffn_[cand[ci]], 1);
+                __builtin_prefetch(&fxi_[cand[ci]], 1);
             }
             // 1b. evaluate them
             for (std::uint32_t ci = 0; ci < tested; ++ci) {

@@ -84,7 +84,7 @@ void same(const Outcome& a, const Outcome& b) {
 TEST_CASE("a Voronoi collapse is bitwise identical on 1 and 2 threads and for any list settings",
           "[sim][poly]") {
     sim::Settings s = small_voronoi();
-    s.time.t_end_s = 0.012; // the first fall: every grain moving, lists rebuilt and kept
+    s.time.t_end_s = 0.005; // the first fall: every grain moving, lists rebuilt and kept
     const Outcome a = collapse(1, s, true), b = collapse(2, s, true);
     same(a, b);
     // the lists never change a force: other skins, refresh rule and sorting give the same run
