@@ -122,6 +122,7 @@ sim::Settings voronoi_column(std::size_t n, double alpha) {
     sim::Settings s;
     s.grains.shape = sim::GrainShape::voronoi;
     s.column.packing = sim::PackingSource::voronoi;
+    s.base.kind = sim::BaseKind::flat; // what Voronoi grains stand on
     const double d = s.grains.diameter_m;
     const double R = std::cbrt(static_cast<double>(n) * d * d * d / (0.8 * sim::pi * alpha));
     s.column.radius_m = R;

@@ -414,7 +414,7 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
     auto* demo = app.add_subcommand(
         "demo",
         "Run the built-in example: about 3,000 spheres, alpha = 2, rough base (under 2 minutes\n"
-        "on 2 cores); --shape voronoi: about 330 Voronoi sphero-polyhedra. --print-config shows\n"
+        "on 2 cores); --shape voronoi: about 140 Voronoi sphero-polyhedra. --print-config shows\n"
         "its configuration, a starting point for your own.");
     struct DemoOpts {
         std::string out = "demo.h5";
@@ -426,7 +426,7 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
     demo->add_option("-o,--output", dopt->out, "run file to write")->capture_default_str();
     demo->add_option("--set", dopt->sets, "override a key of the demo configuration")->take_all();
     demo->add_option("--shape", dopt->shape,
-                     "sphere (about 3,000 spheres, rough base) or voronoi (about 330 Voronoi "
+                     "sphere (about 3,000 spheres, rough base) or voronoi (about 140 Voronoi "
                      "sphero-polyhedra, a 1:1 mixture, flat base)")
         ->capture_default_str()
         ->check(CLI::IsMember({"sphere", "voronoi"}));

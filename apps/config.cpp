@@ -287,6 +287,7 @@ sim::Settings settings_from_toml(const toml::table& t, const std::string& origin
     if (s.grains.shape == GrainShape::voronoi && b.has("kind") && s.base.kind != BaseKind::flat)
         throw ConfigError(origin + ": base.kind: Voronoi grains (grains.shape = \"voronoi\") "
                                    "run on the flat base plane; use \"flat\" or leave it out");
+    if (s.grains.shape == GrainShape::voronoi) s.base.kind = BaseKind::flat; // as it runs
     b.number("coverage", s.base.coverage);
     b.number("half_width_m", s.base.half_width_m, true);
     b.finish();
@@ -462,7 +463,7 @@ snapshot_interval_s = 0.01
 
 // [poly]
 const char* const demo_voronoi_config =
-    R"(# pilelab demo (Voronoi): a column of about 330 sphero-polyhedral grains cut from a Voronoi
+    R"(# pilelab demo (Voronoi): a column of about 140 sphero-polyhedral grains cut from a Voronoi
 # tessellation (5 cells per cm, the paper's grain size), a 1:1 bi-frictional mixture,
 # alpha = H_i / R_i = 2, released at once on the flat base (Man et al.'s set-up, smaller).
 seed = 1
@@ -491,7 +492,7 @@ kn_N_m = "auto"             # per feature spring: 2500 rho g H_i d
 restitution = 0.1
 
 [column]
-radius_m = 0.008            # R_i
+radius_m = 0.006            # R_i
 aspect_ratio = 2.0          # H_i = 2 R_i
 packing = "voronoi"
 solid_fraction = 0.8        # dense: 20 % of the cells removed

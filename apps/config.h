@@ -41,7 +41,7 @@ sim::Settings settings_from_toml(const toml::table& t, const std::string& origin
 
 /// The built-in demo: spheres, about 3,000 grains, alpha = 2.
 extern const char* const demo_config;
-/// [poly] The built-in Voronoi demo: about 330 sphero-polyhedra, a 1:1 mixture, alpha = 2.
+/// [poly] The built-in Voronoi demo: about 140 sphero-polyhedra, a 1:1 mixture, alpha = 2.
 extern const char* const demo_voronoi_config;
 
 } // namespace pilelab::apps

@@ -100,3 +100,37 @@ mu_12 = 0.5
     CHECK(c.settings.grains.friction_pairs[0].b == 1);
     CHECK(c.settings.grains.friction_pairs[0].mu == 0.5);
 }
+
+TEST_CASE("the Voronoi example and demo are valid Voronoi configurations", "[apps][config][poly]") {
+    const apps::Config e =
+        apps::load_config_file(std::string(PILELAB_SOURCE_DIR) + "/examples/voronoi_column.toml");
+    const sim::Settings& s = e.settings;
+    CHECK(s.grains.shape == sim::GrainShape::voronoi);
+    CHECK(s.column.packing == sim::PackingSource::voronoi);
+    CHECK(s.base.kind == sim::BaseKind::flat); // Voronoi grains stand on the plane
+    CHECK(s.column.radius_m == 0.01);
+    CHECK(s.column.height_m == Approx(0.02));
+    CHECK(s.column.solid_fraction == 0.8);
+    CHECK(s.grains.sphero_radius_over_d == 0.05);
+    REQUIRE(s.grains.species.size() == 2);
+    CHECK(s.grains.species[1].mu == 0.6);
+    CHECK(s.time.dt_multiplicity == 4);
+    CHECK(s.voronoi.removal == sim::VoronoiRemoval::target_volume);
+    CHECK(s.voronoi.carve == sim::VoronoiCarve::automatic);
+    CHECK(s.voronoi.mass_model == sim::VoronoiMass::exact);
+    const apps::Config d = load_config_text(apps::demo_voronoi_config, "demo");
+    CHECK(d.settings.grains.shape == sim::GrainShape::voronoi);
+    CHECK(d.settings.column.radius_m < s.column.radius_m); // the demo is the smaller column
+    CHECK(d.settings.base.kind == sim::BaseKind::flat);
+    // Voronoi-only keys are refused where they cannot apply
+    fails_with("[grains]\nshape = \"voronoi\"\n[column]\npacking = \"voronoi\"\n[base]\nkind = "
+               "\"rough\"\n",
+               "base.kind");
+    fails_with("[voronoi]\njitter_q = 0.5\n", "[voronoi] applies to grains.shape = \"voronoi\"");
+    fails_with("[grains]\nshape = \"voronoi\"\n[column]\npacking = \"voronoi\"\n[voronoi]\n"
+               "jitter_q = 2\n",
+               "voronoi.jitter_q");
+    fails_with("[grains]\nshape = \"voronoi\"\n[column]\npacking = \"voronoi\"\n[time]\n"
+               "dt_multiplicity = 0.5\n",
+               "time.dt_multiplicity");
+}
