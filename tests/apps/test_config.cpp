@@ -108,8 +108,8 @@ TEST_CASE("the Voronoi example and demo are valid Voronoi configurations", "[app
     CHECK(s.grains.shape == sim::GrainShape::voronoi);
     CHECK(s.column.packing == sim::PackingSource::voronoi);
     CHECK(s.base.kind == sim::BaseKind::flat); // Voronoi grains stand on the plane
-    CHECK(s.column.radius_m == 0.01);
-    CHECK(s.column.height_m == Approx(0.02));
+    CHECK(s.column.radius_m == 0.008);
+    CHECK(s.column.height_m == Approx(0.016));
     CHECK(s.column.solid_fraction == 0.8);
     CHECK(s.grains.sphero_radius_over_d == 0.05);
     REQUIRE(s.grains.species.size() == 2);
