@@ -609,6 +609,17 @@ void PolyEngine::narrow_impl(World& w) {
                 __builtin_prefetch(&fact_[fa4]);
                 __builtin_prefetch(&pnext_[k + 4]);
             }
+            if (kk + 2 < nn) { // the partner's world features and edge table two pairs ahead
+                const GrainView g2 = wf_.view(nl.second[k + 2]);
+                const char* v2 = reinterpret_cast<const char*>(g2.v);
+                const char* n2 = reinterpret_cast<const char*>(g2.n);
+                const char* e2 = reinterpret_cast<const char*>(&shapes_->edge_vert[g2.shape->e0]);
+                for (std::size_t o = 0; o < g2.shape->nv * sizeof(Vec3); o += 64)
+                    __builtin_prefetch(v2 + o);
+                for (std::size_t o = 0; o < g2.shape->nf * sizeof(Vec3); o += 64)
+                    __builtin_prefetch(n2 + o);
+                for (std::size_t o = 0; o < g2.shape->ne * 4u; o += 64) __builtin_prefetch(e2 + o);
+            }
             ptouch_[k] = 0;
             if (f0 == f1) continue;
             const std::uint32_t a = nl.first[k], b = nl.second[k];
