@@ -36,6 +36,14 @@ const std::pair<const char*, double R::*> numbers[] = {
     {"kn", &R::kn},
     {"t_end", &R::t_end},
     {"wall_s", &R::wall_s}};
+/// [poly] Sphero-polyhedra: contact multiplicity and time-step resolution (0 for spheres;
+/// optional on reading, files written before them lack them).
+const std::pair<const char*, double R::*> poly_numbers[] = {
+    {"springs_per_contact", &R::springs_per_contact},
+    {"t_c", &R::t_c},
+    {"dt_over_tc_worst", &R::dt_over_tc_worst}};
+const std::pair<const char*, std::uint32_t R::*> counts32[] = {
+    {"max_springs", &R::max_springs}, {"max_wall_springs", &R::max_wall_springs}};
 const std::pair<const char*, std::uint64_t R::*> counts[] = {
     {"n_grains", &R::n_grains},
     {"n_fixed", &R::n_fixed},
@@ -52,7 +60,9 @@ const std::pair<const char*, double sim::StageTimes::*> stages[] = {
 void write_results(H5File& f, const std::string& g, const sim::RunResult& r) {
     f.remove(g);
     for (const auto& [k, m] : numbers) f.attr(g, k, r.*m);
+    for (const auto& [k, m] : poly_numbers) f.attr(g, k, r.*m);
     for (const auto& [k, m] : counts) f.attr(g, k, static_cast<std::int64_t>(r.*m));
+    for (const auto& [k, m] : counts32) f.attr(g, k, static_cast<std::int64_t>(r.*m));
     for (const auto& [k, m] : stages) f.attr(g, k, r.stage_times.*m);
     f.attr(g, "halted", static_cast<std::int64_t>(r.halted));
     f.attr(g, "threads", static_cast<std::int64_t>(r.threads));
@@ -63,7 +73,11 @@ void write_results(H5File& f, const std::string& g, const sim::RunResult& r) {
 sim::RunResult read_results(const H5File& f, const std::string& g) {
     sim::RunResult r;
     for (const auto& [k, m] : numbers) r.*m = f.attr_double(g, k);
+    for (const auto& [k, m] : poly_numbers)
+        if (f.has_attr(g, k)) r.*m = f.attr_double(g, k);
     for (const auto& [k, m] : counts) r.*m = static_cast<std::uint64_t>(f.attr_int(g, k));
+    for (const auto& [k, m] : counts32)
+        if (f.has_attr(g, k)) r.*m = static_cast<std::uint32_t>(f.attr_int(g, k));
     for (const auto& [k, m] : stages) r.stage_times.*m = f.attr_double(g, k);
     r.halted = f.attr_int(g, "halted") != 0;
     r.threads = static_cast<int>(f.attr_int(g, "threads"));
