@@ -12,8 +12,10 @@ add_executable(pilelab
   cmd_bench.cpp
   cmd_render.cpp
   cmd_simulate.cpp
+  cmd_sweep.cpp cmd_analyze.cpp
   cmd_vision.cpp
   main.cpp
 )
 target_link_libraries(pilelab PRIVATE pilelab_apps pilelab_data pilelab_sim pilelab_vision
-                      pilelab_render pilelab_version CLI11::CLI11 pilelab_warnings)
+                      pilelab_render pilelab_version CLI11::CLI11 pilelab_warnings
+                      pilelab_calib pilelab_plots)

@@ -26,6 +26,8 @@ void add_simulate_commands(CLI::App& app, Globals& g); // simulate, demo, info
 void add_bench_command(CLI::App& app, Globals& g);     // bench
 void add_vision_commands(CLI::App& app, Globals& g);   // measure-pile, tilt
 void add_render_command(CLI::App& app, Globals& g);    // render
+void add_sweep_command(CLI::App& app, Globals& g);     // sweep
+void add_analysis_commands(CLI::App& app, Globals& g); // analyze, figures
 
 /// Applies --threads (0 = leave OpenMP's default: all cores).
 void apply_threads(const Globals& g);

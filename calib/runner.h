@@ -4,12 +4,18 @@
 // settings (sim::canonical) and the pilelab version: a case already computed is read back, so a
 // killed calibration or sweep loses only the cases that were running. Results do not depend on
 // which worker ran a case or how many run at once (each case is seeded and deterministic).
+//
+// Optionally each case writes a full run file (data/run_file.h): a finished run file is read
+// back instead of recomputing, an interrupted one (its .ckpt) is resumed bitwise identically.
+// Which case a worker takes next can be decided by the caller (MPI dispatch, shards).
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "data/run_file.h"
 #include "sim/run.h"
 #include "sim/settings.h"
 
@@ -18,6 +24,14 @@ namespace pilelab::calib {
 struct RunnerProgress {
     std::size_t done = 0, total = 0, cached = 0, failed = 0, running = 0;
     double wall_s = 0; ///< wall time since the start (s)
+};
+
+struct CaseOutcome {
+    sim::RunResult result;
+    bool ok = false;      ///< finished (computed or from the cache)
+    bool cached = false;  ///< read from the cache (or from a finished run file)
+    bool resumed = false; ///< continued from the checkpoint of an interrupted run file
+    std::string error;    ///< why not ok (a settings error, an interruption)
 };
 
 struct RunnerOptions {
@@ -29,18 +43,34 @@ struct RunnerOptions {
     /// Packings for column.packing = "file" cases (read by the caller), by case index; may be
     /// empty when no case reads a file.
     std::vector<const sim::Packing*> packings;
+
+    // ---- run files (optional; empty = none)
+    /// Run file of each case ("" = none): written while the case runs (path.part, path.ckpt),
+    /// read back when it has finished, resumed from path.ckpt when it was interrupted.
+    std::vector<std::string> run_files;
+    /// The configuration echo stored in each run file (by case index; may be empty).
+    std::vector<data::InputEcho> inputs;
+    std::string command_line; ///< provenance of the run files
+    double checkpoint_interval_wall_s = 60.0;
+
+    // ---- scheduling and reporting (optional)
+    /// The next case a worker should run, or nullopt when there is none left; called from the
+    /// worker threads under a lock. Default: every case once, in order.
+    std::function<std::optional<std::size_t>()> next_case;
+    /// Called (under a lock) after each case, with its index and outcome.
+    std::function<void(std::size_t, const CaseOutcome&)> case_done;
+    /// Called (from the worker thread) about every 0.25 s of wall time while a case runs.
+    std::function<void(std::size_t, const sim::RunProgress&)> case_progress;
 };
 
-struct CaseOutcome {
-    sim::RunResult result;
-    bool ok = false;     ///< finished (computed or from the cache)
-    bool cached = false; ///< read from the cache
-    std::string error;   ///< why not ok (a settings error, an interruption)
-};
-
+/// Runs the cases (all of them, or those next_case hands out; the others stay !ok with error
+/// "not run").
 std::vector<CaseOutcome> run_cases(const std::vector<sim::Settings>& cases, const RunnerOptions& o);
 
 /// Cache file of one case (in o.cache_dir): <hash of canonical settings + version>.h5.
 std::string cache_path(const std::string& cache_dir, const sim::Settings& s);
+
+/// Results of a finished run file; nullopt if it does not exist or is not complete.
+std::optional<sim::RunResult> read_finished_run(const std::string& path);
 
 } // namespace pilelab::calib

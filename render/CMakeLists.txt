@@ -29,3 +29,9 @@ target_include_directories(pilelab_render SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 # (render/gl_api.h), so neither libGL nor libOpenGL is linked.
 target_link_libraries(pilelab_render PUBLIC pilelab_data pilelab_sim ${OpenCV_LIBS}
                       PRIVATE PkgConfig::OSMESA PkgConfig::EGL pilelab_warnings)
+
+# pilelab_plots: journal-style 2-D plots with PLplot (no GL): pilelab figures.
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++)
+add_library(pilelab_plots STATIC plots.cpp)
+target_include_directories(pilelab_plots PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pilelab_plots PRIVATE PkgConfig::PLPLOT pilelab_warnings)

@@ -108,6 +108,7 @@ RunResult run_column(const Settings& s, const Packing* given, const RunControl& 
                      RunStatus* status) {
     Scenario sc;
     World w;
+    FillReport fill;
     PrepControl prep;
     prep.stop_requested = ctl.stop_requested;
     if (s.column.packing == PackingSource::file) {
@@ -116,13 +117,16 @@ RunResult run_column(const Settings& s, const Packing* given, const RunControl& 
         const double z_ref = packing_z_ref(*given, 0.0);
         sc = resolve_scenario(s, packing_stats(*given, z_ref));
         w = make_world(sc, *given);
+        fill.inserted = fill.grains = w.particles().n_mobile;
+        fill.fixed = w.particles().size() - w.particles().n_mobile;
     } else if (s.column.packing == PackingSource::pour) {
         sc = resolve_scenario(s, pour_stats(s));
-        w = build_sphere_column(sc, prep, nullptr);
+        w = build_sphere_column(sc, prep, &fill);
     } else {
         throw SettingsError("column.packing", "run_column: Voronoi columns are not available yet");
     }
     release_tube(w, sc);
+    if (ctl.on_release) ctl.on_release(w, sc, fill);
     RunState st = begin_run(w, sc);
     RunSink none;
     RunResult r;

@@ -114,6 +114,9 @@ struct RunControl {
     std::function<void(const RunProgress&)> progress; ///< called about every 0.25 s of wall time
     std::function<bool()> stop_requested;             ///< polled every step
     double checkpoint_interval_wall_s = 60.0;
+    /// run_column: called once with the released world (t = 0) before the collapse starts, e.g.
+    /// to open a run file (data::RunFileWriter needs the world at the release).
+    std::function<void(const World&, const Scenario&, const FillReport&)> on_release;
 };
 
 enum class RunStatus { finished, interrupted };

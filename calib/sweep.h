@@ -1,0 +1,90 @@
+// SPDX-License-Identifier: MIT
+// Parameter sweeps: many cases (a base configuration with some keys varied), each one run file
+// DIR/cases/<id>.h5, and one results table DIR/results.csv + DIR/results.h5 rebuilt from the
+// finished case files. A killed sweep resumes: finished cases are skipped, interrupted ones
+// continue from their checkpoint, so no case is lost or counted twice. Cases are split over the
+// local cores (calib/runner.h), over shards (--shard i/n: case k belongs to shard k mod n) and
+// over MPI ranks (calib/sweep_mpi.h). The case list itself comes from apps/ (TOML parsing).
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "calib/results_table.h"
+#include "calib/runner.h"
+#include "data/run_file.h"
+#include "sim/settings.h"
+
+namespace pilelab::calib {
+
+struct SweepCase {
+    std::string id; ///< unique, file-name safe ([A-Za-z0-9._=-])
+    sim::Settings settings;
+    data::InputEcho input; ///< the effective configuration of the case (stored in its run file)
+    std::vector<std::pair<std::string, std::string>> varied; ///< the keys that define it
+};
+
+struct SweepProgress {
+    std::size_t total = 0;    ///< cases of this process (its shard)
+    std::size_t finished = 0; ///< finished (including those found finished at the start)
+    std::size_t skipped = 0;  ///< found finished at the start
+    std::size_t failed = 0, running = 0;
+    double wall_s = 0; ///< since the start (s)
+    double eta_s = -1; ///< estimated wall seconds left (s); < 0 = unknown yet
+    std::string last;  ///< the case that just finished (or failed)
+};
+
+struct SweepOptions {
+    std::string dir;          ///< output folder
+    int parallel = 0;         ///< cases at once in this process; 0 = one per core
+    int threads_per_case = 1; ///< OpenMP threads per case
+    int shard_index = 0, shard_count = 1;
+    std::string command_line;
+    double checkpoint_interval_wall_s = 60.0;
+    std::function<bool()> stop_requested;
+    std::function<void(const SweepProgress&)> progress;
+    /// Dynamic dispatch (MPI): the next global case index for this process, nullopt = none.
+    /// When set, shards are ignored and the table is not rebuilt (the caller does it).
+    std::function<std::optional<std::size_t>()> next_case;
+    std::function<void(std::size_t, const CaseOutcome&)> case_done;
+};
+
+struct SweepSummary {
+    std::size_t total = 0, finished = 0, skipped = 0, failed = 0, interrupted = 0;
+    std::vector<std::pair<std::string, std::string>> failures; ///< case id, error
+    double wall_s = 0;
+    std::size_t table_rows = 0; ///< rows of the rebuilt table (all shards)
+};
+
+/// DIR/cases/<id>.h5
+std::string case_file(const std::string& dir, const std::string& id);
+
+/// Runs the cases of this process and rebuilds the table. Throws std::invalid_argument for
+/// duplicate ids or a bad shard.
+SweepSummary run_sweep(const std::vector<SweepCase>& cases, const SweepOptions& o);
+
+/// Rebuilds DIR/results.csv and DIR/results.h5 from the finished case files (atomically).
+/// Returns the number of rows.
+std::size_t rebuild_table(const std::vector<SweepCase>& cases, const std::string& dir);
+
+enum class CaseState { pending, running, interrupted, finished, failed };
+const char* to_string(CaseState);
+
+struct CaseStatus {
+    std::string id;
+    CaseState state = CaseState::pending;
+    double t = 0;       ///< simulated time reached by a running/interrupted case (s)
+    double wall_s = 0;  ///< wall time of a finished case (s)
+    std::string detail; ///< error of a failed case, host:pid of a running one
+};
+
+/// What is on disk for each case (no locking: a consistent view is not needed).
+std::vector<CaseStatus> sweep_status(const std::vector<SweepCase>& cases, const std::string& dir);
+
+/// Relative cost of a case for ETAs: grains x steps ~ R_i^2 H_i sqrt(H_i) / d^3.5.
+double case_cost(const sim::Settings& s);
+
+} // namespace pilelab::calib
