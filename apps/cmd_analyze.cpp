@@ -1,6 +1,602 @@
 // SPDX-License-Identifier: MIT
-// pilelab analyze | figures (placeholder)
+// pilelab analyze | figures: the paper's analysis of a sweep table (calib/analysis.h) and its
+// figures (render/plots.h, PLplot), with time series from the sweep's case run files.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <numeric>
+#include <set>
+
 #include "apps/commands.h"
+#include "calib/analysis.h"
+#include "calib/mixture.h"
+#include "data/packing_file.h"
+#include "data/run_file.h"
+#include "render/plots.h"
+
 namespace pilelab::apps {
-void add_analysis_commands(CLI::App&, Globals&) {}
+namespace fs = std::filesystem;
+namespace {
+
+using render::LineStyle;
+using render::Marker;
+using render::PlotPanel;
+using render::PlotSeries;
+
+calib::ResultsTable load_table(const std::string& path) {
+    try {
+        return calib::read_table(path);
+    } catch (const calib::TableError& e) {
+        throw InputError(e.what());
+    } catch (const data::H5Error& e) {
+        throw InputError(path + ": not a results table: " + e.what());
+    }
+}
+
+calib::Analysis run_analysis(const calib::ResultsTable& t, const calib::AnalysisOptions& o) {
+    try {
+        return calib::analyze(t, o);
+    } catch (const calib::TableError& e) {
+        throw InputError(e.what());
+    }
+}
+
+// ---- styling: colour by friction pair, marker by mixing ratio (Okabe-Ito palette)
+const std::uint32_t palette[] = {0x0072B2, 0xD55E00, 0x009E73, 0xCC79A7,
+                                 0xE69F00, 0x56B4E9, 0x7F7F7F, 0x000000};
+const Marker markers[] = {Marker::circle,        Marker::square, Marker::triangle, Marker::diamond,
+                          Marker::triangle_down, Marker::cross,  Marker::plus};
+
+std::string num(double v, const char* f = "%.2g") {
+    char b[32];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+struct Groups {
+    std::vector<std::pair<double, double>> friction; ///< (mu_11, mu_22), in first-seen order
+    std::vector<double> mixing;                      ///< x_2 values, ascending
+    std::size_t friction_of(const calib::CaseDerived& c) const {
+        for (std::size_t k = 0; k < friction.size(); ++k)
+            if (friction[k].first == c.mu_11 &&
+                (friction[k].second == c.mu_22 ||
+                 (std::isnan(friction[k].second) && std::isnan(c.mu_22))))
+                return k;
+        return 0;
+    }
+    std::size_t mixing_of(const calib::CaseDerived& c) const {
+        return static_cast<std::size_t>(std::find(mixing.begin(), mixing.end(), c.x_2) -
+                                        mixing.begin());
+    }
+};
+
+Groups groups_of(const calib::Analysis& a) {
+    Groups g;
+    std::set<double> mix;
+    for (const auto& c : a.cases) {
+        bool seen = false;
+        for (const auto& f : g.friction)
+            seen = seen || (f.first == c.mu_11 &&
+                            (f.second == c.mu_22 || (std::isnan(f.second) && std::isnan(c.mu_22))));
+        if (!seen) g.friction.emplace_back(c.mu_11, c.mu_22);
+        mix.insert(c.x_2);
+    }
+    g.mixing.assign(mix.begin(), mix.end());
+    return g;
+}
+
+std::string friction_label(const std::pair<double, double>& f) {
+    if (std::isnan(f.second)) return "#gm = " + num(f.first);
+    return "#gm#d11#u = " + num(f.first) + ", #gm#d22#u = " + num(f.second);
+}
+
+std::string mixing_label(double x2) {
+    // Grain#1 : Grain#2 by number, e.g. 7:3
+    const int a = static_cast<int>(std::lround(10 * (1 - x2)));
+    const int b = static_cast<int>(std::lround(10 * x2));
+    if (std::abs(a / 10.0 - (1 - x2)) < 1e-9 && std::abs(b / 10.0 - x2) < 1e-9) {
+        const int d = std::gcd(a, b) > 0 ? std::gcd(a, b) : 1;
+        return std::to_string(a / d) + ":" + std::to_string(b / d);
+    }
+    return "#fix#fr#d2#u = " + num(x2);
+}
+
+/// Points of all cases, one series per (friction, mixing) group: colour = friction, marker =
+/// mixing ratio; labels only on the first series of each friction and of each mixing ratio.
+std::vector<PlotSeries> case_points(const calib::Analysis& a, const Groups& g,
+                                    double (*x)(const calib::CaseDerived&),
+                                    double (*y)(const calib::CaseDerived&), bool labels) {
+    std::vector<PlotSeries> out;
+    std::set<std::size_t> fr_labelled, mix_labelled;
+    for (std::size_t fi = 0; fi < g.friction.size(); ++fi)
+        for (std::size_t mi = 0; mi < g.mixing.size(); ++mi) {
+            PlotSeries s;
+            s.rgb = palette[fi % 8];
+            s.marker = markers[mi % 7];
+            for (const auto& c : a.cases)
+                if (g.friction_of(c) == fi && g.mixing_of(c) == mi) {
+                    s.x.push_back(x(c));
+                    s.y.push_back(y(c));
+                }
+            if (s.x.empty()) continue;
+            out.push_back(s);
+        }
+    if (!labels) return out;
+    // legend entries: one per friction pair (circle) and one per mixing ratio (black)
+    for (std::size_t fi = 0; fi < g.friction.size() && g.friction.size() > 1; ++fi) {
+        PlotSeries s;
+        s.rgb = palette[fi % 8];
+        s.marker = Marker::circle;
+        s.label = friction_label(g.friction[fi]);
+        out.push_back(s);
+    }
+    for (std::size_t mi = 0; mi < g.mixing.size() && g.mixing.size() > 1; ++mi) {
+        PlotSeries s;
+        s.rgb = 0x000000;
+        s.marker = markers[mi % 7];
+        s.hollow = true;
+        s.label = mixing_label(g.mixing[mi]);
+        out.push_back(s);
+    }
+    return out;
+}
+
+PlotSeries fit_line(const calib::LawFit& l, double x_scale = 1.0) {
+    PlotSeries s;
+    s.marker = Marker::none;
+    s.line = LineStyle::solid;
+    s.rgb = 0x000000;
+    s.line_width = 1.2;
+    if (!l.error.empty() || l.xs.empty()) return s;
+    const double lo = *std::min_element(l.xs.begin(), l.xs.end());
+    const double hi = *std::max_element(l.xs.begin(), l.xs.end());
+    for (int k = 0; k <= 120; ++k) {
+        const double x = lo * std::pow(hi / lo, k / 120.0);
+        s.x.push_back(x * x_scale);
+        s.y.push_back(l.fit(x));
+    }
+    s.label = "fit";
+    return s;
+}
+
+std::vector<std::string> fit_notes(const calib::LawFit& l, const std::string& xname) {
+    std::vector<std::string> n;
+    if (!l.error.empty()) return {"not fitted: " + l.error};
+    const auto& f = l.fit;
+    for (std::size_t k = 0; k < f.exponents.size(); ++k) {
+        std::string s = "#fib#fr#d" + std::to_string(k + 1) + "#u = " + num(f.exponents[k], "%.2f");
+        if (!f.exponents_se.empty()) s += " ± " + num(f.exponents_se[k], "%.2f");
+        n.push_back(s);
+    }
+    for (std::size_t k = 0; k < f.breaks.size(); ++k) {
+        std::string s = "transition " + (f.breaks.size() > 1 ? std::to_string(k + 1) + " " : "") +
+                        "at " + xname + " = " + num(f.breaks[k], "%.3g");
+        if (!f.breaks_se.empty()) s += " ± " + num(f.breaks_se[k], "%.2g");
+        n.push_back(s);
+    }
+    return n;
+}
+
+const calib::LawFit* law(const calib::Analysis& a, const std::string& name) {
+    for (const auto& l : a.laws)
+        if (l.name == name) return &l;
+    return nullptr;
+}
+
+struct Series {
+    std::vector<double> t, r, ke;
+    std::vector<std::vector<double>> P; ///< per pair type, over time
+};
+
+std::optional<Series> read_series(const std::string& file) {
+    if (!fs::exists(file)) return std::nullopt;
+    try {
+        data::RunFileReader r(file);
+        Series s;
+        s.t = r.series("time_s");
+        s.r = r.series("r_front_m");
+        s.ke = r.series("ke_mean_J");
+        const auto cf = r.series("contact_fraction");
+        const std::size_t n = s.t.size();
+        if (n && cf.size() % n == 0) {
+            const std::size_t np = cf.size() / n;
+            s.P.assign(np, std::vector<double>(n));
+            for (std::size_t i = 0; i < n; ++i)
+                for (std::size_t k = 0; k < np; ++k) s.P[k][i] = cf[i * np + k];
+        }
+        return s;
+    } catch (const std::exception&) {
+        return std::nullopt;
+    }
+}
+
+struct FigureOpts {
+    std::string table, out = "figures", cases_dir;
+    std::vector<std::string> formats{"png", "pdf"};
+    double beta = 2.0;
+};
+
+std::uint32_t height_colour(std::size_t k, std::size_t n) {
+    // a sequential blue -> red ramp (perceptually ordered enough for six curves)
+    const double f = n > 1 ? static_cast<double>(k) / static_cast<double>(n - 1) : 0.0;
+    const int r = static_cast<int>(30 + 200 * f),
+              g = static_cast<int>(80 + 60 * (1 - std::abs(2 * f - 1))),
+              b = static_cast<int>(200 - 170 * f);
+    return static_cast<std::uint32_t>((r << 16) | (g << 8) | b);
+}
+
+int figures_main(const FigureOpts& o) {
+    const calib::ResultsTable t = load_table(o.table);
+    calib::AnalysisOptions ao;
+    ao.beta = o.beta;
+    ao.bootstrap = 100;
+    ao.refit_beta = true;
+    const calib::Analysis a = run_analysis(t, ao);
+    if (a.cases.empty()) throw InputError(o.table + ": no cases to plot");
+    fs::create_directories(o.out);
+    const std::string cases_dir =
+        o.cases_dir.empty() ? (fs::path(o.table).parent_path() / "cases").string() : o.cases_dir;
+    const Groups g = groups_of(a);
+    std::vector<std::string> written;
+    auto save = [&](const render::Figure& f, const std::string& name) {
+        const auto w = render::save_figure(f, o.out + "/" + name, o.formats);
+        written.insert(written.end(), w.begin(), w.end());
+    };
+    const std::string alpha = "#ga = #fiH#fr#di#u/#fiR#fr#di#u";
+    const std::string alpha_eff = "#ga#deff#u";
+    const std::string Rr = "(#fiR#fr#d∞#u − #fiR#fr#di#u)/#fiR#fr#di#u";
+
+    // (1) front radius and kinetic energy vs time for the heights of one friction and mixture
+    {
+        std::map<double, std::string> by_alpha; // alpha -> case id of the first group
+        for (const auto& c : a.cases)
+            if (g.friction_of(c) == 0 && g.mixing_of(c) == 0) by_alpha.emplace(c.alpha, c.case_id);
+        PlotPanel pr, pe;
+        pr.xlabel = pe.xlabel = "#fit#fr (s)";
+        pr.ylabel = "#fir#fr#df#u(#fit#fr)/#fiR#fr#di#u";
+        pe.ylabel = "#fiE#fr(#fit#fr) (J per grain)";
+        pe.logy = true;
+        pr.title = "(a)";
+        pe.title = "(b)";
+        pr.legend_right = true;
+        pe.ylabel = "#fiE#fr(#fit#fr) (#gmJ per grain)";
+        std::size_t k = 0;
+        for (const auto& [al, id] : by_alpha) {
+            const auto s = read_series(cases_dir + "/" + id + ".h5");
+            if (!s) continue;
+            const double Ri = t.rows.empty() ? 1.0 : 0.0;
+            (void)Ri;
+            double R_i = 1;
+            for (const auto& r : t.rows)
+                if (r.text("case_id") == id) R_i = r.get("R_i");
+            PlotSeries a1, a2;
+            a1.x = a2.x = s->t;
+            for (double v : s->r) a1.y.push_back(v / R_i);
+            for (double v : s->ke) a2.y.push_back(v * 1e6);
+            a1.marker = a2.marker = Marker::none;
+            a1.line = a2.line = LineStyle::solid;
+            a1.rgb = a2.rgb = height_colour(k++, by_alpha.size());
+            a1.label = "#ga = " + num(al, "%.3g");
+            pr.series.push_back(a1);
+            pe.series.push_back(a2);
+        }
+        if (!pr.series.empty()) {
+            const auto& c0 = *std::find_if(a.cases.begin(), a.cases.end(), [&](const auto& c) {
+                return g.friction_of(c) == 0 && g.mixing_of(c) == 0;
+            });
+            pr.title = "(a) " + friction_label(g.friction[0]) + ", " + mixing_label(c0.x_2);
+            pe.legend = false;
+            render::Figure f;
+            f.panels = {pr, pe};
+            f.columns = 2;
+            save(f, "front_radius_energy");
+        } else {
+            std::fprintf(stderr,
+                         "pilelab figures: no case run files in %s: time-series figures "
+                         "skipped (--cases DIR)\n",
+                         cases_dir.c_str());
+        }
+    }
+    // (2) run-out vs alpha, one panel per mixing ratio
+    {
+        render::Figure f;
+        f.columns = std::min<int>(3, static_cast<int>(g.mixing.size()));
+        for (std::size_t mi = 0; mi < g.mixing.size(); ++mi) {
+            PlotPanel p;
+            p.logx = p.logy = true;
+            p.xlabel = alpha;
+            p.ylabel = Rr;
+            p.title = "(" + std::string(1, static_cast<char>('a' + mi)) + ") " +
+                      mixing_label(g.mixing[mi]);
+            for (std::size_t fi = 0; fi < g.friction.size(); ++fi) {
+                PlotSeries s;
+                s.rgb = palette[fi % 8];
+                s.marker = markers[mi % 7];
+                s.line = LineStyle::dotted;
+                s.line_width = 0.8;
+                s.label = friction_label(g.friction[fi]);
+                std::vector<std::pair<double, double>> pts;
+                for (const auto& c : a.cases)
+                    if (g.friction_of(c) == fi && g.mixing_of(c) == mi)
+                        pts.emplace_back(c.alpha, c.Rr);
+                std::sort(pts.begin(), pts.end());
+                for (auto [x, y] : pts) {
+                    s.x.push_back(x);
+                    s.y.push_back(y);
+                }
+                if (!s.x.empty()) p.series.push_back(s);
+            }
+            p.legend = mi == 0;
+            p.legend_right = true;
+            f.panels.push_back(p);
+        }
+        save(f, "runout_vs_alpha");
+    }
+    // (3) run-out vs alpha_eff, all cases and the fitted law
+    if (const auto* l = law(a, "Rr_vs_alpha_eff")) {
+        PlotPanel p;
+        p.logx = p.logy = true;
+        p.xlabel =
+            alpha_eff + " = #ga(#gm#dw#u + #gb#gm#dp#u)#u−1/2#d  (#gb = " + num(o.beta) + ")";
+        p.ylabel = Rr;
+        p.series = case_points(
+            a, g, [](const calib::CaseDerived& c) { return c.alpha_eff; },
+            [](const calib::CaseDerived& c) { return c.Rr; }, true);
+        p.series.push_back(fit_line(*l));
+        p.notes = fit_notes(*l, alpha_eff);
+        render::Figure f;
+        f.panels = {p};
+        f.panel_width_mm = 110;
+        f.panel_height_mm = 80;
+        save(f, "runout_vs_alpha_eff");
+    }
+    // (4) deposit height vs alpha (two transitions)
+    if (const auto* l = law(a, "Hratio_vs_alpha")) {
+        PlotPanel p;
+        p.logx = p.logy = true;
+        p.xlabel = alpha;
+        p.ylabel = "#fiH#fr#d∞#u/#fiR#fr#di#u";
+        p.series = case_points(
+            a, g, [](const calib::CaseDerived& c) { return c.alpha; },
+            [](const calib::CaseDerived& c) { return c.H_ratio; }, true);
+        p.series.push_back(fit_line(*l));
+        p.notes = fit_notes(*l, "#ga");
+        render::Figure f;
+        f.panels = {p};
+        f.panel_width_mm = 110;
+        f.panel_height_mm = 80;
+        save(f, "deposit_height_vs_alpha");
+    }
+    // (5) cone volume and its ratio to the initial volume vs alpha_eff
+    {
+        PlotPanel pv, pr;
+        pv.logx = pv.logy = pr.logx = pr.logy = true;
+        pv.xlabel = pr.xlabel = alpha_eff;
+        pv.ylabel = "#fiV#fr#dcone#u (cm#u3#d)";
+        pr.ylabel = "#fiV#fr#dcone#u/#fiV#fr#dinit#u";
+        pv.title = "(a)";
+        pr.title = "(b)";
+        std::vector<double> vol;
+        for (const auto& r : t.rows) vol.push_back(r.get("V_cone") * 1e6);
+        calib::Analysis av = a; // V_cone itself in the x/y slots of a copy
+        for (std::size_t i = 0; i < av.cases.size() && i < vol.size(); ++i)
+            av.cases[i].H_ratio = vol[i];
+        pv.series = case_points(
+            av, g, [](const calib::CaseDerived& c) { return c.alpha_eff; },
+            [](const calib::CaseDerived& c) { return c.H_ratio; }, true);
+        pr.series = case_points(
+            a, g, [](const calib::CaseDerived& c) { return c.alpha_eff; },
+            [](const calib::CaseDerived& c) { return c.V_ratio; }, false);
+        if (const auto* l = law(a, "Vratio_vs_alpha_eff")) {
+            pr.series.push_back(fit_line(*l));
+            pr.notes = fit_notes(*l, alpha_eff);
+        }
+        render::Figure f;
+        f.panels = {pv, pr};
+        f.columns = 2;
+        save(f, "cone_volume_vs_alpha_eff");
+    }
+    // (6) times of peak energy and of the halt vs alpha_eff^0.5
+    {
+        PlotPanel pm, pf;
+        pm.logx = pm.logy = pf.logx = pf.logy = true;
+        pm.xlabel = pf.xlabel = alpha_eff + "#u1/2#d";
+        pm.ylabel = "#fiT#fr#dmax#u = #fit#fr#dmax#u/(#fiR#fr#di#u/#fig#fr)#u1/2#d";
+        pf.ylabel = "#fiT#fr#df#u = #fit#fr#df#u/(#fiR#fr#di#u/#fig#fr)#u1/2#d";
+        pm.title = "(a)";
+        pf.title = "(b)";
+        pm.series = case_points(
+            a, g, [](const calib::CaseDerived& c) { return std::sqrt(c.alpha_eff); },
+            [](const calib::CaseDerived& c) { return c.T_max; }, true);
+        pf.series = case_points(
+            a, g, [](const calib::CaseDerived& c) { return std::sqrt(c.alpha_eff); },
+            [](const calib::CaseDerived& c) { return c.T_f; }, false);
+        if (const auto* l = law(a, "Tmax_vs_sqrt_alpha_eff")) {
+            pm.series.push_back(fit_line(*l));
+            pm.notes = fit_notes(*l, alpha_eff + "#u1/2#d");
+        }
+        if (const auto* l = law(a, "Tf_vs_sqrt_alpha_eff")) {
+            pf.series.push_back(fit_line(*l));
+            pf.notes = fit_notes(*l, alpha_eff + "#u1/2#d");
+        }
+        render::Figure f;
+        f.panels = {pm, pf};
+        f.columns = 2;
+        save(f, "times_vs_alpha_eff");
+    }
+    // (7) contact-type fractions P_ij(t) with the well-mixed theory, one panel per mixture
+    {
+        render::Figure f;
+        f.columns = std::min<int>(3, static_cast<int>(g.mixing.size()));
+        std::size_t panel = 0;
+        for (std::size_t mi = 0; mi < g.mixing.size(); ++mi) {
+            // the tallest column of the first friction pair with this mixing ratio
+            const calib::CaseDerived* pick = nullptr;
+            for (const auto& c : a.cases)
+                if (g.mixing_of(c) == mi && g.friction_of(c) == 0 && !c.P_theory.empty() &&
+                    (!pick || c.alpha > pick->alpha))
+                    pick = &c;
+            if (!pick) continue;
+            const auto s = read_series(cases_dir + "/" + pick->case_id + ".h5");
+            if (!s || s->P.size() != pick->P_theory.size()) continue;
+            PlotPanel p;
+            p.xlabel = "#fit#fr (s)";
+            p.ylabel = "#fiP#fr#dij#u";
+            p.ymin = 0;
+            p.ymax = 1;
+            p.title = "(" + std::string(1, static_cast<char>('a' + panel++)) + ") " +
+                      mixing_label(g.mixing[mi]) + ", #ga = " + num(pick->alpha, "%.3g");
+            const char* names[] = {"#fiP#fr#d11#u", "#fiP#fr#d12#u", "#fiP#fr#d22#u"};
+            for (std::size_t k = 0; k < s->P.size(); ++k) {
+                PlotSeries m;
+                m.x = s->t;
+                m.y = s->P[k];
+                m.marker = Marker::none;
+                m.line = LineStyle::solid;
+                m.rgb = palette[k % 8];
+                m.label = k < 3 ? names[k] : "#fiP#fr";
+                // drop samples without contacts (before the column touches, or airborne grains)
+                std::vector<double> xs, ys;
+                for (std::size_t i = 0; i < m.x.size(); ++i)
+                    if (m.y[i] > 0 || k > 0) {
+                        xs.push_back(m.x[i]);
+                        ys.push_back(m.y[i]);
+                    }
+                m.x = xs;
+                m.y = ys;
+                p.series.push_back(m);
+                PlotSeries th;
+                th.x = {s->t.front(), s->t.back()};
+                th.y = {pick->P_theory[k], pick->P_theory[k]};
+                th.marker = Marker::none;
+                th.line = LineStyle::dashed;
+                th.rgb = palette[k % 8];
+                th.line_width = 1.0;
+                p.series.push_back(th);
+            }
+            PlotSeries key;
+            key.marker = Marker::none;
+            key.line = LineStyle::dashed;
+            key.rgb = 0x000000;
+            key.line_width = 1.0;
+            key.label = "theory (2 − #gd#dij#u) #fix#d#fri#u#fix#d#frj#u";
+            p.series.push_back(key);
+            p.legend = panel == 1;
+            f.panels.push_back(p);
+        }
+        if (!f.panels.empty()) save(f, "contact_types");
+    }
+    // (8) the beta refit: collapse rms vs beta
+    if (!a.beta.profile_beta.empty()) {
+        PlotPanel p;
+        p.logx = true;
+        p.xlabel = "#gb";
+        p.ylabel = "rms log residual of #fiR#fr#dr#u(#ga#deff#u)";
+        PlotSeries s;
+        s.x = a.beta.profile_beta;
+        s.y = a.beta.profile_rms;
+        s.marker = Marker::circle;
+        s.marker_scale = 0.6;
+        s.line = LineStyle::solid;
+        s.rgb = palette[0];
+        p.series.push_back(s);
+        if (std::isfinite(a.beta.beta))
+            p.notes = {"#gb = " + num(a.beta.beta, "%.3g") + " ± " + num(a.beta.se, "%.2g")};
+        p.legend = false;
+        render::Figure f;
+        f.panels = {p};
+        save(f, "beta_refit");
+    }
+    for (const auto& w : written) std::cout << w << "\n";
+    std::fprintf(stderr, "pilelab figures: %zu files in %s\n", written.size(), o.out.c_str());
+    return 0;
+}
+
+struct AnalyzeOpts {
+    std::string table, out;
+    double beta = 2.0;
+    int bootstrap = 200;
+    std::uint64_t seed = 1;
+    bool json = false;
+};
+
+int analyze_main(const AnalyzeOpts& o) {
+    const calib::ResultsTable t = load_table(o.table);
+    calib::AnalysisOptions ao;
+    ao.beta = o.beta;
+    ao.bootstrap = o.bootstrap;
+    ao.seed = o.seed;
+    const calib::Analysis a = run_analysis(t, ao);
+    const std::string dir = o.out.empty() ? fs::path(o.table).parent_path().string() : o.out;
+    const std::string d = dir.empty() ? "." : dir;
+    fs::create_directories(d);
+    calib::write_analysis_csv(d + "/analysis.csv", a);
+    calib::write_cases_csv(d + "/analysis_cases.csv", a);
+    data::write_text_atomic(d + "/analysis.json", calib::analysis_json(a) + "\n");
+    const bool h5 = data::is_hdf5(o.table);
+    if (h5) calib::write_analysis_h5(o.table, a);
+    if (o.json)
+        std::cout << calib::analysis_json(a) << "\n";
+    else
+        std::cout << calib::analysis_text(a);
+    std::fprintf(stderr,
+                 "pilelab analyze: wrote %s/analysis.csv, analysis_cases.csv, analysis.json%s\n",
+                 d.c_str(), h5 ? (" and /analysis in " + o.table).c_str() : "");
+    return 0;
+}
+
+} // namespace
+
+void add_analysis_commands(CLI::App& app, Globals& g) {
+    auto* an = app.add_subcommand(
+        "analyze",
+        "Fit the paper's scaling laws to a sweep's results table (physics.md 4).\n"
+        "  pilelab analyze DIR/results.h5            table on screen, files beside the table\n"
+        "  pilelab analyze results.csv --json --beta 2 --bootstrap 500\n"
+        "For each case alpha_eff = alpha (mu_w + beta mu_p)^-1/2 from the mixture theory; fits\n"
+        "piecewise power laws with fitted transitions and bootstrap errors: Rr and V_cone/V_init\n"
+        "vs alpha_eff (one transition), H_inf/R_i vs alpha (two), T_max and T_f vs alpha_eff^0.5;\n"
+        "refits beta by the best collapse of all cases onto one Rr(alpha_eff) law; tests the\n"
+        "phi_i^0.5 correction; compares P_ij with (2 - d_ij) x_i x_j. Writes analysis.csv,\n"
+        "analysis_cases.csv, analysis.json and (for .h5 tables) the /analysis group.");
+    auto ao = std::make_shared<AnalyzeOpts>();
+    an->add_option("table", ao->table, "results table (results.h5 or results.csv)")->required();
+    an->add_option("-o,--output", ao->out, "folder for the analysis files (default: the table's)");
+    an->add_option("--beta", ao->beta, "beta of alpha_eff for the laws")->capture_default_str();
+    an->add_option("--bootstrap", ao->bootstrap, "bootstrap resamples (0 = no uncertainties)")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
+    an->add_option("--seed", ao->seed, "bootstrap seed")->capture_default_str();
+    an->add_flag("--json", ao->json, "print one JSON object instead of the table");
+    an->callback([&g, ao] {
+        apply_threads(g);
+        g.exit_code = analyze_main(*ao);
+    });
+
+    auto* fg = app.add_subcommand(
+        "figures",
+        "Journal-style figures of a sweep (PNG at 300 dpi and PDF, PLplot).\n"
+        "  pilelab figures DIR/results.h5 -o figs/ [--format png,pdf,svg]\n"
+        "front_radius_energy, runout_vs_alpha, runout_vs_alpha_eff, deposit_height_vs_alpha,\n"
+        "cone_volume_vs_alpha_eff, times_vs_alpha_eff, contact_types (P_ij(t) with the theory),\n"
+        "beta_refit. Colour = friction pair, marker = mixing ratio. Time series come from the\n"
+        "case run files in DIR/cases (--cases to point elsewhere).");
+    auto fo = std::make_shared<FigureOpts>();
+    fg->add_option("table", fo->table, "results table (results.h5 or results.csv)")->required();
+    fg->add_option("-o,--output", fo->out, "output folder")->capture_default_str();
+    fg->add_option("--cases", fo->cases_dir, "folder of the case run files (default: DIR/cases)");
+    fg->add_option("--beta", fo->beta, "beta of alpha_eff")->capture_default_str();
+    fg->add_option("--format", fo->formats, "png, pdf, svg")->delimiter(',')->capture_default_str();
+    fg->callback([&g, fo] {
+        apply_threads(g);
+        for (const auto& f : fo->formats)
+            if (f != "png" && f != "pdf" && f != "svg")
+                throw InputError("--format " + f + ": expected png, pdf or svg");
+        g.exit_code = figures_main(*fo);
+    });
+}
+
 } // namespace pilelab::apps

@@ -56,10 +56,12 @@ struct CaseJob {
     const sim::Packing* packing = nullptr;
 };
 
-sim::RunControl control(const RunnerOptions& o, std::size_t k) {
+sim::RunControl control(const RunnerOptions& o, std::size_t k, const sim::Settings& s) {
     sim::RunControl ctl;
     ctl.stop_requested = o.stop_requested;
-    ctl.checkpoint_interval_wall_s = o.checkpoint_interval_wall_s;
+    ctl.checkpoint_interval_wall_s = o.checkpoint_interval_wall_s > 0
+                                         ? o.checkpoint_interval_wall_s
+                                         : s.output.checkpoint_interval_wall_s;
     if (o.case_progress)
         ctl.progress = [&o, k](const sim::RunProgress& p) { o.case_progress(k, p); };
     return ctl;
@@ -77,7 +79,7 @@ CaseOutcome resume_case(const CaseJob& j, const RunnerOptions& o) {
     std::string warning;
     data::RunFileWriter writer = data::RunFileWriter::resume(j.run_file, st, &warning);
     sim::World w = sim::restore_world(st.world, sc);
-    const auto status = sim::run_collapse(w, sc, st, control(o, j.k), writer, &c.result);
+    const auto status = sim::run_collapse(w, sc, st, control(o, j.k, *j.s), writer, &c.result);
     c.ok = status == sim::RunStatus::finished;
     c.resumed = true;
     if (!c.ok) c.error = "interrupted";
@@ -87,7 +89,7 @@ CaseOutcome resume_case(const CaseJob& j, const RunnerOptions& o) {
 /// Runs a case from the start, writing its run file if it has one.
 CaseOutcome fresh_case(const CaseJob& j, const RunnerOptions& o) {
     CaseOutcome c;
-    sim::RunControl ctl = control(o, j.k);
+    sim::RunControl ctl = control(o, j.k, *j.s);
     LazyRunFile sink;
     if (!j.run_file.empty()) {
         ctl.on_release = [&](const sim::World& w, const sim::Scenario& sc,

@@ -51,7 +51,9 @@ struct RunnerOptions {
     /// The configuration echo stored in each run file (by case index; may be empty).
     std::vector<data::InputEcho> inputs;
     std::string command_line; ///< provenance of the run files
-    double checkpoint_interval_wall_s = 60.0;
+    /// Checkpoint interval of the run files (s); <= 0 = each case's
+    /// output.checkpoint_interval_wall_s.
+    double checkpoint_interval_wall_s = 0;
 
     // ---- scheduling and reporting (optional)
     /// The next case a worker should run, or nullopt when there is none left; called from the

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -144,6 +145,7 @@ SweepSummary run_sweep(const std::vector<SweepCase>& cases, const SweepOptions& 
     double done_wall = 0, done_cost = 0, left_cost = 0;
     for (std::size_t k : todo) left_cost += case_cost(cases[k].settings);
     std::set<std::size_t> running;
+    std::map<std::size_t, double> started; // wall clock of each running case (fill included)
     const std::string me = host_name() + ":" + std::to_string(::getpid());
 
     RunnerOptions ro;
@@ -156,6 +158,7 @@ SweepSummary run_sweep(const std::vector<SweepCase>& cases, const SweepOptions& 
     ro.checkpoint_interval_wall_s = o.checkpoint_interval_wall_s;
     std::size_t pos = 0;
     ro.next_case = [&]() -> std::optional<std::size_t> { // called under the runner's lock
+        if (o.stop_requested && o.stop_requested()) return std::nullopt; // start nothing new
         std::optional<std::size_t> k;
         if (o.next_case) {
             k = o.next_case();
@@ -166,6 +169,7 @@ SweepSummary run_sweep(const std::vector<SweepCase>& cases, const SweepOptions& 
             write_small(lock_file(o.dir, cases[*k].id), me + "\n");
             std::lock_guard<std::mutex> l(mu);
             running.insert(*k);
+            started[*k] = omp_get_wtime();
         }
         return k;
     };
@@ -181,8 +185,8 @@ SweepSummary run_sweep(const std::vector<SweepCase>& cases, const SweepOptions& 
             remove_quiet(error_file(o.dir, id));
             ++prog.finished;
             ++sum.finished;
-            if (!c.cached) {
-                done_wall += c.result.wall_s;
+            if (!c.cached && started.count(k)) {
+                done_wall += omp_get_wtime() - started[k];
                 done_cost += cost;
             }
         } else if (c.error == "interrupted") {

@@ -43,7 +43,8 @@ struct SweepOptions {
     int threads_per_case = 1; ///< OpenMP threads per case
     int shard_index = 0, shard_count = 1;
     std::string command_line;
-    double checkpoint_interval_wall_s = 60.0;
+    double checkpoint_interval_wall_s =
+        0; ///< (s); <= 0 = each case's output.checkpoint_interval_wall_s
     std::function<bool()> stop_requested;
     std::function<void(const SweepProgress&)> progress;
     /// Dynamic dispatch (MPI): the next global case index for this process, nullopt = none.

@@ -230,6 +230,9 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
     const std::uint64_t builds0 = w.neighbors().builds();
     bool done = false, observed_last = true, snap_last = true;
     auto halting = [&] { return s.time.stop_when_halted && st.t_f_set; };
+    // a state that had already reached its end (the final checkpoint of a run killed before its
+    // file was renamed) finishes at once instead of running on to the next observation
+    if (halting() && w.time() >= st.t_f + s.time.halt_extra_s - 0.5 * dt) done = true;
 
     while (!done && w.step_count() < step_end) {
         if (ctl.stop_requested && ctl.stop_requested()) {

@@ -2,3 +2,5 @@ pilelab_add_tests(test_apps
   SOURCES test_cli.cpp test_config.cpp
   LIBS pilelab_apps)
 add_dependencies(test_apps pilelab)
+pilelab_add_tests(test_sweep SOURCES test_sweep.cpp LIBS pilelab_calib)
+add_dependencies(test_sweep pilelab)

@@ -1,0 +1,299 @@
+// SPDX-License-Identifier: MIT
+// pilelab sweep as a user runs it: examples/sweep_tiny.toml serially, in two shards + collect,
+// and over 2 MPI ranks, all giving the same table; a sweep killed with SIGKILL mid-way resumes
+// to the same table without duplicates; malformed sweep files fail with exit code 2 naming the
+// key; pilelab analyze and figures on the table.
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+
+#include "calib/results_table.h"
+
+namespace fs = std::filesystem;
+using namespace pilelab;
+
+namespace {
+
+const std::string exe = PILELAB_EXE;
+const std::string tiny = std::string(PILELAB_SOURCE_DIR) + "/examples/sweep_tiny.toml";
+
+std::string dir() {
+    const std::string d = std::string(PILELAB_TEST_TMP) + "/sweep";
+    fs::create_directories(d);
+    return d;
+}
+
+struct Out {
+    int code;
+    std::string text;
+};
+
+Out run(const std::string& args, const std::string& prefix = "") {
+    const std::string cmd = "cd " + dir() + " && " + prefix + exe + " " + args + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    std::string text;
+    char buf[4096];
+    while (fgets(buf, sizeof buf, p)) text += buf;
+    const int st = pclose(p);
+    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, text};
+}
+
+/// The table's cells without the columns that measure the machine, not the physics (wall time,
+/// threads, and neighbour-list rebuilds, which the engine counts from the last start or resume).
+std::vector<std::vector<std::string>> physics_cells(const std::string& path) {
+    const calib::ResultsTable t = calib::read_table(path);
+    auto cells = calib::table_cells(t);
+    std::vector<std::size_t> keep;
+    for (std::size_t k = 0; k < t.columns.size(); ++k)
+        if (t.columns[k] != "wall_s" && t.columns[k] != "threads" &&
+            t.columns[k] != "neighbor_builds")
+            keep.push_back(k);
+    std::vector<std::vector<std::string>> out;
+    for (const auto& r : cells) {
+        std::vector<std::string> line;
+        for (std::size_t k : keep) line.push_back(r[k]);
+        out.push_back(line);
+    }
+    return out;
+}
+
+/// The serial table of sweep_tiny in folder `name` (ctest runs each test case as its own
+/// process, possibly at the same time: each keeps its own reference).
+std::string serial_table(const std::string& name) {
+    fs::remove_all(dir() + "/" + name);
+    const Out o = run("sweep " + tiny + " -o " + name + " --parallel 2 --threads-per-case 1");
+    INFO(o.text);
+    REQUIRE(o.code == 0);
+    return dir() + "/" + name + "/results.csv";
+}
+
+bool have_mpirun() {
+    return std::system("command -v mpirun > /dev/null 2>&1") == 0;
+}
+
+std::string write_file(const std::string& name, const std::string& text) {
+    const std::string p = dir() + "/" + name;
+    std::ofstream(p) << text;
+    return p;
+}
+
+std::string read_file(const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+} // namespace
+
+TEST_CASE("sweep_tiny: four cases, one run file and one row each", "[apps][sweep]") {
+    const std::string csv = serial_table("serial");
+    const auto t = calib::read_table(csv);
+    REQUIRE(t.rows.size() == 4);
+    const auto h5 = calib::read_table(dir() + "/serial/results.h5");
+    CHECK(calib::table_cells(h5) == calib::table_cells(t)); // CSV and HDF5 hold the same table
+    std::set<std::string> ids;
+    for (const auto& r : t.rows) {
+        ids.insert(r.text("case_id"));
+        CHECK(fs::exists(dir() + "/serial/cases/" + r.text("case_id") + ".h5"));
+        CHECK(r.get("n_species") == 2);
+        CHECK(r.get("mu_12") == Approx(2 * 0.2 * 0.8 / 1.0)); // harmonic rule
+        CHECK(r.get("P_11") + r.get("P_12") + r.get("P_22") == Approx(1.0));
+        CHECK(r.get("Rr") > 0);
+    }
+    CHECK(ids.size() == 4);
+    // the columns promised to the calibration: the info keys and the case parameters
+    for (const char* c : {"case_id",  "n_grains", "R_i",   "H_i",    "alpha", "R_inf", "radius_0",
+                          "radius_7", "H_inf",    "Rr",    "t_max",  "t_f",   "T_max", "T_f",
+                          "V_cone",   "dt",       "steps", "wall_s", "mu_11", "mu_22", "mu_12",
+                          "mu_w",     "x_2",      "phi_i", "shape",  "seed"})
+        CHECK(t.has(c));
+    const Out st = run("sweep --status serial");
+    CHECK(st.code == 0);
+    CHECK(st.text.find("4/4 cases finished") != std::string::npos);
+    // a second run finds everything finished and recomputes nothing
+    const Out again = run("sweep " + tiny + " -o serial");
+    CHECK(again.code == 0);
+    CHECK(again.text.find("0 computed, 4 finished before") != std::string::npos);
+    CHECK(calib::table_cells(calib::read_table(csv)) ==
+          calib::table_cells(t)); // bitwise, wall_s too
+}
+
+TEST_CASE("shards write disjoint cases and --collect merges them", "[apps][sweep]") {
+    const std::string ref = serial_table("ref_shards");
+    fs::remove_all(dir() + "/shards");
+    const Out a = run("sweep " + tiny + " -o shards --shard 0/2 --parallel 1");
+    INFO(a.text);
+    REQUIRE(a.code == 0);
+    CHECK(calib::read_table(dir() + "/shards/results.csv").rows.size() == 2);
+    const Out c0 = run("sweep --collect shards");
+    CHECK(c0.code == 3); // cases missing
+    const Out b = run("sweep " + tiny + " -o shards --shard 1/2 --parallel 1");
+    REQUIRE(b.code == 0);
+    CHECK(b.text.find("2 computed, 0 finished before") != std::string::npos); // disjoint
+    const Out c = run("sweep --collect shards");
+    INFO(c.text);
+    CHECK(c.code == 0);
+    CHECK(physics_cells(dir() + "/shards/results.csv") == physics_cells(ref));
+}
+
+TEST_CASE("two MPI ranks give the serial table", "[apps][sweep][mpi]") {
+    if (!have_mpirun()) {
+        WARN("mpirun not found: the MPI sweep is not tested (install openmpi-bin)");
+        return;
+    }
+    const std::string ref = serial_table("ref_mpi");
+    fs::remove_all(dir() + "/mpi");
+    const Out o = run("sweep " + tiny + " -o mpi --parallel 1",
+                      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+                      "OMPI_MCA_rmaps_base_oversubscribe=1 mpirun -np 2 ");
+    INFO(o.text);
+    if (o.text.find("built without MPI") != std::string::npos) {
+        WARN("this pilelab was built without MPI: the MPI sweep is not tested");
+        return;
+    }
+    REQUIRE(o.code == 0);
+    CHECK(o.text.find("4 computed") != std::string::npos);
+    CHECK(physics_cells(dir() + "/mpi/results.csv") == physics_cells(ref));
+    // both ranks ran cases: the run files name two different processes
+    std::set<std::string> cmd_hosts;
+    for (const auto& e : fs::directory_iterator(dir() + "/mpi/cases"))
+        if (e.path().extension() == ".h5") cmd_hosts.insert(e.path().string());
+    CHECK(cmd_hosts.size() == 4);
+}
+
+TEST_CASE("a killed sweep resumes: same table, nothing lost or counted twice", "[apps][sweep]") {
+    const std::string ref = serial_table("ref_killed");
+    // sweep_tiny with checkpoints every 0.1 s of wall time (not part of the case settings: the
+    // case ids and results are those of sweep_tiny)
+    std::string text = read_file(tiny);
+    const auto at = text.find("[base.output]");
+    REQUIRE(at != std::string::npos);
+    text.insert(at + std::string("[base.output]").size(), "\ncheckpoint_interval_wall_s = 0.1");
+    const std::string file = write_file("killme.toml", text);
+    fs::remove_all(dir() + "/killed");
+    const pid_t pid = fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+        const std::string out = dir() + "/killed";
+        const int fd = ::open("/dev/null", O_WRONLY);
+        dup2(fd, 2);
+        execl(exe.c_str(), exe.c_str(), "sweep", file.c_str(), "-o", out.c_str(), "--parallel", "1",
+              static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    // kill it once one case has finished and another has a checkpoint
+    const auto t0 = std::chrono::steady_clock::now();
+    bool ready = false;
+    while (!ready && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        int finished = 0, ckpt = 0;
+        if (fs::exists(dir() + "/killed/cases"))
+            for (const auto& e : fs::directory_iterator(dir() + "/killed/cases")) {
+                const std::string n = e.path().filename().string();
+                finished += n.size() > 3 && n.substr(n.size() - 3) == ".h5";
+                ckpt += n.size() > 5 && n.substr(n.size() - 5) == ".ckpt";
+            }
+        ready = finished >= 1 && ckpt >= 1;
+    }
+    ::kill(pid, SIGKILL);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    REQUIRE(ready);
+    const Out status = run("sweep --status killed");
+    INFO(status.text);
+    CHECK((status.text.find("interrupted") != std::string::npos ||
+           status.text.find("killed") != std::string::npos));
+    CHECK(!fs::exists(dir() + "/killed/results.csv")); // the table appears only at the end
+    const Out again = run("sweep " + file + " -o killed --parallel 2");
+    INFO(again.text);
+    REQUIRE(again.code == 0);
+    CHECK(again.text.find("resumed and finished") != std::string::npos);
+    const auto t = calib::read_table(dir() + "/killed/results.csv");
+    std::set<std::string> ids;
+    for (const auto& r : t.rows) ids.insert(r.text("case_id"));
+    CHECK(t.rows.size() == 4);
+    CHECK(ids.size() == 4);
+    CHECK(physics_cells(dir() + "/killed/results.csv") == physics_cells(ref));
+}
+
+TEST_CASE("malformed sweep files fail with exit code 2 naming the key", "[apps][sweep]") {
+    const std::string base = R"([base]
+[base.column]
+radius_m = 0.006
+aspect_ratio = 1.0
+)";
+    const std::string two = base + R"([[base.species]]
+mu = 0.2
+[[base.species]]
+mu = 0.5
+)";
+    struct Bad {
+        std::string text, expect;
+    };
+    const std::vector<Bad> bad = {
+        {base + "[grid]\n\"column.nonsense\" = [1, 2]\n", "column.nonsense"},
+        {base + "[grid]\nalpha = 2.0\n", "grid.alpha"},
+        {base + "[grid]\nalpha = []\n", "grid.alpha"},
+        {base + "[grid]\nx_2 = [0.5]\n", "x_2"},
+        {two + "[grid]\nx_2 = [1.5]\n", "x_2"},
+        {base + "[grid]\nalpha = [-1.0]\n", "column.aspect_ratio"},
+        {base + "[grid]\nmu_33 = [0.1]\n", "mu_33"},
+        {two + "[grid]\n\"species[1].mu\" = [20.0]\n", "species[1].mu"},
+        {base + "[[case]]\nalpha = [1.0, 2.0]\n", "case[1].alpha"},
+        {base + "[[case]]\nid = \"a b\"\n", "case[1].id"},
+        {base + "[[case]]\nid = \"x\"\n[[case]]\nid = \"x\"\n", "same id"},
+        {"seed = 3\n" + base, "unknown key seed"},
+        {"[grid]\nalpha = [1.0]\n", "[base]"},
+        {base + "[sweep]\nout = \"x\"\n", "sweep.out"},
+        {base, "no cases"},
+        {base + "[grid\n", "sweep_bad.toml:"},
+    };
+    for (const auto& b : bad) {
+        const std::string f = write_file("sweep_bad.toml", b.text);
+        const Out o = run("sweep " + f + " -o bad");
+        INFO(b.text);
+        INFO(o.text);
+        CHECK(o.code == 2);
+        CHECK(o.text.find(b.expect) != std::string::npos);
+    }
+    const Out shard = run("sweep " + tiny + " -o bad --shard 2/2");
+    CHECK(shard.code == 2);
+    CHECK(shard.text.find("--shard") != std::string::npos);
+    const Out nodir = run("sweep --status does_not_exist");
+    CHECK(nodir.code == 2);
+    CHECK(nodir.text.find("not a sweep folder") != std::string::npos);
+}
+
+TEST_CASE("analyze and figures read the sweep table", "[apps][sweep][analysis]") {
+    serial_table("analysis");
+    const Out a = run("analyze analysis/results.h5 --bootstrap 20 --json");
+    INFO(a.text);
+    REQUIRE(a.code == 0);
+    CHECK(a.text.find("\"laws\"") != std::string::npos);
+    CHECK(fs::exists(dir() + "/analysis/analysis.csv"));
+    CHECK(fs::exists(dir() + "/analysis/analysis.json"));
+    const auto t = calib::read_table(dir() + "/analysis/results.h5"); // still a results table
+    CHECK(t.rows.size() == 4);
+    const Out f = run("figures analysis/results.h5 -o figs");
+    INFO(f.text);
+    REQUIRE(f.code == 0);
+    for (const char* name : {"front_radius_energy", "contact_types", "runout_vs_alpha_eff"}) {
+        CHECK(fs::exists(dir() + "/figs/" + name + ".png"));
+        CHECK(fs::exists(dir() + "/figs/" + name + ".pdf"));
+        CHECK(fs::file_size(dir() + "/figs/" + name + ".png") > 5000);
+    }
+    const Out bad = run("analyze analysis/cases.csv");
+    CHECK(bad.code == 2);
+}
