@@ -330,7 +330,7 @@ int figures_main(const FigureOpts& o) {
                 if (!s.x.empty()) p.series.push_back(s);
             }
             p.legend = mi == 0;
-            p.legend_right = true;
+            p.legend_right = false;
             f.panels.push_back(p);
         }
         save(f, "runout_vs_alpha");
@@ -403,7 +403,7 @@ int figures_main(const FigureOpts& o) {
     {
         PlotPanel pm, pf;
         pm.logx = pm.logy = pf.logx = pf.logy = true;
-        pm.xlabel = pf.xlabel = alpha_eff + "#u1/2#d";
+        pm.xlabel = pf.xlabel = "(" + alpha_eff + ")#u1/2#d";
         pm.ylabel = "#fiT#fr#dmax#u = #fit#fr#dmax#u/(#fiR#fr#di#u/#fig#fr)#u1/2#d";
         pf.ylabel = "#fiT#fr#df#u = #fit#fr#df#u/(#fiR#fr#di#u/#fig#fr)#u1/2#d";
         pm.title = "(a)";
@@ -416,11 +416,11 @@ int figures_main(const FigureOpts& o) {
             [](const calib::CaseDerived& c) { return c.T_f; }, false);
         if (const auto* l = law(a, "Tmax_vs_sqrt_alpha_eff")) {
             pm.series.push_back(fit_line(*l));
-            pm.notes = fit_notes(*l, alpha_eff + "#u1/2#d");
+            pm.notes = fit_notes(*l, "(" + alpha_eff + ")#u1/2#d");
         }
         if (const auto* l = law(a, "Tf_vs_sqrt_alpha_eff")) {
             pf.series.push_back(fit_line(*l));
-            pf.notes = fit_notes(*l, alpha_eff + "#u1/2#d");
+            pf.notes = fit_notes(*l, "(" + alpha_eff + ")#u1/2#d");
         }
         render::Figure f;
         f.panels = {pm, pf};

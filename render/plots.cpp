@@ -150,31 +150,66 @@ void draw_legend(plstream& pls, const PlotPanel& p, double base_chr, double xlo,
 }
 
 /// Plain-number labels on a log axis (log10 limits lo..hi): decades, and 2 and 5 (and 3 on
-/// short axes) between them when the axis spans few decades.
-void log_labels(plstream& pls, double lo, double hi, bool x) {
+/// short axes) between them when the axis spans few decades. Returns the widest label's length
+/// in characters (for placing the axis title clear of the labels).
+int log_labels(plstream& pls, double lo, double hi, bool x) {
     const double span = hi - lo;
     std::vector<double> mult = {1};
     if (span < 2.5) mult = {1, 2, 5};
-    if (span < 0.8) mult = {1, 1.5, 2, 3, 4, 5, 6, 7, 8, 9};
+    if (span < 1.2) mult = {1, 2, 3, 5};
+    if (span < 0.6) mult = {1, 1.5, 2, 3, 4, 5, 6, 7, 8, 9};
     const int every = std::max(1, static_cast<int>(std::ceil(span / 6.0)));
+    int widest = 1;
     for (int k = static_cast<int>(std::floor(lo)) - 1; k <= static_cast<int>(std::ceil(hi)); ++k)
         for (double m : mult) {
             if (m == 1 && every > 1 && k % every != 0) continue;
             const double v = m * std::pow(10.0, k), lv = std::log10(v);
             if (lv < lo || lv > hi) continue;
             char b[48];
-            if (k >= -3 && k <= 3 && span <= 4)
-                std::snprintf(b, sizeof b, "%g", v);
-            else if (m == 1)
+            int chars = 0;
+            if (k >= -3 && k <= 3 && span <= 4) {
+                chars = std::snprintf(b, sizeof b, "%g", v);
+            } else if (m == 1) {
                 std::snprintf(b, sizeof b, "10#u%s%d#d", k < 0 ? "−" : "", std::abs(k));
-            else
+                chars = 3 + (k < 0) + (std::abs(k) >= 10);
+            } else {
                 std::snprintf(b, sizeof b, "%g×10#u%s%d#d", m, k < 0 ? "−" : "", std::abs(k));
+                chars = 6 + (k < 0);
+            }
+            widest = std::max(widest, chars);
             const double f = (lv - lo) / span;
             if (x)
                 pls.mtex("b", 1.5, f, 0.5, b);
             else
                 pls.mtex("lv", 0.6, f, 1.0, b);
         }
+    return widest;
+}
+
+/// A round step giving about five intervals over span.
+double nice_step(double span) {
+    const double raw = span / 5.0, mag = std::pow(10.0, std::floor(std::log10(raw)));
+    const double f = raw / mag;
+    return (f < 1.5 ? 1 : f < 3 ? 2 : f < 7 ? 5 : 10) * mag;
+}
+
+/// Labels of a linear axis at multiples of `step`; returns the widest label's length.
+int linear_labels(plstream& pls, double lo, double hi, double step, bool x) {
+    int widest = 1;
+    for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + 1e-9 * step; v += step) {
+        const double shown = std::abs(v) < 1e-9 * step ? 0.0 : v;
+        char b[48];
+        const int chars = std::snprintf(b, sizeof b, "%g", shown);
+        std::string t(b);
+        if (!t.empty() && t[0] == '-') t = "−" + t.substr(1);
+        widest = std::max(widest, chars);
+        const double f = (v - lo) / (hi - lo);
+        if (x)
+            pls.mtex("b", 1.5, f, 0.5, t.c_str());
+        else
+            pls.mtex("lv", 0.6, f, 1.0, t.c_str());
+    }
+    return widest;
 }
 
 void draw_panel(plstream& pls, const PlotPanel& p, double base_chr) {
@@ -187,14 +222,21 @@ void draw_panel(plstream& pls, const PlotPanel& p, double base_chr) {
     pls.wind(xlo, xhi, ylo, yhi);
     pls.col0(1);
     pls.width(1.0);
-    // log axes: ticks from PLplot, labels at 1, 2, 5 x 10^k as plain numbers (journal style)
-    const std::string xo = std::string("bcst") + (p.logx ? "l" : "n");
-    const std::string yo = std::string("bcst") + (p.logy ? "l" : "nv");
-    pls.box(xo.c_str(), 0, 0, yo.c_str(), 0, 0);
-    if (p.logx) log_labels(pls, xlo, xhi, true);
-    if (p.logy) log_labels(pls, ylo, yhi, false);
-    pls.mtex("b", 3.1, 0.5, 0.5, p.xlabel.c_str());
-    pls.mtex("l", p.logy && yhi - ylo > 4 ? 4.4 : 3.4, 0.5, 0.5, p.ylabel.c_str());
+    // ticks from PLplot, labels drawn here: log axes at 1, 2, 5 x 10^k as plain numbers
+    // (journal style), linear axes at round steps; the axis titles clear the widest label
+    const double xstep = p.logx ? 0 : nice_step(xhi - xlo),
+                 ystep = p.logy ? 0 : nice_step(yhi - ylo);
+    const std::string xo = std::string("bcst") + (p.logx ? "l" : "");
+    const std::string yo = std::string("bcst") + (p.logy ? "l" : "");
+    pls.box(xo.c_str(), xstep, 0, yo.c_str(), ystep, 0);
+    if (p.logx)
+        log_labels(pls, xlo, xhi, true);
+    else
+        linear_labels(pls, xlo, xhi, xstep, true);
+    const int ywide =
+        p.logy ? log_labels(pls, ylo, yhi, false) : linear_labels(pls, ylo, yhi, ystep, false);
+    pls.mtex("b", 3.4, 0.5, 0.5, p.xlabel.c_str());
+    pls.mtex("l", 1.6 + 0.62 * ywide, 0.5, 0.5, p.ylabel.c_str());
     if (!p.title.empty()) pls.mtex("t", 0.6, 0.0, 0.0, p.title.c_str());
     for (const auto& s : p.series) draw_series(pls, p, s, base_chr);
     draw_legend(pls, p, base_chr, xlo, xhi, ylo, yhi);
@@ -203,7 +245,7 @@ void draw_panel(plstream& pls, const PlotPanel& p, double base_chr) {
     double ny = 0.05;
     for (auto it = p.notes.rbegin(); it != p.notes.rend(); ++it) {
         pls.ptex(xlo + 0.97 * (xhi - xlo), ylo + ny * (yhi - ylo), 1, 0, 1.0, it->c_str());
-        ny += 0.065;
+        ny += 0.075;
     }
     pls.schr(0, base_chr);
 }

@@ -276,6 +276,36 @@ mu = 0.5
     CHECK(nodir.text.find("not a sweep folder") != std::string::npos);
 }
 
+TEST_CASE("shape passes through to the case settings", "[apps][sweep]") {
+    // the Voronoi cases are only listed, not run: shape (with its packing) is part of each
+    // case's settings, so it changes the case id's settings hash
+    std::string text = read_file(tiny);
+    const auto at = text.find("x_2 = [0.3, 0.5]");
+    REQUIRE(at != std::string::npos);
+    text.replace(at, std::string("x_2 = [0.3, 0.5]").size(),
+                 "x_2 = [0.3]\nshape = [\"sphere\", \"voronoi\"]");
+    const std::string file = write_file("shapes.toml", text);
+    const Out o = run("sweep " + file + " --list");
+    INFO(o.text);
+    REQUIRE(o.code == 0);
+    std::istringstream in(o.text);
+    std::vector<std::string> ids;
+    for (std::string line; std::getline(in, line);)
+        if (!line.empty()) ids.push_back(line);
+    REQUIRE(ids.size() == 4);
+    CHECK(ids[0].find("shape=sphere") != std::string::npos);
+    CHECK(ids[1].find("shape=voronoi") != std::string::npos);
+    // the same alpha and mixture, different settings hashes
+    CHECK(ids[0].substr(ids[0].rfind('-')) != ids[1].substr(ids[1].rfind('-')));
+    const Out bad =
+        run("sweep " +
+            write_file("shape_bad.toml",
+                       std::string(text).replace(text.find("\"voronoi\""), 9, "\"cubes\"")) +
+            " --list");
+    CHECK(bad.code == 2);
+    CHECK(bad.text.find("shape must be") != std::string::npos);
+}
+
 TEST_CASE("analyze and figures read the sweep table", "[apps][sweep][analysis]") {
     serial_table("analysis");
     const Out a = run("analyze analysis/results.h5 --bootstrap 20 --json");
