@@ -30,16 +30,6 @@ double rms_of_fit(const std::vector<double>& x, const std::vector<double>& y, in
     return fit_power_law(x, y, po).rms_log;
 }
 
-double sd(const std::vector<double>& v) {
-    if (v.size() < 2) return nan;
-    double m = 0;
-    for (double e : v) m += e;
-    m /= static_cast<double>(v.size());
-    double s = 0;
-    for (double e : v) s += (e - m) * (e - m);
-    return std::sqrt(s / static_cast<double>(v.size() - 1));
-}
-
 double percentile(std::vector<double> v, double q) {
     if (v.empty()) return nan;
     std::sort(v.begin(), v.end());
@@ -297,9 +287,9 @@ Analysis analyze(const ResultsTable& t, const AnalysisOptions& o) {
                     }
                 }
                 B.bootstrap = static_cast<int>(bs.size());
-                B.se = sd(bs);
                 B.lo = percentile(bs, 0.16);
                 B.hi = percentile(bs, 0.84);
+                B.se = 0.5 * (B.hi - B.lo); // robust, as in calib/scaling.h
             }
         } catch (const std::invalid_argument& e) {
             B.note = std::string("beta refit impossible: ") + e.what();

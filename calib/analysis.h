@@ -47,7 +47,7 @@ struct CaseDerived {
 
 struct BetaFit {
     double beta = 0;        ///< minimiser of the collapse rms
-    double se = 0;          ///< bootstrap standard error
+    double se = 0;          ///< bootstrap standard error (half the 16-84 % range)
     double lo = 0, hi = 0;  ///< bootstrap 16th and 84th percentiles
     double rms = 0;         ///< rms log residual of the single Rr(alpha_eff) fit at beta
     double rms_default = 0; ///< the same at AnalysisOptions::beta

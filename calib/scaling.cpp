@@ -39,15 +39,16 @@ Solved solve(const std::vector<double>& l, const std::vector<double>& ly,
     return s;
 }
 
-/// Points on each side of every transition must reach the minimum count.
+/// Every segment must hold the minimum number of distinct x values (repeated x, as in a sweep
+/// with several cases per height or a bootstrap resample, do not fix a slope).
 bool admissible(const std::vector<double>& l_sorted, const std::vector<double>& lb, int min_pts) {
-    std::size_t prev = 0;
+    std::size_t i = 0;
     for (std::size_t m = 0; m <= lb.size(); ++m) {
         const double hi = m < lb.size() ? lb[m] : std::numeric_limits<double>::infinity();
-        const auto cnt = static_cast<std::size_t>(
-            std::lower_bound(l_sorted.begin(), l_sorted.end(), hi) - l_sorted.begin());
-        if (cnt - prev < static_cast<std::size_t>(min_pts)) return false;
-        prev = cnt;
+        int distinct = 0;
+        for (; i < l_sorted.size() && l_sorted[i] < hi; ++i)
+            if (i == 0 || l_sorted[i] != l_sorted[i - 1] || distinct == 0) ++distinct;
+        if (distinct < min_pts) return false;
     }
     return true;
 }
@@ -153,14 +154,19 @@ PowerLawFit fit_once(const std::vector<double>& x, const std::vector<double>& y,
     return f;
 }
 
-double sd(const std::vector<double>& v) {
+/// A robust standard error of bootstrap replicates: half the 16-84 % range (= sigma for a
+/// normal spread). The sample sd is ruled by the few resamples in which a transition slides to
+/// the edge of the data and a short segment's exponent runs away.
+double robust_se(std::vector<double> v) {
     if (v.size() < 2) return std::numeric_limits<double>::quiet_NaN();
-    double m = 0;
-    for (double e : v) m += e;
-    m /= static_cast<double>(v.size());
-    double s = 0;
-    for (double e : v) s += (e - m) * (e - m);
-    return std::sqrt(s / static_cast<double>(v.size() - 1));
+    std::sort(v.begin(), v.end());
+    auto q = [&](double p) {
+        const double pos = p * static_cast<double>(v.size() - 1);
+        const auto lo = static_cast<std::size_t>(std::floor(pos));
+        const std::size_t hi = std::min(lo + 1, v.size() - 1);
+        return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+    };
+    return 0.5 * (q(0.84) - q(0.16));
 }
 
 } // namespace
@@ -208,10 +214,10 @@ PowerLawFit fit_power_law(const std::vector<double>& x, const std::vector<double
         }
     }
     f.bootstrap = static_cast<int>(ex[0].size());
-    for (std::size_t k = 0; k < K; ++k) f.breaks_se.push_back(sd(br[k]));
+    for (std::size_t k = 0; k < K; ++k) f.breaks_se.push_back(robust_se(br[k]));
     for (std::size_t k = 0; k <= K; ++k) {
-        f.exponents_se.push_back(sd(ex[k]));
-        f.prefactors_se.push_back(sd(pf[k]));
+        f.exponents_se.push_back(robust_se(ex[k]));
+        f.prefactors_se.push_back(robust_se(pf[k]));
     }
     return f;
 }

@@ -4,7 +4,8 @@
 // continuous piecewise-linear functions in log-log space: log y = a + b_0 l + sum_k (b_k -
 // b_{k-1}) max(l - l_k, 0), l = log x. For each set of transitions the coefficients are a linear
 // least-squares problem (Eigen); the transitions are found by a grid search over the data and a
-// golden-section refinement. Uncertainties by bootstrap (resampling the points).
+// golden-section refinement; each segment needs min_points_per_segment distinct x values.
+// Uncertainties by bootstrap (resampling the points): half the 16-84 % range of the replicates.
 #pragma once
 
 #include <cstdint>
@@ -18,7 +19,7 @@ struct PowerLawFit {
     std::vector<double> prefactors; ///< c_k of each segment: y = c_k x^{b_k} there
     double rms_log = 0;             ///< rms residual of log y (natural log)
     std::size_t n = 0;              ///< points used
-    // bootstrap standard errors (empty without bootstrap)
+    // bootstrap standard errors: half the 16-84 % range of the replicates (empty without)
     std::vector<double> breaks_se, exponents_se, prefactors_se;
     int bootstrap = 0; ///< resamples used
 
