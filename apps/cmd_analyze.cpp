@@ -213,6 +213,26 @@ std::optional<Series> read_series(const std::string& file) {
     }
 }
 
+/// The time series of a case: from its run file when present, else from the table's copy.
+std::optional<Series> case_series(const calib::ResultsTable& t, const std::string& cases_dir,
+                                  const std::string& id) {
+    if (auto s = read_series(cases_dir + "/" + id + ".h5")) return s;
+    const auto it = t.series.find(id);
+    if (it == t.series.end() || it->second.time_s.empty()) return std::nullopt;
+    const auto& ts = it->second;
+    Series s;
+    s.t = ts.time_s;
+    s.r = ts.r_front_m;
+    s.ke = ts.ke_mean_J;
+    const std::size_t n = s.t.size(), np = ts.n_pairs;
+    if (np && ts.contact_fraction.size() == n * np) {
+        s.P.assign(np, std::vector<double>(n));
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t k = 0; k < np; ++k) s.P[k][i] = ts.contact_fraction[i * np + k];
+    }
+    return s;
+}
+
 struct FigureOpts {
     std::string table, out = "figures", cases_dir;
     std::vector<std::string> formats{"png", "pdf"};
@@ -257,7 +277,6 @@ int figures_main(const FigureOpts& o) {
         PlotPanel pr, pe;
         pr.xlabel = pe.xlabel = "#fit#fr (s)";
         pr.ylabel = "#fir#fr#df#u(#fit#fr)/#fiR#fr#di#u";
-        pe.ylabel = "#fiE#fr(#fit#fr) (J per grain)";
         pe.logy = true;
         pr.title = "(a)";
         pe.title = "(b)";
@@ -265,10 +284,8 @@ int figures_main(const FigureOpts& o) {
         pe.ylabel = "#fiE#fr(#fit#fr) (#gmJ per grain)";
         std::size_t k = 0;
         for (const auto& [al, id] : by_alpha) {
-            const auto s = read_series(cases_dir + "/" + id + ".h5");
+            const auto s = case_series(t, cases_dir, id);
             if (!s) continue;
-            const double Ri = t.rows.empty() ? 1.0 : 0.0;
-            (void)Ri;
             double R_i = 1;
             for (const auto& r : t.rows)
                 if (r.text("case_id") == id) R_i = r.get("R_i");
@@ -295,8 +312,8 @@ int figures_main(const FigureOpts& o) {
             save(f, "front_radius_energy");
         } else {
             std::fprintf(stderr,
-                         "pilelab figures: no case run files in %s: time-series figures "
-                         "skipped (--cases DIR)\n",
+                         "pilelab figures: no time series (no run files in %s, none in the "
+                         "table): time-series figures skipped (--cases DIR)\n",
                          cases_dir.c_str());
         }
     }
@@ -440,7 +457,7 @@ int figures_main(const FigureOpts& o) {
                     (!pick || c.alpha > pick->alpha))
                     pick = &c;
             if (!pick) continue;
-            const auto s = read_series(cases_dir + "/" + pick->case_id + ".h5");
+            const auto s = case_series(t, cases_dir, pick->case_id);
             if (!s || s->P.size() != pick->P_theory.size()) continue;
             PlotPanel p;
             p.xlabel = "#fit#fr (s)";

@@ -241,6 +241,25 @@ void write_table_h5(const std::string& path, const ResultsTable& t) {
             }
         }
         f.attr(g, "rows", static_cast<std::int64_t>(t.rows.size()));
+        if (!t.series.empty()) {
+            const std::string sg = g + "/timeseries";
+            f.group(sg);
+            f.attr(sg, "documentation",
+                   std::string("per case id: time_s, r_front_m, ke_mean_J, contact_fraction "
+                               "[T, pairs] as in the case run file's /timeseries"));
+            for (const auto& [id, ts] : t.series) {
+                const std::string cg = sg + "/" + id;
+                f.group(cg);
+                if (ts.time_s.empty()) continue;
+                f.write(cg + "/time_s", ts.time_s);
+                f.write(cg + "/r_front_m", ts.r_front_m);
+                f.write(cg + "/ke_mean_J", ts.ke_mean_J);
+                if (ts.n_pairs > 0 && ts.contact_fraction.size() == ts.time_s.size() * ts.n_pairs)
+                    f.write(
+                        cg + "/contact_fraction", ts.contact_fraction,
+                        {static_cast<hsize_t>(ts.time_s.size()), static_cast<hsize_t>(ts.n_pairs)});
+            }
+        }
     }
     rename_into_place(tmp, path);
 }
@@ -278,6 +297,21 @@ ResultsTable read_h5(const std::string& path) {
             for (std::size_t i = 0; i < n && i < v.size(); ++i) t.rows[i].num[c] = v[i];
         }
     }
+    const std::string sg = g + "/timeseries";
+    if (f.exists(sg))
+        for (const auto& r : t.rows) {
+            const std::string id = r.text("case_id"), cg = sg + "/" + id;
+            if (id.empty() || !f.exists(cg + "/time_s")) continue;
+            ResultsTable::Series ts;
+            ts.time_s = f.read<double>(cg + "/time_s");
+            ts.r_front_m = f.read<double>(cg + "/r_front_m");
+            ts.ke_mean_J = f.read<double>(cg + "/ke_mean_J");
+            if (f.exists(cg + "/contact_fraction")) {
+                ts.contact_fraction = f.read<double>(cg + "/contact_fraction");
+                ts.n_pairs = ts.time_s.empty() ? 0 : ts.contact_fraction.size() / ts.time_s.size();
+            }
+            t.series.emplace(id, std::move(ts));
+        }
     return t;
 }
 

@@ -28,7 +28,15 @@ struct ResultsTable {
         double get(const std::string& column) const;
         std::string text(const std::string& column) const;
     };
-    std::vector<std::string> columns; ///< in file order
+    /// A case's time series (from its run file): kept in the HDF5 table so the figures work
+    /// without the run files (/results_table/timeseries/<case_id>).
+    struct Series {
+        std::vector<double> time_s, r_front_m, ke_mean_J;
+        std::vector<double> contact_fraction; ///< [T, n_pairs] row-major (P_11, P_12, ...)
+        std::size_t n_pairs = 0;
+    };
+    std::map<std::string, Series> series; ///< by case id; may be empty (CSV tables)
+    std::vector<std::string> columns;     ///< in file order
     std::vector<std::string> text_columns;
     std::vector<Row> rows;
     std::string source; ///< the file it was read from

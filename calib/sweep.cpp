@@ -85,6 +85,17 @@ std::size_t rebuild_table(const std::vector<SweepCase>& cases, const std::string
         auto r = read_finished_run(case_file(dir, c.id));
         if (!r) continue;
         t.rows.push_back(make_row(c.id, c.settings, *r));
+        try { // the time series for the figures (the table stays usable without them)
+            data::RunFileReader rf(case_file(dir, c.id));
+            ResultsTable::Series ts;
+            ts.time_s = rf.series("time_s");
+            ts.r_front_m = rf.series("r_front_m");
+            ts.ke_mean_J = rf.series("ke_mean_J");
+            ts.contact_fraction = rf.series("contact_fraction");
+            ts.n_pairs = ts.time_s.empty() ? 0 : ts.contact_fraction.size() / ts.time_s.size();
+            t.series.emplace(c.id, std::move(ts));
+        } catch (const std::exception&) {
+        }
         n_species = std::max(n_species, static_cast<int>(c.settings.grains.species.size()));
     }
     t.columns = standard_columns(n_species);

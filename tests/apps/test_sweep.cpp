@@ -324,6 +324,14 @@ TEST_CASE("analyze and figures read the sweep table", "[apps][sweep][analysis]")
         CHECK(fs::exists(dir() + "/figs/" + name + ".pdf"));
         CHECK(fs::file_size(dir() + "/figs/" + name + ".png") > 5000);
     }
+    // without the run files the time series come from the table
+    fs::remove_all(dir() + "/figs2");
+    const Out f2 = run("figures analysis/results.h5 -o figs2 --cases nowhere --format svg");
+    INFO(f2.text);
+    REQUIRE(f2.code == 0);
+    CHECK(fs::exists(dir() + "/figs2/front_radius_energy.svg"));
+    CHECK(fs::exists(dir() + "/figs2/contact_types.svg"));
+    CHECK(!fs::exists(dir() + "/figs2/contact_types.png"));
     const Out bad = run("analyze analysis/cases.csv");
     CHECK(bad.code == 2);
 }

@@ -149,6 +149,13 @@ TEST_CASE("results tables round-trip through CSV and HDF5 bitwise", "[calib][tab
     t.rows[1].num["Rr"] = 0.1 + 0.2;                                 // not a short decimal
     const std::string dir = std::string(PILELAB_TEST_TMP) + "/table";
     std::filesystem::create_directories(dir);
+    calib::ResultsTable::Series ts; // a time series kept in the HDF5 table only
+    ts.time_s = {0.0, 0.1, 0.2};
+    ts.r_front_m = {0.01, 0.02, 0.025};
+    ts.ke_mean_J = {0.0, 1e-6, 1e-9};
+    ts.contact_fraction = {0.5, 0.4, 0.1, 0.49, 0.42, 0.09, 0.48, 0.42, 0.1};
+    ts.n_pairs = 3;
+    t.series["c1"] = ts;
     calib::write_table_csv(dir + "/t.csv", t);
     calib::write_table_h5(dir + "/t.h5", t);
     const auto c = calib::read_table(dir + "/t.csv");
@@ -157,6 +164,12 @@ TEST_CASE("results tables round-trip through CSV and HDF5 bitwise", "[calib][tab
     CHECK(calib::table_cells(h) == calib::table_cells(t));
     CHECK(c.rows[1].get("Rr") == 0.1 + 0.2); // bitwise
     CHECK(std::isnan(h.rows[0].get("t_f")));
+    REQUIRE(h.series.count("c1") == 1);
+    CHECK(h.series.size() == 1);
+    CHECK(h.series.at("c1").r_front_m == ts.r_front_m);
+    CHECK(h.series.at("c1").contact_fraction == ts.contact_fraction);
+    CHECK(h.series.at("c1").n_pairs == 3);
+    CHECK(c.series.empty());
     CHECK(c.columns == t.columns);
     CHECK_THROWS_AS(calib::read_table(dir + "/missing.csv"), calib::TableError);
 }
