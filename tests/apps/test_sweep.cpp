@@ -12,6 +12,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -68,13 +69,33 @@ std::vector<std::vector<std::string>> physics_cells(const std::string& path) {
     return out;
 }
 
-/// The serial table of sweep_tiny in folder `name` (ctest runs each test case as its own
-/// process, possibly at the same time: each keeps its own reference).
-std::string serial_table(const std::string& name) {
-    fs::remove_all(dir() + "/" + name);
-    const Out o = run("sweep " + tiny + " -o " + name + " --parallel 2 --threads-per-case 1");
+/// The serial table of sweep_tiny (DIR/ref), computed once and shared by the test cases: ctest
+/// runs each case as its own process, possibly at the same time, so a file lock lets the first
+/// compute it while the others wait. Recomputed when pilelab or sweep_tiny.toml is newer.
+std::string serial_table() {
+    const std::string ref = dir() + "/ref", csv = ref + "/results.csv";
+    const int fd = ::open((dir() + "/ref.lock").c_str(), O_CREAT | O_RDWR, 0644);
+    REQUIRE(fd >= 0);
+    ::flock(fd, LOCK_EX);
+    const bool fresh = fs::exists(csv) && fs::last_write_time(csv) > fs::last_write_time(exe) &&
+                       fs::last_write_time(csv) > fs::last_write_time(tiny);
+    Out o{0, "reused"};
+    if (!fresh) {
+        fs::remove_all(ref);
+        o = run("sweep " + tiny + " -o ref --parallel 2 --threads-per-case 1");
+    }
+    ::flock(fd, LOCK_UN);
+    ::close(fd);
     INFO(o.text);
     REQUIRE(o.code == 0);
+    return csv;
+}
+
+/// A private copy of the reference sweep folder.
+std::string copy_of_reference(const std::string& name) {
+    serial_table();
+    fs::remove_all(dir() + "/" + name);
+    fs::copy(dir() + "/ref", dir() + "/" + name, fs::copy_options::recursive);
     return dir() + "/" + name + "/results.csv";
 }
 
@@ -98,7 +119,7 @@ std::string read_file(const std::string& p) {
 } // namespace
 
 TEST_CASE("sweep_tiny: four cases, one run file and one row each", "[apps][sweep]") {
-    const std::string csv = serial_table("serial");
+    const std::string csv = copy_of_reference("serial");
     const auto t = calib::read_table(csv);
     REQUIRE(t.rows.size() == 4);
     const auto h5 = calib::read_table(dir() + "/serial/results.h5");
@@ -131,7 +152,7 @@ TEST_CASE("sweep_tiny: four cases, one run file and one row each", "[apps][sweep
 }
 
 TEST_CASE("shards write disjoint cases and --collect merges them", "[apps][sweep]") {
-    const std::string ref = serial_table("ref_shards");
+    const std::string ref = serial_table();
     fs::remove_all(dir() + "/shards");
     const Out a = run("sweep " + tiny + " -o shards --shard 0/2 --parallel 1");
     INFO(a.text);
@@ -153,7 +174,7 @@ TEST_CASE("two MPI ranks give the serial table", "[apps][sweep][mpi]") {
         WARN("mpirun not found: the MPI sweep is not tested (install openmpi-bin)");
         return;
     }
-    const std::string ref = serial_table("ref_mpi");
+    const std::string ref = serial_table();
     fs::remove_all(dir() + "/mpi");
     const Out o = run("sweep " + tiny + " -o mpi --parallel 1",
                       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
@@ -174,7 +195,7 @@ TEST_CASE("two MPI ranks give the serial table", "[apps][sweep][mpi]") {
 }
 
 TEST_CASE("a killed sweep resumes: same table, nothing lost or counted twice", "[apps][sweep]") {
-    const std::string ref = serial_table("ref_killed");
+    const std::string ref = serial_table();
     // sweep_tiny with checkpoints every 0.1 s of wall time (not part of the case settings: the
     // case ids and results are those of sweep_tiny)
     std::string text = read_file(tiny);
@@ -307,7 +328,7 @@ TEST_CASE("shape passes through to the case settings", "[apps][sweep]") {
 }
 
 TEST_CASE("analyze and figures read the sweep table", "[apps][sweep][analysis]") {
-    serial_table("analysis");
+    copy_of_reference("analysis");
     const Out a = run("analyze analysis/results.h5 --bootstrap 20 --json");
     INFO(a.text);
     REQUIRE(a.code == 0);
