@@ -237,6 +237,7 @@ struct FigureOpts {
     std::string table, out = "figures", cases_dir;
     std::vector<std::string> formats{"png", "pdf"};
     double beta = 2.0;
+    double min_height_d = 0;
 };
 
 std::uint32_t height_colour(std::size_t k, std::size_t n) {
@@ -254,6 +255,7 @@ int figures_main(const FigureOpts& o) {
     ao.beta = o.beta;
     ao.bootstrap = 100;
     ao.refit_beta = true;
+    ao.min_height_d = o.min_height_d;
     const calib::Analysis a = run_analysis(t, ao);
     if (a.cases.empty()) throw InputError(o.table + ": no cases to plot");
     fs::create_directories(o.out);
@@ -280,7 +282,7 @@ int figures_main(const FigureOpts& o) {
         pe.logy = true;
         pr.title = "(a)";
         pe.title = "(b)";
-        pr.legend_right = true;
+        pr.legend_right = false; // the upper left stays empty: fronts start at R_i
         pe.ylabel = "#fiE#fr(#fit#fr) (#gmJ per grain)";
         std::size_t k = 0;
         for (const auto& [al, id] : by_alpha) {
@@ -347,7 +349,7 @@ int figures_main(const FigureOpts& o) {
                 if (!s.x.empty()) p.series.push_back(s);
             }
             p.legend = mi == 0;
-            p.legend_right = false;
+            p.legend_right = true; // run-out grows with alpha: the lower right is free
             f.panels.push_back(p);
         }
         save(f, "runout_vs_alpha");
@@ -502,6 +504,8 @@ int figures_main(const FigureOpts& o) {
             key.label = "theory (2 − #gd#dij#u) #fix#d#fri#u#fix#d#frj#u";
             p.series.push_back(key);
             p.legend = panel == 1;
+            p.legend_right = true;
+            p.legend_top = 0.7; // between P_11 (high) and P_22 (low) of the first mixture
             f.panels.push_back(p);
         }
         if (!f.panels.empty()) save(f, "contact_types");
@@ -538,6 +542,7 @@ struct AnalyzeOpts {
     int bootstrap = 200;
     std::uint64_t seed = 1;
     bool json = false;
+    double min_height_d = 0;
 };
 
 int analyze_main(const AnalyzeOpts& o) {
@@ -546,6 +551,7 @@ int analyze_main(const AnalyzeOpts& o) {
     ao.beta = o.beta;
     ao.bootstrap = o.bootstrap;
     ao.seed = o.seed;
+    ao.min_height_d = o.min_height_d;
     const calib::Analysis a = run_analysis(t, ao);
     const std::string dir = o.out.empty() ? fs::path(o.table).parent_path().string() : o.out;
     const std::string d = dir.empty() ? "." : dir;
@@ -588,6 +594,10 @@ void add_analysis_commands(CLI::App& app, Globals& g) {
         ->check(CLI::NonNegativeNumber);
     an->add_option("--seed", ao->seed, "bootstrap seed")->capture_default_str();
     an->add_flag("--json", ao->json, "print one JSON object instead of the table");
+    an->add_option("--min-height-d", ao->min_height_d,
+                   "leave out columns lower than this many grain diameters (H_i/d_mean)")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
     an->callback([&g, ao] {
         apply_threads(g);
         g.exit_code = analyze_main(*ao);
@@ -606,6 +616,10 @@ void add_analysis_commands(CLI::App& app, Globals& g) {
     fg->add_option("-o,--output", fo->out, "output folder")->capture_default_str();
     fg->add_option("--cases", fo->cases_dir, "folder of the case run files (default: DIR/cases)");
     fg->add_option("--beta", fo->beta, "beta of alpha_eff")->capture_default_str();
+    fg->add_option("--min-height-d", fo->min_height_d,
+                   "leave out columns lower than this many grain diameters (H_i/d_mean)")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
     fg->add_option("--format", fo->formats, "png, pdf, svg")->delimiter(',')->capture_default_str();
     fg->callback([&g, fo] {
         apply_threads(g);

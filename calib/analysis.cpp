@@ -194,6 +194,12 @@ Analysis analyze(const ResultsTable& t, const AnalysisOptions& o) {
             A.notes.push_back("case " + c.case_id + " left out: no alpha, mu_w or mu_p");
             continue;
         }
+        if (o.min_height_d > 0 && r.get("H_i") < o.min_height_d * r.get("d_mean")) {
+            A.notes.push_back("case " + c.case_id +
+                              " left out: H_i = " + fmt(r.get("H_i") / r.get("d_mean"), "%.2g") +
+                              " d < " + fmt(o.min_height_d, "%g") + " d");
+            continue;
+        }
         c.alpha_eff = effective_aspect_ratio(c.alpha, c.mu_w, c.mu_p, o.beta);
         c.alpha_eff_phi =
             positive(c.phi_i) ? packing_corrected_aspect_ratio(c.alpha_eff, c.phi_i) : nan;

@@ -22,6 +22,9 @@ struct AnalysisOptions {
     std::uint64_t seed = 1; ///< bootstrap seed
     bool refit_beta = true;
     double beta_min = 0.05, beta_max = 20.0; ///< search interval of the beta refit
+    /// Leave out columns lower than this many mean grain diameters (H_i / d_mean; 0 = keep all):
+    /// a column one or two grains high does not flow as a continuum.
+    double min_height_d = 0;
 };
 
 /// One scaling law fitted to the cases.

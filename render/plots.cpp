@@ -115,6 +115,37 @@ void draw_series(plstream& pls, const PlotPanel& p, const PlotSeries& s, double 
     }
 }
 
+/// Visible width of PLplot text in character widths: escapes (#fi, #d, #ga, ...) take no room,
+/// a UTF-8 character counts once, sub- and superscripts count 0.7.
+double text_chars(const std::string& s) {
+    double n = 0;
+    int level = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        if (s[i] == '#' && i + 1 < s.size()) {
+            const char c = s[i + 1];
+            if (c == 'd') --level;
+            if (c == 'u') ++level;
+            i += (c == 'f' || c == 'g') ? 2 : 1;
+            if (c == 'g') n += level ? 0.7 : 1.0; // a Greek letter
+            continue;
+        }
+        if ((static_cast<unsigned char>(s[i]) & 0xC0) == 0x80) continue; // UTF-8 continuation
+        n += level ? 0.7 : 1.0;
+    }
+    return n;
+}
+
+constexpr double vp_left = 0.19, vp_right = 0.96, vp_bottom = 0.19, vp_top = 0.92; ///< subpage
+
+/// The width of `chars` characters at the current size, as a fraction of the viewport width.
+double chars_to_viewport(plstream& pls, double chars) {
+    PLFLT def = 0, ht = 0, sx0 = 0, sx1 = 0, sy0 = 0, sy1 = 0;
+    pls.gchr(def, ht);            // character height (mm)
+    pls.gspa(sx0, sx1, sy0, sy1); // subpage (mm, in the same units)
+    const double vp_mm = (vp_right - vp_left) * (sx1 - sx0);
+    return vp_mm > 0 ? chars * 0.8 * ht / vp_mm : 0.3;
+}
+
 /// A legend box of the series with labels, drawn in viewport-relative coordinates.
 void draw_legend(plstream& pls, const PlotPanel& p, double base_chr, double xlo, double xhi,
                  double ylo, double yhi) {
@@ -123,11 +154,15 @@ void draw_legend(plstream& pls, const PlotPanel& p, double base_chr, double xlo,
         if (!s.label.empty()) items.push_back(&s);
     if (items.empty() || !p.legend) return;
     const double line_h = 0.075 * base_chr / 0.85;
-    const double x0 = p.legend_right ? 0.60 : 0.04;
+    pls.schr(0, base_chr * 0.8);
+    double widest = 0;
+    for (const auto* s : items) widest = std::max(widest, text_chars(s->label));
+    const double width = 0.09 + chars_to_viewport(pls, widest);
+    const double x0 = p.legend_right ? std::max(0.02, 0.97 - width) : 0.04;
     double y0 = p.legend_right ? 0.05 + line_h * (static_cast<double>(items.size()) - 0.5) : 0.94;
+    if (std::isfinite(p.legend_top)) y0 = p.legend_top;
     auto wx = [&](double f) { return xlo + f * (xhi - xlo); };
     auto wy = [&](double f) { return ylo + f * (yhi - ylo); };
-    pls.schr(0, base_chr * 0.8);
     for (const auto* s : items) {
         set_colour(pls, s->rgb);
         if (s->line != LineStyle::none) {
@@ -171,10 +206,10 @@ int log_labels(plstream& pls, double lo, double hi, bool x) {
                 chars = std::snprintf(b, sizeof b, "%g", v);
             } else if (m == 1) {
                 std::snprintf(b, sizeof b, "10#u%s%d#d", k < 0 ? "−" : "", std::abs(k));
-                chars = 3 + (k < 0) + (std::abs(k) >= 10);
+                chars = 3 + 2 * (k < 0) + (std::abs(k) >= 10);
             } else {
                 std::snprintf(b, sizeof b, "%g×10#u%s%d#d", m, k < 0 ? "−" : "", std::abs(k));
-                chars = 6 + (k < 0);
+                chars = 6 + 2 * (k < 0);
             }
             widest = std::max(widest, chars);
             const double f = (lv - lo) / span;
@@ -215,7 +250,7 @@ int linear_labels(plstream& pls, double lo, double hi, double step, bool x) {
 void draw_panel(plstream& pls, const PlotPanel& p, double base_chr) {
     pls.adv(0);
     pls.schr(0, base_chr);
-    pls.vpor(0.19, 0.96, 0.19, 0.92);
+    pls.vpor(vp_left, vp_right, vp_bottom, vp_top);
     double xlo, xhi, ylo, yhi;
     limits(p, true, xlo, xhi);
     limits(p, false, ylo, yhi);
@@ -236,8 +271,8 @@ void draw_panel(plstream& pls, const PlotPanel& p, double base_chr) {
     const int ywide =
         p.logy ? log_labels(pls, ylo, yhi, false) : linear_labels(pls, ylo, yhi, ystep, false);
     pls.mtex("b", 3.4, 0.5, 0.5, p.xlabel.c_str());
-    pls.mtex("l", 1.6 + 0.62 * ywide, 0.5, 0.5, p.ylabel.c_str());
-    if (!p.title.empty()) pls.mtex("t", 0.6, 0.0, 0.0, p.title.c_str());
+    pls.mtex("l", 1.9 + 0.62 * ywide, 0.5, 0.5, p.ylabel.c_str());
+    if (!p.title.empty()) pls.mtex("t", 1.2, 0.0, 0.0, p.title.c_str());
     for (const auto& s : p.series) draw_series(pls, p, s, base_chr);
     draw_legend(pls, p, base_chr, xlo, xhi, ylo, yhi);
     pls.col0(1);

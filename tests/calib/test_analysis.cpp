@@ -131,6 +131,21 @@ TEST_CASE("the phi_i^0.5 correction test tells the two cases apart", "[calib][an
     CHECK(without.phi.verdict.find("worsens") != std::string::npos);
 }
 
+TEST_CASE("columns only a few grains high can be left out", "[calib][analysis]") {
+    auto t = synthetic(2.0, 0.01, false);
+    for (auto& r : t.rows) r.num["d_mean"] = 0.002; // H_i = alpha 10 mm: alpha 0.5 is 2.5 d
+    calib::AnalysisOptions o;
+    o.bootstrap = 0;
+    o.refit_beta = false;
+    CHECK(calib::analyze(t, o).cases.size() == 72);
+    o.min_height_d = 3;
+    const auto a = calib::analyze(t, o);
+    CHECK(a.cases.size() == 63);
+    for (const auto& c : a.cases) CHECK(c.alpha >= 1.0);
+    REQUIRE(!a.notes.empty());
+    CHECK(a.notes[0].find("< 3 d") != std::string::npos);
+}
+
 TEST_CASE("a table without the needed columns is refused naming the column", "[calib][analysis]") {
     calib::ResultsTable t;
     t.columns = {"case_id", "alpha"};
