@@ -366,9 +366,10 @@ int figures_main(const FigureOpts& o) {
             [](const calib::CaseDerived& c) { return c.Rr; }, true);
         p.series.push_back(fit_line(*l));
         p.notes = fit_notes(*l, alpha_eff);
+        p.legend_outside = true;
         render::Figure f;
         f.panels = {p};
-        f.panel_width_mm = 110;
+        f.panel_width_mm = 150;
         f.panel_height_mm = 80;
         save(f, "runout_vs_alpha_eff");
     }
@@ -383,9 +384,10 @@ int figures_main(const FigureOpts& o) {
             [](const calib::CaseDerived& c) { return c.H_ratio; }, true);
         p.series.push_back(fit_line(*l));
         p.notes = fit_notes(*l, "#ga");
+        p.legend_outside = true;
         render::Figure f;
         f.panels = {p};
-        f.panel_width_mm = 110;
+        f.panel_width_mm = 150;
         f.panel_height_mm = 80;
         save(f, "deposit_height_vs_alpha");
     }

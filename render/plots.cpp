@@ -136,6 +136,7 @@ double text_chars(const std::string& s) {
 }
 
 constexpr double vp_left = 0.19, vp_right = 0.96, vp_bottom = 0.19, vp_top = 0.92; ///< subpage
+constexpr double vp_right_outside = 0.70; ///< right edge of the axes with the legend outside
 
 /// The width of `chars` characters at the current size, as a fraction of the viewport width.
 double chars_to_viewport(plstream& pls, double chars) {
@@ -158,7 +159,13 @@ void draw_legend(plstream& pls, const PlotPanel& p, double base_chr, double xlo,
     double widest = 0;
     for (const auto* s : items) widest = std::max(widest, text_chars(s->label));
     const double width = 0.09 + chars_to_viewport(pls, widest);
-    const double x0 = p.legend_right ? std::max(0.02, 0.97 - width) : 0.04;
+    if (p.legend_outside) { // a viewport of its own right of the axes (text is clipped to one)
+        pls.vpor(vp_right_outside + 0.02, 0.995, vp_bottom, vp_top);
+        pls.wind(0, 1, 0, 1);
+        xlo = ylo = 0;
+        xhi = yhi = 1;
+    }
+    const double x0 = p.legend_outside ? 0.0 : p.legend_right ? std::max(0.02, 0.97 - width) : 0.04;
     double y0 = p.legend_right ? 0.05 + line_h * (static_cast<double>(items.size()) - 0.5) : 0.94;
     if (std::isfinite(p.legend_top)) y0 = p.legend_top;
     auto wx = [&](double f) { return xlo + f * (xhi - xlo); };
@@ -250,7 +257,7 @@ int linear_labels(plstream& pls, double lo, double hi, double step, bool x) {
 void draw_panel(plstream& pls, const PlotPanel& p, double base_chr) {
     pls.adv(0);
     pls.schr(0, base_chr);
-    pls.vpor(vp_left, vp_right, vp_bottom, vp_top);
+    pls.vpor(vp_left, p.legend_outside ? vp_right_outside : vp_right, vp_bottom, vp_top);
     double xlo, xhi, ylo, yhi;
     limits(p, true, xlo, xhi);
     limits(p, false, ylo, yhi);
@@ -274,7 +281,6 @@ void draw_panel(plstream& pls, const PlotPanel& p, double base_chr) {
     pls.mtex("l", 1.9 + 0.62 * ywide, 0.5, 0.5, p.ylabel.c_str());
     if (!p.title.empty()) pls.mtex("t", 1.2, 0.0, 0.0, p.title.c_str());
     for (const auto& s : p.series) draw_series(pls, p, s, base_chr);
-    draw_legend(pls, p, base_chr, xlo, xhi, ylo, yhi);
     pls.col0(1);
     pls.schr(0, base_chr * 0.72);
     double ny = 0.05;
@@ -283,6 +289,7 @@ void draw_panel(plstream& pls, const PlotPanel& p, double base_chr) {
         ny += 0.075;
     }
     pls.schr(0, base_chr);
+    draw_legend(pls, p, base_chr, xlo, xhi, ylo, yhi); // last: it may switch the viewport
 }
 
 } // namespace

@@ -33,7 +33,8 @@ struct PlotPanel {
     std::vector<PlotSeries> series;
     std::vector<std::string> notes; ///< text lines in the lower right corner
     bool legend = true;
-    bool legend_right = false; ///< legend in the lower right instead of the upper left
+    bool legend_right = false;   ///< legend in the lower right instead of the upper left
+    bool legend_outside = false; ///< legend right of the axes (the axes get narrower)
     /// Top of the legend as a fraction of the panel height (NaN = the corner's default).
     double legend_top = std::numeric_limits<double>::quiet_NaN();
 };
