@@ -1,5 +1,5 @@
 pilelab_add_tests(test_apps
-  SOURCES test_cli.cpp test_config.cpp
+  SOURCES test_cli.cpp test_config.cpp test_lab_view.cpp
   LIBS pilelab_apps)
 add_dependencies(test_apps pilelab)
 pilelab_add_tests(test_sweep SOURCES test_sweep.cpp LIBS pilelab_calib)
