@@ -125,6 +125,7 @@ RunResult run_column(const Settings& s, const Packing* given, const RunControl& 
                      RunStatus* status) {
     Scenario sc;
     World w;
+    FillReport fill;
     PrepControl prep;
     prep.stop_requested = ctl.stop_requested;
     if (s.column.packing == PackingSource::file) {
@@ -133,13 +134,16 @@ RunResult run_column(const Settings& s, const Packing* given, const RunControl& 
         const double z_ref = packing_z_ref(*given, 0.0);
         sc = resolve_scenario(s, packing_stats(*given, z_ref));
         w = make_world(sc, *given);
+        fill.inserted = fill.grains = w.particles().n_mobile;
+        fill.fixed = w.particles().size() - w.particles().n_mobile;
     } else if (s.column.packing == PackingSource::pour) {
         sc = resolve_scenario(s, pour_stats(s));
-        w = build_sphere_column(sc, prep, nullptr);
+        w = build_sphere_column(sc, prep, &fill);
     } else {
         throw SettingsError("column.packing", "run_column: Voronoi columns are not available yet");
     }
     release_tube(w, sc);
+    if (ctl.on_release) ctl.on_release(w, sc, fill);
     RunState st = begin_run(w, sc);
     RunSink none;
     RunResult r;
@@ -245,6 +249,9 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
     const std::uint64_t builds0 = w.neighbors().builds();
     bool done = false, observed_last = true, snap_last = true;
     auto halting = [&] { return s.time.stop_when_halted && st.t_f_set; };
+    // a state that had already reached its end (the final checkpoint of a run killed before its
+    // file was renamed) finishes at once instead of running on to the next observation
+    if (halting() && w.time() >= st.t_f + s.time.halt_extra_s - 0.5 * dt) done = true;
 
     while (!done && w.step_count() < step_end) {
         if (ctl.stop_requested && ctl.stop_requested()) {
