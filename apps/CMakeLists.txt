@@ -17,3 +17,4 @@ add_executable(pilelab
 )
 target_link_libraries(pilelab PRIVATE pilelab_apps pilelab_data pilelab_sim pilelab_vision
                       pilelab_render pilelab_version CLI11::CLI11 pilelab_warnings)
+include(calibrate.cmake) # pilelab calibrate

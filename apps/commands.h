@@ -26,6 +26,7 @@ void add_simulate_commands(CLI::App& app, Globals& g); // simulate, demo, info
 void add_bench_command(CLI::App& app, Globals& g);     // bench
 void add_vision_commands(CLI::App& app, Globals& g);   // measure-pile, tilt
 void add_render_command(CLI::App& app, Globals& g);    // render
+void add_calibrate_command(CLI::App& app, Globals& g); // calibrate
 
 /// Applies --threads (0 = leave OpenMP's default: all cores).
 void apply_threads(const Globals& g);

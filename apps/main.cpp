@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
     pa::add_bench_command(app, g);
     pa::add_vision_commands(app, g);
     pa::add_render_command(app, g);
+    pa::add_calibrate_command(app, g);
 
     try {
         app.parse(argc, argv);
