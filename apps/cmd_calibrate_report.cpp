@@ -13,12 +13,13 @@
 
 #include "apps/cmd_calibrate.h"
 #include "apps/commands.h"
-#include "apps/json.h"
+#include "data/json.h"
 #include "data/version.h"
 
 namespace pilelab::apps {
 namespace fs = std::filesystem;
 namespace pc = pilelab::calib;
+using data::Json;
 
 namespace {
 
