@@ -279,6 +279,7 @@ sim::Settings settings_from_toml(const toml::table& t, const std::string& origin
     col.int_list("file_fixed_types", s.column.file_fixed_types);
     col.number("solid_fraction", s.column.solid_fraction);
     col.number("settle_speed_m_s", s.column.settle_speed_m_s);
+    col.number("pour_mu", s.column.pour_mu);
     col.finish();
 
     Section b(subtable(t, "base", origin), "base.", origin);

@@ -265,6 +265,13 @@ World build_sphere_column(const Scenario& sc, const PrepControl& ctl, FillReport
     }
     pk.source = "pour: lattice insertion and settling in the tube";
     World w = make_world(sc, pk);
+    const FrictionTable collapse_friction = w.contact().friction;
+    if (!std::isnan(s.column.pour_mu)) {
+        FrictionTable f = collapse_friction;
+        for (auto& row : f.mu) row.fill(s.column.pour_mu);
+        f.mu_base.fill(s.column.pour_mu);
+        w.set_friction(f);
+    }
     w.prime();
     FillReport rep;
     rep.inserted = inserted;
@@ -280,6 +287,7 @@ World build_sphere_column(const Scenario& sc, const PrepControl& ctl, FillReport
     rep.H_i = column_height(w, z_ref);
     rep.phi_i = solid_fraction(w, R, rep.H_i);
     if (report) *report = rep;
+    if (!std::isnan(s.column.pour_mu)) w.set_friction(collapse_friction);
     w.set_time(0.0);
     w.set_step_count(0);
     return w;

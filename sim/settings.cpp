@@ -118,6 +118,7 @@ void Settings::validate() const {
                 "must be in (0.3, 1] for a Voronoi column, got " + num(column.solid_fraction));
     }
     positive(column.settle_speed_m_s, "column.settle_speed_m_s", "m/s");
+    if (!std::isnan(column.pour_mu)) non_negative(column.pour_mu, "column.pour_mu", "-");
 
     // base
     require(std::isfinite(base.coverage) && base.coverage > 0.05 && base.coverage <= 0.6,
@@ -188,6 +189,7 @@ std::string canonical(const Settings& s) {
     for (int t : s.column.file_fixed_types) kv("column.file_fixed_type", t);
     kv("column.solid_fraction", s.column.solid_fraction);
     kv("column.settle_speed_m_s", s.column.settle_speed_m_s);
+    if (!std::isnan(s.column.pour_mu)) kv("column.pour_mu", s.column.pour_mu);
     kv("base.kind", to_string(s.base.kind));
     kv("base.coverage", s.base.coverage);
     kv("base.half_width_m", s.base.half_width_m);

@@ -80,6 +80,10 @@ struct ColumnSettings {
     std::vector<int> file_fixed_types{2}; ///< packing=file: atom types that are fixed base grains
     double solid_fraction = 0.8;          ///< voronoi: target solid fraction after removal (-)
     double settle_speed_m_s = 1e-3; ///< pour: settling ends when rms speed is below this (m/s)
+    /// pour: friction of every grain-grain and grain-base contact while the column is poured
+    /// and settled (-); unset = the species' own. A fixed value makes the packing (grains,
+    /// positions) independent of the friction of the collapse, e.g. across a calibration.
+    double pour_mu = unset;
 };
 
 struct BaseSettings {

@@ -66,6 +66,11 @@ public:
     const NeighborList& neighbors() const { return nl_; }
     NeighborList& neighbors() { return nl_; }
     const ContactParams& contact() const { return c_; }
+    /// Replaces the friction table (between steps; the pair constants are recomputed).
+    void set_friction(const FrictionTable& f) {
+        c_.friction = f;
+        list_changed_ = true;
+    }
     Tube& tube() { return tube_; }
     const Tube& tube() const { return tube_; }
     double base_z() const { return base_z_; }
