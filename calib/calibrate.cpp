@@ -40,20 +40,17 @@ bool is_global(const std::string& name) {
     return name.rfind("GN_", 0) == 0;
 }
 
-struct Minimum {
-    std::vector<double> x;
-    double f = inf;
-    int evals = 0;
-    std::string reason;
-};
+using Minimum = OptimizerResult;
 
-/// Runs NLopt on f within [lo, hi] from x0. Exceptions thrown by f (a failing DEM column, an
-/// interruption) stop the search and are rethrown as they were: NLopt's C++ wrapper would turn
-/// them into a generic std::runtime_error.
-Minimum minimize(const OptimizerSettings& o, const std::string& key, const std::vector<double>& lo,
-                 const std::vector<double>& hi, std::vector<double> x0,
-                 const std::function<double(const std::vector<double>&)>& f,
-                 double initial_step_fraction = 0.25) {
+} // namespace
+
+// Exceptions thrown by f (a failing DEM column, an interruption) are rethrown as they were:
+// NLopt's C++ wrapper would turn them into a generic std::runtime_error.
+OptimizerResult minimize(const OptimizerSettings& o, const std::string& key,
+                         const std::vector<double>& lo, const std::vector<double>& hi,
+                         std::vector<double> x0,
+                         const std::function<double(const std::vector<double>&)>& f,
+                         double initial_step_fraction) {
     const unsigned n = static_cast<unsigned>(lo.size());
     struct Ctx {
         const std::function<double(const std::vector<double>&)>* f;
@@ -64,6 +61,9 @@ Minimum minimize(const OptimizerSettings& o, const std::string& key, const std::
     } ctx{&f, nullptr, 0, inf, {}};
     auto call = [](const std::vector<double>& x, std::vector<double>&, void* data) -> double {
         auto* c = static_cast<Ctx*>(data);
+        // after a failure some algorithms (CRS2 filling its population) still ask for points
+        // before they see the forced stop: evaluate nothing more
+        if (c->error) throw nlopt::forced_stop();
         try {
             const double v = (*c->f)(x);
             ++c->evals;
@@ -141,6 +141,8 @@ Minimum minimize(const OptimizerSettings& o, const std::string& key, const std::
     m.evals = ctx.evals;
     return m;
 }
+
+namespace {
 
 /// Covariance (J^T W J + P)^-1 with unidentified directions marked by infinite sd.
 void gauss_newton_covariance(const Eigen::MatrixXd& J, const Eigen::VectorXd& w,
@@ -663,9 +665,26 @@ void CalibrationSettings::validate() const {
     }
     if (!use_surrogate && !use_dem)
         throw CalibrationError("surrogate.enabled and dem.enabled are both false: nothing to do");
-    if (use_surrogate) surrogate_opt.validate("surrogate");
+    auto count = [&](bool (*affects)(Param)) {
+        std::size_t n = 0;
+        for (const auto& p : free) n += affects(p.which) ? 1 : 0;
+        return n;
+    };
+    // CRS2 needs a population of at least n + 1 (NLopt would refuse it only once running)
+    auto population = [&](const OptimizerSettings& o, const char* prefix, std::size_t n) {
+        if (o.algorithm == "GN_CRS2_LM" && o.population > 0 &&
+            static_cast<std::size_t>(o.population) < n + 1)
+            throw CalibrationError(std::string(prefix) + ".population: GN_CRS2_LM needs at least " +
+                                   std::to_string(n + 1) + " (free parameters + 1) here, got " +
+                                   std::to_string(o.population) + " (0 = its default)");
+    };
+    if (use_surrogate) {
+        surrogate_opt.validate("surrogate");
+        population(surrogate_opt, "surrogate", count(affects_surrogate));
+    }
     if (use_dem) {
         dem_opt.validate("dem");
+        population(dem_opt, "dem", count(affects_dem));
         model.validate();
         if (!(box_fraction > 0 && box_fraction <= 1))
             throw CalibrationError("dem.box_fraction: must be in (0, 1], got " + num(box_fraction));

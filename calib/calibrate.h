@@ -45,6 +45,25 @@ struct OptimizerSettings {
 /// The names of the NLopt algorithms usable here (derivative-free, bound-constrained).
 std::string nlopt_algorithm_names();
 
+/// The best point an NLopt search evaluated.
+struct OptimizerResult {
+    std::vector<double> x;
+    double f = std::numeric_limits<double>::infinity();
+    int evals = 0;
+    std::string reason; ///< why it stopped ("evaluation budget used", "stopval reached", ...)
+};
+
+/// Minimises f over the box [lo, hi] from x0 (clamped into the box) with the settings'
+/// algorithm, budget, stopping rules and seed (nlopt::srand before the search; the local
+/// algorithms start with steps of initial_step_fraction (hi - lo)). An exception thrown by f
+/// stops the search and is rethrown unchanged. Throws CalibrationError naming `key` when NLopt
+/// refuses the settings.
+OptimizerResult minimize(const OptimizerSettings& o, const std::string& key,
+                         const std::vector<double>& lo, const std::vector<double>& hi,
+                         std::vector<double> x0,
+                         const std::function<double(const std::vector<double>&)>& f,
+                         double initial_step_fraction = 0.25);
+
 struct CalibrationSettings {
     std::vector<ParameterSpec> free; ///< the free parameters
     ParamValues fixed;               ///< values of the other parameters (and the free ones' start)

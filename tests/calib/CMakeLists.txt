@@ -1,8 +1,10 @@
 pilelab_add_tests(test_calib
   SOURCES test_mixture.cpp test_runner.cpp test_scaling.cpp
   LIBS pilelab_calib)
-# calibration (calib/calibrate.h, pilelab calibrate): surrogate, data, CLI, twin experiment
+# calibration (calib/calibrate.h, pilelab calibrate): surrogate, NLopt layer, bad input through
+# the command, twin experiment with cache and resume
 pilelab_add_tests(test_calib_calibrate
-  SOURCES test_calib_surrogate.cpp
-  LIBS pilelab_calib)
+  SOURCES test_calib_surrogate.cpp test_calib_optimizer.cpp test_calib_cli.cpp
+          test_calib_twin.cpp
+  LIBS pilelab_calib pilelab_apps)
 add_dependencies(test_calib_calibrate pilelab) # the command-line tests run PILELAB_EXE

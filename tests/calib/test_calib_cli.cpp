@@ -1,0 +1,157 @@
+// SPDX-License-Identifier: MIT
+// pilelab calibrate on bad input: a run-out table with a missing column, a NaN, H_i <= 0 or an
+// unknown material, and calibration files with bad keys, all stop before any DEM column runs,
+// exit with code 2 and name the file and the column or key. Also the example file it prints.
+#include <cmath>
+#include <filesystem>
+
+#include <catch2/catch.hpp>
+
+#include "calib_cli.h"
+
+using namespace pilelab;
+
+namespace {
+
+const char* const good_table =
+    "id,material,fraction_1,base_material,R_i_m,H_i_m,R_inf_m,R_inf_sd_m\n"
+    "g1,glass,1,PMMA,0.006,0.006,0.0140,0.0004\n"
+    "s1,sand,0,PMMA,0.006,0.006,0.0125,0.0004\n";
+
+const char* const base_toml = R"([grains]
+diameter_m = 0.0015
+[[species]]
+name = "glass"
+number_fraction = 0.5
+density_kg_m3 = 2678.0
+mu = 0.3
+mu_base = 0.4
+[[species]]
+name = "sand"
+number_fraction = 0.5
+density_kg_m3 = 2664.0
+mu = 0.3
+mu_base = 0.4
+[column]
+radius_m = 0.006
+height_m = 0.006
+)";
+
+const char* const calib_toml = R"([experiment]
+runout = "lab.csv"
+[model]
+config = "base.toml"
+[parameters.mu_11]
+lower = 0.05
+upper = 0.8
+[parameters.mu_22]
+lower = 0.05
+upper = 0.8
+[surrogate]
+enabled = false
+[dem]
+max_evals = 4
+)";
+
+/// Runs pilelab calibrate on calib_toml (with `extra` appended) and the given table.
+test::CliOut calibrate_with(const std::string& name, const std::string& table,
+                            const std::string& extra = "", const std::string& args = "") {
+    const std::string dir = test::calib_tmp("bad/" + name);
+    test::write_file(dir + "/lab.csv", table);
+    test::write_file(dir + "/base.toml", base_toml);
+    test::write_file(dir + "/calib.toml", std::string(calib_toml) + extra);
+    return test::pilelab(dir, "calibrate calib.toml -q -o out " + args);
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+    const auto p = s.find(from);
+    REQUIRE(p != std::string::npos);
+    return s.replace(p, from.size(), to);
+}
+
+} // namespace
+
+TEST_CASE("bad run-out tables stop the calibration with exit code 2, naming file and column",
+          "[calib][cli]") {
+    struct Bad {
+        const char* name;
+        std::string table;
+        std::vector<std::string> words; ///< all must appear in the message
+    };
+    const std::string g = good_table;
+    const std::vector<Bad> bad = {
+        {"missing_column",
+         "id,material,fraction_1,base_material,R_i_m,R_inf_m\ng1,glass,1,PMMA,0.006,0.014\n",
+         {"lab.csv", "missing column H_i_m"}},
+        {"nan", replace(g, "0.0140", "nan"), {"lab.csv", "row 1", "R_inf_m", "NaN"}},
+        {"nan_word", replace(g, "0.0125", "NaN"), {"lab.csv", "row 2", "R_inf_m", "NaN"}},
+        {"h_zero",
+         replace(g, "0.006,0.006,0.0140", "0.006,0,0.0140"),
+         {"lab.csv", "row 1", "H_i_m", "> 0"}},
+        {"h_negative",
+         replace(g, "0.006,0.006,0.0125", "0.006,-0.006,0.0125"),
+         {"lab.csv", "row 2", "H_i_m", "> 0"}},
+        {"unknown_material",
+         replace(g, "s1,sand", "s1,basalt"),
+         {"lab.csv", "row 2", "material", "basalt"}},
+        {"not_a_number", replace(g, "0.0140", "14mm"), {"lab.csv", "R_inf_m", "14mm"}},
+        {"duplicate_id", replace(g, "s1,sand", "g1,sand"), {"lab.csv", "duplicate id"}},
+    };
+    for (const auto& b : bad) {
+        SECTION(b.name) {
+            const auto r = calibrate_with(b.name, b.table);
+            INFO(r.err);
+            CHECK(r.code == 2);
+            for (const auto& w : b.words) CHECK(r.err.find(w) != std::string::npos);
+            // stopped while reading the input: no output folder, no DEM column
+            CHECK_FALSE(
+                std::filesystem::exists(std::string(PILELAB_TEST_TMP) + "/bad/" + b.name + "/out"));
+        }
+    }
+}
+
+TEST_CASE("bad calibration files name the key and exit with code 2", "[calib][cli]") {
+    struct Bad {
+        const char* name;
+        std::string text; ///< appended to the calibration file (or a replacement)
+        std::vector<std::string> words;
+    };
+    const std::vector<Bad> bad = {
+        {"algorithm", "algorithm = \"GN_NOPE\"\n", {"dem.algorithm", "GN_NOPE", "GN_CRS2_LM"}},
+        {"population", "algorithm = \"GN_CRS2_LM\"\npopulation = 2\n", {"dem", "population"}},
+        {"budget", "max_time_s = -1\n", {"dem.max_time_s"}},
+        {"unknown_key", "max_evalz = 3\n", {"calib.toml", "unknown key dem.max_evalz"}},
+        {"unknown_param",
+         "[parameters.mu_33]\nlower = 0.1\nupper = 0.5\n",
+         {"calib.toml", "parameters.mu_33", "mu_11"}},
+        {"bounds",
+         "[parameters.restitution]\nlower = 0.5\nupper = 0.2\n",
+         {"parameters.restitution"}},
+        {"mixtures", "[prediction]\nfractions = [1.5]\n", {"prediction.fractions"}},
+    };
+    for (const auto& b : bad) {
+        SECTION(b.name) {
+            const auto r = calibrate_with(b.name, good_table, b.text);
+            INFO(r.err);
+            CHECK(r.code == 2);
+            for (const auto& w : b.words) CHECK(r.err.find(w) != std::string::npos);
+        }
+    }
+    SECTION("missing table file") {
+        const std::string dir = test::calib_tmp("bad/missing_file");
+        test::write_file(dir + "/base.toml", base_toml);
+        test::write_file(dir + "/calib.toml", calib_toml);
+        const auto r = test::pilelab(dir, "calibrate calib.toml -q");
+        CHECK(r.code == 2);
+        CHECK(r.err.find("lab.csv") != std::string::npos);
+    }
+    SECTION("the printed example parses up to its data files") {
+        const std::string dir = test::calib_tmp("bad/example");
+        const auto ex = test::pilelab(dir, "calibrate --print-example");
+        REQUIRE(ex.code == 0);
+        test::write_file(dir + "/calib.toml", ex.out);
+        const auto r = test::pilelab(dir, "calibrate calib.toml -q");
+        CHECK(r.code == 2);
+        CHECK(r.err.find("runout.csv") != std::string::npos); // the first file it needs
+    }
+}
