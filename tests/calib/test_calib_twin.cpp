@@ -1,0 +1,263 @@
+// SPDX-License-Identifier: MIT
+// The twin experiment of `pilelab calibrate`: lab data made with the DEM itself at known
+// friction (small poured columns, ~170 grains), calibrated back from a different start through
+// the command line. The same calibration is first killed with SIGKILL half-way and run again
+// (it must resume from the cache and end with exactly the answer of an uninterrupted run, no
+// column lost or run twice), and the uninterrupted run is repeated (every column from the
+// cache, the same answer).
+//
+// What a twin of this size can and cannot show: at R_i/d = 3 the run-out of a sphere column
+// hardly depends on the sliding friction. Measured with this configuration (seed 1, pour_mu =
+// 0.3), Rr at mu = 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.6, 0.8 was 0.96, 0.77, 0.78, 0.82,
+// 0.79, 0.86, 0.92, 0.65, 0.96: no trend above the column-to-column scatter (~0.1). So the
+// checks are those a calibration must pass however weak the data: it reduces chi^2 from the
+// start, its estimate lies within its own stated uncertainty of the truth (an overconfident sd
+// fails), and cache and resume are exact. Precise recovery is tested on the surrogate
+// (test_calib_surrogate.cpp), where the model is smooth.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include <catch2/catch.hpp>
+
+#include "apps/config.h"
+#include "calib/calibrate.h"
+
+#include "calib_cli.h"
+
+using namespace pilelab;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Poured sphere columns in a tube of R_i = 4.5 mm, d = 1.5 mm (R_i/d = 3): ~170 grains at
+// alpha = 2, under 2 s of CPU time each; the pour uses a fixed friction (column.pour_mu), so
+// every column of a seed starts from the same packing whatever the friction being calibrated.
+const char* const twin_base = R"(seed = 1
+[grains]
+shape = "sphere"
+diameter_m = 0.0015
+polydispersity = 0.1
+
+[[species]]
+name = "glass"
+number_fraction = 0.5
+density_kg_m3 = 2678.0
+mu = 0.3
+mu_base = 0.4
+
+[[species]]
+name = "sand"
+number_fraction = 0.5
+density_kg_m3 = 2664.0
+mu = 0.3
+mu_base = 0.4
+
+[column]
+radius_m = 0.0045
+height_m = 0.009
+pour_mu = 0.3
+
+[time]
+t_end_s = 0.5
+halt_extra_s = 0.02
+
+[output]
+observe_interval_s = 0.002
+snapshot_interval_s = 0
+)";
+
+constexpr double R_i = 0.0045;
+constexpr double true_mu_11 = 0.2, true_mu_22 = 0.6;
+
+struct LabPoint {
+    const char* id;
+    const char* material;
+    double fraction_1, alpha;
+};
+const LabPoint lab_points[] = {{"glass_a2", "glass", 1.0, 2.0},
+                               {"sand_a2", "sand", 0.0, 2.0},
+                               {"mix_a2", "mixture", 0.5, 2.0}};
+
+/// The "lab": every point's column run with the DEM at the true friction (its own cache, so
+/// the calibration's cache starts empty), written as a run-out table with the eight radii.
+void make_lab_table(const std::string& dir) {
+    calib::DemModel m;
+    m.base = apps::load_config_text(twin_base, "twin base").settings;
+    m.seeds = 1;
+    m.seed = 1;
+    m.runner.parallel = 2;
+    m.runner.cache_dir = dir + "/truth_cache";
+    calib::ParamValues v = calib::values_from_settings(m.base);
+    v.mu_11 = true_mu_11;
+    v.mu_22 = true_mu_22;
+    std::vector<calib::ModelColumn> cols;
+    for (const auto& p : lab_points) cols.push_back({R_i, p.alpha * R_i, p.fraction_1});
+    const auto d = calib::predict_dem(m, cols, v);
+    std::string csv = "# twin experiment: DEM columns at mu_11 = 0.2, mu_22 = 0.6\n"
+                      "id,material,fraction_1,base_material,R_i_m,H_i_m,R_inf_m,r0_m,r1_m,r2_m,"
+                      "r3_m,r4_m,r5_m,r6_m,r7_m,source\n";
+    for (std::size_t i = 0; i < cols.size(); ++i) {
+        const auto& r = d.first_seed[i];
+        char b[512];
+        std::snprintf(b, sizeof b, "%s,%s,%g,rough,%.9g,%.9g,%.9g", lab_points[i].id,
+                      lab_points[i].material, lab_points[i].fraction_1, R_i, cols[i].H_i_m,
+                      R_i * (1 + r.Rr));
+        csv += b;
+        for (double x : r.radii_8) {
+            std::snprintf(b, sizeof b, ",%.9g", x);
+            csv += b;
+        }
+        csv += ",DEM twin\n";
+    }
+    test::write_file(dir + "/lab.csv", csv);
+    test::write_file(dir + "/base.toml", twin_base);
+}
+
+std::string calib_file(int max_evals) {
+    return R"([experiment]
+runout = "lab.csv"
+mixtures = "predict"
+sigma = "sd_of_mean"
+sigma_floor_m = 0.0002
+grain_diameter_m = 0.0015
+
+[model]
+config = "base.toml"
+radius_m = "lab"
+seeds = 1
+parallel = 2
+cache_dir = "cache"
+
+[parameters.mu_11]
+lower = 0.05
+upper = 0.8
+start = 0.6
+
+[parameters.mu_22]
+lower = 0.05
+upper = 0.8
+start = 0.2
+
+[surrogate]
+enabled = false
+
+[dem]
+algorithm = "GN_CRS2_LM"
+population = 4
+seed = 3
+max_evals = )" +
+           std::to_string(max_evals) +
+           R"(
+
+[prediction]
+dem = true
+alphas = [2.0]
+fractions = [0.5]
+
+[output]
+plot = false
+)";
+}
+
+} // namespace
+
+TEST_CASE("twin experiment: DEM-made lab data calibrated back from another start; a killed "
+          "calibration resumes exactly; a rerun comes from the cache",
+          "[calib][twin][cli]") {
+    const int budget = 8; // a linear response surface (3 terms) from 8 evaluations
+    // 1. killed half-way, then run again
+    const std::string kdir = test::calib_tmp("twin_kill");
+    make_lab_table(kdir);
+    test::write_file(kdir + "/calib.toml", calib_file(budget));
+    const int per_eval = 2; // glass and sand at alpha = 2, one seed
+    const int kill_after = budget * per_eval / 2;
+    const pid_t pid = test::pilelab_background(kdir, "calibrate calib.toml --json -o out");
+    REQUIRE(pid > 0);
+    int status = 0;
+    bool exited = false;
+    for (int i = 0; i < 60000 && test::cache_entries(kdir + "/cache") < kill_after; ++i) {
+        if (waitpid(pid, &status, WNOHANG) == pid) {
+            exited = true;
+            break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    INFO(test::read_text(kdir + "/.bg.log"));
+    REQUIRE_FALSE(exited); // still running when killed
+    kill(pid, SIGKILL);
+    waitpid(pid, &status, 0);
+    CHECK(WIFSIGNALED(status));
+    const int done_before = test::cache_entries(kdir + "/cache");
+    CHECK(done_before >= kill_after);
+    const auto resumed = test::pilelab(kdir, "calibrate calib.toml --json -o out");
+    INFO(resumed.err);
+    REQUIRE(resumed.code == 0);
+
+    // 2. the same calibration uninterrupted, in a fresh folder with an empty cache
+    const std::string dir = test::calib_tmp("twin");
+    for (const char* f : {"lab.csv", "base.toml", "calib.toml"})
+        fs::copy_file(kdir + "/" + f, dir + "/" + f);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto a = test::pilelab(dir, "calibrate calib.toml --json -o out");
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    INFO(a.err);
+    INFO(a.out);
+    REQUIRE(a.code == 0);
+    const double mu11 = test::json_number(a.out, "mu_11", "best");
+    const double mu22 = test::json_number(a.out, "mu_22", "best");
+    const double sd11 = test::json_number(a.out, "mu_11", "sd");
+    const double sd22 = test::json_number(a.out, "mu_22", "sd");
+    const int total = static_cast<int>(test::json_number(a.out, "dem_columns_run"));
+    WARN("twin experiment: mu_11 = " << mu11 << " +- " << sd11 << " (true " << true_mu_11
+                                     << "), mu_22 = " << mu22 << " +- " << sd22 << " (true "
+                                     << true_mu_22 << "); " << budget << " DEM evaluations, "
+                                     << total << " columns, " << wall << " s");
+
+    // resume: the killed run's columns were reused, none lost or run twice, and the answer is
+    // the uninterrupted one to the last digit
+    // (an uninterrupted run has cache hits of its own: CRS2 may ask for a point twice)
+    const double own_hits = test::json_number(a.out, "dem_columns_cached");
+    CHECK(test::json_number(resumed.out, "dem_columns_cached") == done_before + own_hits);
+    CHECK(test::json_number(resumed.out, "dem_columns_run") == total - done_before);
+    CHECK(test::json_number(resumed.out, "mu_11", "best") == mu11);
+    CHECK(test::json_number(resumed.out, "mu_22", "best") == mu22);
+    CHECK(test::json_number(resumed.out, "chi2") == test::json_number(a.out, "chi2"));
+
+    // twin: better than the start, and the truth within 3 stated sd of the estimate
+    CHECK(test::json_number(a.out, "dem_evaluations") == budget);
+    const std::string evals = test::read_text(dir + "/out/evaluations.csv");
+    const auto first = evals.find("\ndem,1,");
+    REQUIRE(first != std::string::npos);
+    double chi2_start = 0;
+    {
+        // stage,index,mu_11,mu_22,chi2,...
+        std::size_t p = first + 1;
+        for (int k = 0; k < 4; ++k) p = evals.find(',', p) + 1;
+        chi2_start = std::stod(evals.substr(p));
+    }
+    CHECK(test::json_number(a.out, "chi2") < chi2_start);
+    CHECK(std::abs(mu11 - true_mu_11) < 3 * sd11);
+    CHECK(std::abs(mu22 - true_mu_22) < 3 * sd22);
+    CHECK(mu11 >= 0.05);
+    CHECK(mu11 <= 0.8);
+    CHECK(mu22 >= 0.05);
+    CHECK(mu22 <= 0.8);
+    // the mixture is predicted from the pure materials (harmonic mu_12) with the DEM
+    CHECK(std::isfinite(test::json_number(a.out, "Rr_predicted", "mixtures")));
+    CHECK(test::json_number(a.out, "Rr_measured", "mixtures") > 0);
+    for (const char* f :
+         {"report.md", "report.json", "evaluations.csv", "predictions.csv", "calibrated.toml"})
+        CHECK(fs::exists(dir + "/out/" + f));
+
+    // 3. the same command again: every column from the cache, the same answer
+    const auto b = test::pilelab(dir, "calibrate calib.toml --json -o out");
+    REQUIRE(b.code == 0);
+    CHECK(test::json_number(b.out, "dem_columns_run") == 0);
+    CHECK(test::json_number(b.out, "dem_columns_cached") == total + own_hits);
+    CHECK(test::json_number(b.out, "mu_11", "best") == mu11);
+    CHECK(test::json_number(b.out, "mu_22", "best") == mu22);
+}
