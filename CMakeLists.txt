@@ -55,6 +55,7 @@ add_subdirectory(vision)
 add_subdirectory(render)
 add_subdirectory(apps)
 add_subdirectory(bench)
+add_subdirectory(examples/lab_workflow) # lab_photos
 
 if(PILELAB_TESTS)
   enable_testing()
