@@ -55,15 +55,22 @@ OptimizerResult minimize(const OptimizerSettings& o, const std::string& key,
     struct Ctx {
         const std::function<double(const std::vector<double>&)>* f;
         std::exception_ptr error;
-        int evals = 0;
+        int evals = 0, max_evals = 0;
+        bool budget_hit = false;
         double best = inf;
         std::vector<double> best_x;
-    } ctx{&f, nullptr, 0, inf, {}};
+    } ctx{&f, nullptr, 0, o.max_evals, false, inf, {}};
     auto call = [](const std::vector<double>& x, std::vector<double>&, void* data) -> double {
         auto* c = static_cast<Ctx*>(data);
         // after a failure some algorithms (CRS2 filling its population) still ask for points
         // before they see the forced stop: evaluate nothing more
         if (c->error) throw nlopt::forced_stop();
+        // the budget is a hard limit: CRS2 with a small population asks for more points than
+        // its maxeval (its local mutations are not counted against it)
+        if (c->evals >= c->max_evals) {
+            c->budget_hit = true;
+            throw nlopt::forced_stop();
+        }
         try {
             const double v = (*c->f)(x);
             ++c->evals;
@@ -122,7 +129,8 @@ OptimizerResult minimize(const OptimizerSettings& o, const std::string& key,
         }
     } catch (const nlopt::forced_stop&) {
         if (ctx.error) std::rethrow_exception(ctx.error);
-        throw;
+        if (!ctx.budget_hit) throw;
+        m.reason = "evaluation budget used";
     } catch (const nlopt::roundoff_limited&) {
         m.reason = "roundoff limited";
     } catch (const std::invalid_argument& e) {

@@ -76,6 +76,14 @@ TEST_CASE("budget, stopval, xtol and seed act as documented", "[calib][nlopt]") 
         CHECK(r.reason == "evaluation budget used");
         CHECK(r.f == Approx(bowl(r.x))); // the best point evaluated
     }
+    SECTION("the budget holds for CRS2 with a small population too") {
+        auto o = opts("GN_CRS2_LM", 10);
+        o.population = 6;
+        const auto r = calib::minimize(o, "dem", lo, hi, {0.7, 0.1}, counted);
+        CHECK(calls == 10);
+        CHECK(r.evals == 10);
+        CHECK(r.reason == "evaluation budget used");
+    }
     SECTION("stopval ends the search once reached") {
         auto o = opts("LN_BOBYQA", 1000);
         o.stopval = 0.5;
