@@ -1,19 +1,21 @@
 // SPDX-License-Identifier: MIT
 // The twin experiment of `pilelab calibrate`: lab data made with the DEM itself at known
-// friction (small poured columns, ~170 grains), calibrated back from a different start through
+// friction (small poured columns, ~130 grains), calibrated back from a different start through
 // the command line. The same calibration is first killed with SIGKILL half-way and run again
 // (it must resume from the cache and end with exactly the answer of an uninterrupted run, no
 // column lost or run twice), and the uninterrupted run is repeated (every column from the
 // cache, the same answer).
 //
 // What a twin of this size can and cannot show: at R_i/d = 3 the run-out of a sphere column
-// hardly depends on the sliding friction. Measured with this configuration (seed 1, pour_mu =
-// 0.3), Rr at mu = 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.6, 0.8 was 0.96, 0.77, 0.78, 0.82,
-// 0.79, 0.86, 0.92, 0.65, 0.96: no trend above the column-to-column scatter (~0.1). So the
-// checks are those a calibration must pass however weak the data: it reduces chi^2 from the
-// start, its estimate lies within its own stated uncertainty of the truth (an overconfident sd
-// fails), and cache and resume are exact. Precise recovery is tested on the surrogate
-// (test_calib_surrogate.cpp), where the model is smooth.
+// hardly depends on the sliding friction. Measured with this configuration at alpha = 2 (seed
+// 1, pour_mu = 0.3), Rr at mu = 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.6, 0.8 was 0.96, 0.77,
+// 0.78, 0.82, 0.79, 0.86, 0.92, 0.65, 0.96: no trend above the column-to-column scatter (~0.1);
+// the same at R_i/d = 4 (Rr 1.06 at mu = 0.05, 0.99 at 0.8, 2 seeds each). So the checks are
+// those a calibration must pass however weak the data: it lowers chi^2 from the start, its
+// estimate lies within its own stated uncertainty of the truth, and that uncertainty is not
+// overconfident (these data cannot pin mu to better than ~0.1: a smaller sd fails); cache and
+// resume are exact. Precise recovery is tested on the surrogate (test_calib_surrogate.cpp),
+// where the model is smooth.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -32,9 +34,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Poured sphere columns in a tube of R_i = 4.5 mm, d = 1.5 mm (R_i/d = 3): ~170 grains at
-// alpha = 2, under 2 s of CPU time each; the pour uses a fixed friction (column.pour_mu), so
-// every column of a seed starts from the same packing whatever the friction being calibrated.
+// Poured sphere columns in a tube of R_i = 4.5 mm, d = 1.5 mm (R_i/d = 3): ~130 grains at
+// alpha = 1.5, about a second of CPU time each; the pour uses a fixed friction
+// (column.pour_mu), so every column of a seed starts from the same packing whatever the
+// friction being calibrated.
 const char* const twin_base = R"(seed = 1
 [grains]
 shape = "sphere"
@@ -77,9 +80,8 @@ struct LabPoint {
     const char* material;
     double fraction_1, alpha;
 };
-const LabPoint lab_points[] = {{"glass_a2", "glass", 1.0, 2.0},
-                               {"sand_a2", "sand", 0.0, 2.0},
-                               {"mix_a2", "mixture", 0.5, 2.0}};
+const LabPoint lab_points[] = {
+    {"glass", "glass", 1.0, 1.5}, {"sand", "sand", 0.0, 1.5}, {"mix", "mixture", 0.5, 1.5}};
 
 /// The "lab": every point's column run with the DEM at the true friction (its own cache, so
 /// the calibration's cache starts empty), written as a run-out table with the eight radii.
@@ -154,7 +156,7 @@ max_evals = )" +
 
 [prediction]
 dem = true
-alphas = [2.0]
+alphas = [1.5]
 fractions = [0.5]
 
 [output]
@@ -167,12 +169,12 @@ plot = false
 TEST_CASE("twin experiment: DEM-made lab data calibrated back from another start; a killed "
           "calibration resumes exactly; a rerun comes from the cache",
           "[calib][twin][cli]") {
-    const int budget = 8; // a linear response surface (3 terms) from 8 evaluations
+    const int budget = 6; // a linear response surface (3 terms) from 6 evaluations
     // 1. killed half-way, then run again
     const std::string kdir = test::calib_tmp("twin_kill");
     make_lab_table(kdir);
     test::write_file(kdir + "/calib.toml", calib_file(budget));
-    const int per_eval = 2; // glass and sand at alpha = 2, one seed
+    const int per_eval = 2; // glass and sand, one seed
     const int kill_after = budget * per_eval / 2;
     const pid_t pid = test::pilelab_background(kdir, "calibrate calib.toml --json -o out");
     REQUIRE(pid > 0);
@@ -242,6 +244,8 @@ TEST_CASE("twin experiment: DEM-made lab data calibrated back from another start
     CHECK(test::json_number(a.out, "chi2") < chi2_start);
     CHECK(std::abs(mu11 - true_mu_11) < 3 * sd11);
     CHECK(std::abs(mu22 - true_mu_22) < 3 * sd22);
+    CHECK(sd11 > 0.05); // not overconfident: Rr moves by less than its scatter over the range
+    CHECK(sd22 > 0.05);
     CHECK(mu11 >= 0.05);
     CHECK(mu11 <= 0.8);
     CHECK(mu22 >= 0.05);
