@@ -5,7 +5,7 @@ pilelab_add_tests(test_calib
 # calibration (calib/calibrate.h, pilelab calibrate): surrogate, NLopt layer, bad input through
 # the command, twin experiment with cache and resume
 pilelab_add_tests(test_calib_calibrate
-  SOURCES test_calib_surrogate.cpp test_calib_optimizer.cpp test_calib_cli.cpp
+  SOURCES test_calib_surrogate.cpp test_calib_optimizer.cpp test_calib_cli.cpp test_calib_data.cpp
           test_calib_twin.cpp
   LIBS pilelab_calib pilelab_apps)
 add_dependencies(test_calib_calibrate pilelab) # the command-line tests run PILELAB_EXE

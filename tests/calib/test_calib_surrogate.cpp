@@ -147,7 +147,7 @@ TEST_CASE("surrogate-only calibration recovers exactly known friction and the mi
     CHECK(std::isfinite(pred[0].Rr_param_sd));
 }
 
-TEST_CASE("a degenerate pair is reported as not identified; a tilt prior fixes it",
+TEST_CASE("a degenerate pair is reported as not identified, a tilt prior fixes it",
           "[calib][surrogate]") {
     // pure glass at any alpha depends on mu_w + beta mu_11 only: freeing mu_w as well leaves a
     // flat valley, which the curvature must show
@@ -185,7 +185,7 @@ TEST_CASE("a degenerate pair is reported as not identified; a tilt prior fixes i
                       Catch::Contains("no tilt row for glass on base_material P400"));
 }
 
-TEST_CASE("beta as a free parameter refits the curve; results tables round-trip",
+TEST_CASE("beta as a free parameter refits the curve, results tables round-trip",
           "[calib][surrogate]") {
     const std::string dir = std::string(PILELAB_TEST_TMP) + "/surrogate";
     fs::create_directories(dir);

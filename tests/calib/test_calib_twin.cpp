@@ -166,8 +166,8 @@ plot = false
 
 } // namespace
 
-TEST_CASE("twin experiment: DEM-made lab data calibrated back from another start; a killed "
-          "calibration resumes exactly; a rerun comes from the cache",
+TEST_CASE("twin experiment: DEM-made lab data calibrated back from another start, a killed "
+          "calibration resumes exactly, a rerun comes from the cache",
           "[calib][twin][cli]") {
     const int budget = 6; // a linear response surface (3 terms) from 6 evaluations
     // 1. killed half-way, then run again
