@@ -734,8 +734,16 @@ int run_calibration(const std::string& file, const std::vector<std::string>& set
                 source = out.surrogate_written + " (design of " + std::to_string(rows.size()) +
                          " DEM columns)";
             } else {
-                rows = pc::read_master_curve_table(job.surrogate_table, job.surrogate_shape);
+                std::size_t skipped = 0;
+                rows =
+                    pc::read_master_curve_table(job.surrogate_table, job.surrogate_shape, &skipped);
                 source = job.surrogate_table;
+                if (skipped > 0) {
+                    source += " (" + std::to_string(skipped) + " rows with Rr <= 0 left out)";
+                    out.notes.push_back(job.surrogate_table + ": " + std::to_string(skipped) +
+                                        " rows with Rr <= 0 (no spreading) left out of the "
+                                        "master curve");
+                }
             }
             surrogate =
                 std::make_unique<pc::Surrogate>(std::move(rows), job.surrogate_options, source);

@@ -37,8 +37,9 @@ double mu_p_of(double fraction_1, double mu_11, double mu_22, double mu_12) {
 
 // ---------------------------------------------------------------- results tables
 
-std::vector<MasterCurveRow> read_master_curve_table(const std::string& path,
-                                                    const std::string& shape) {
+std::vector<MasterCurveRow>
+read_master_curve_table(const std::string& path, const std::string& shape, std::size_t* skipped) {
+    if (skipped) *skipped = 0;
     const data::CsvTable t = data::read_csv(path);
     for (const char* need : {"alpha", "Rr", "mu_11", "mu_22", "mu_w", "x_2"})
         if (t.column(need) < 0) {
@@ -87,9 +88,10 @@ std::vector<MasterCurveRow> read_master_curve_table(const std::string& path,
         r.seed = std::isfinite(sd) ? static_cast<std::uint64_t>(std::max(sd, 0.0)) : 0;
         if (!(r.alpha > 0))
             throw data::TableError(where + "alpha: must be > 0 (got " + num(r.alpha) + ")");
-        if (!(r.Rr > 0))
-            throw data::TableError(where + "Rr: must be > 0 for a power-law fit (got " + num(r.Rr) +
-                                   ")");
+        if (!(r.Rr > 0)) { // did not spread beyond the tube: no place on a power law
+            if (skipped) ++*skipped;
+            continue;
+        }
         if (r.x_2 < 0 || r.x_2 > 1)
             throw data::TableError(where + "x_2: must be within [0, 1] (got " + num(r.x_2) + ")");
         for (auto [name, v] :

@@ -37,10 +37,12 @@ struct MasterCurveRow {
 /// Reads a results table (CSV; header names as `pilelab info --json` keys plus the case
 /// parameters): needs alpha, Rr, mu_11, mu_22, mu_w, x_2; uses mu_12 (empty = harmonic rule),
 /// shape, phi_i and seed when present; other columns are ignored. Rows whose shape differs
-/// from `shape` (when not empty) are skipped. Throws data::TableError naming the file, row and
-/// column for a missing column, a bad number, alpha <= 0, Rr <= 0, a fraction outside [0, 1].
+/// from `shape` (when not empty) are skipped, and so are rows with Rr <= 0 (columns that did
+/// not spread beyond the tube; counted in `skipped`). Throws data::TableError naming the file,
+/// row and column for a missing column, a bad number, alpha <= 0, a fraction outside [0, 1].
 std::vector<MasterCurveRow> read_master_curve_table(const std::string& path,
-                                                    const std::string& shape = "");
+                                                    const std::string& shape = "",
+                                                    std::size_t* skipped = nullptr);
 
 /// Columns written by write_results_table (the sweep's names).
 std::vector<std::string> results_table_header();

@@ -29,6 +29,9 @@ step "2 pilelab measure-pile" "$pilelab" measure-pile --manifest work/photos/man
     --annotate work/annotated -o work/experiments.csv --json >work/measure.json
 # 3. calibrate glass-glass and sand-sand friction on the pure piles; predict the mixture
 step "3 pilelab calibrate" "$pilelab" calibrate calib.toml --json >work/calibration.json
+# 3b. the same piles against the master curve of the shipped reduced study (surrogate only)
+step "3b pilelab calibrate (master curve)" "$pilelab" calibrate calib_master_curve.toml --json \
+    >work/calibration_master_curve.json
 # 4. run the calibrated model of the mixture with snapshots, and draw the pile as in the lab
 step "4 pilelab simulate (prediction)" "$pilelab" simulate work/calibration/calibrated.toml \
     -o work/prediction.h5
@@ -43,6 +46,9 @@ grep -v '^#' work/experiments.csv | cut -d, -f1-7
 echo
 echo "calibrated (work/calibration.json):"
 cat work/calibration.json
+echo
+echo "surrogate only, master curve of data/reduced_study (work/calibration_master_curve.json):"
+cat work/calibration_master_curve.json
 echo
 echo "report: work/calibration/report.md, plot: work/calibration/calibration.png,"
 echo "predicted pile: work/prediction.png (run file work/prediction.h5)"

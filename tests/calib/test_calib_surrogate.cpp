@@ -197,10 +197,15 @@ TEST_CASE("beta as a free parameter refits the curve, results tables round-trip"
     r.Rr = 1.1;
     r.R_i = 0.005;
     std::vector<std::vector<std::string>> rows = {calib::results_table_row(s, r)};
+    sim::RunResult flat = r; // a column that did not spread beyond the tube
+    flat.Rr = -0.07;
+    rows.push_back(calib::results_table_row(s, flat));
     const std::string path = dir + "/results.csv";
     calib::write_results_table(path, rows, "test");
-    const auto back = calib::read_master_curve_table(path);
-    REQUIRE(back.size() == 1);
+    std::size_t skipped = 0;
+    const auto back = calib::read_master_curve_table(path, "", &skipped);
+    REQUIRE(back.size() == 1); // the row with Rr <= 0 is left out of the master curve
+    CHECK(skipped == 1);
     CHECK(back[0].alpha == 2.0);
     CHECK(back[0].Rr == 1.1);
     CHECK(back[0].mu_11 == 0.2);
