@@ -19,3 +19,4 @@ add_executable(pilelab
 target_link_libraries(pilelab PRIVATE pilelab_apps pilelab_data pilelab_sim pilelab_vision
                       pilelab_render pilelab_version CLI11::CLI11 pilelab_warnings
                       pilelab_calib pilelab_plots)
+include(calibrate.cmake) # pilelab calibrate

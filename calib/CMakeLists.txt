@@ -24,3 +24,9 @@ if(PILELAB_MPI)
   endif()
 endif()
 set(PILELAB_HAVE_MPI ${MPI_CXX_FOUND} PARENT_SCOPE)
+
+# Calibration (calib/README.md, "Calibration"): NLopt's C++ library (nlopt_cxx, not the C-only
+# nlopt: with the latter some algorithms throw "invalid argument").
+find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/x86_64-linux-gnu/cmake/nlopt_cxx NO_DEFAULT_PATH)
+target_sources(pilelab_calib PRIVATE calibrate.cpp dem_model.cpp objective.cpp surrogate.cpp)
+target_link_libraries(pilelab_calib PRIVATE NLopt::nlopt_cxx)
