@@ -154,7 +154,7 @@ TEST_CASE("eroded Voronoi grain: both mass models against integration", "[sim][p
     }
 }
 
-TEST_CASE("erosion of a cube is a smaller cube; its dilation has the Steiner volume",
+TEST_CASE("erosion of a cube is a smaller cube, its dilation has the Steiner volume",
           "[sim][poly]") {
     const double a = 1.0, R = 0.1;
     Rng rng(3);
