@@ -14,6 +14,7 @@
 #include "apps/cmd_calibrate.h"
 #include "apps/commands.h"
 #include "data/json.h"
+#include "data/run_file.h"
 #include "data/version.h"
 
 namespace pilelab::apps {
@@ -29,13 +30,6 @@ std::string num(double v, const char* f = "%.4g") {
     char b[48];
     std::snprintf(b, sizeof b, f, v);
     return b;
-}
-
-std::string utc_now() {
-    std::time_t t = std::time(nullptr);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-    return buf;
 }
 
 std::string material_of(double f1) {
@@ -123,7 +117,7 @@ void write_calib_report(const CalibJob& job, const CalibOutcome& out) {
     m << "- calibration file: `" << job.path << "`\n- run-out table: `" << job.runout_path << "`";
     if (!job.tilt_path.empty()) m << "; tilt table: `" << job.tilt_path << "`";
     m << "\n- pilelab " << pilelab::version() << " (" << pilelab::git_revision() << "), "
-      << utc_now() << ", wall time " << num(out.wall_s, "%.1f") << " s\n\n";
+      << data::utc_now() << ", wall time " << num(out.wall_s, "%.1f") << " s\n\n";
 
     m << "## Result\n\n| parameter | value | sd | bootstrap sd | estimated by | bounds | prior |\n"
       << "|---|---|---|---|---|---|---|\n";

@@ -16,6 +16,7 @@
 #include "data/json.h"
 #include "data/lammps_dump.h"
 #include "data/packing_file.h"
+#include "data/result_file.h"
 #include "data/run_file.h"
 #include "data/version.h"
 #include "sim/run.h"
@@ -30,19 +31,6 @@ void apply_threads(const Globals& g) {
 }
 
 namespace {
-
-std::string utc_now() {
-    std::time_t t = std::time(nullptr);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-    return buf;
-}
-
-std::string hostname() {
-    char b[256] = {0};
-    ::gethostname(b, sizeof b - 1);
-    return b;
-}
 
 std::string mm(double m) {
     char b[32];
@@ -173,13 +161,7 @@ Prepared prepare(const Config& cfg, Progress& prog) {
 data::RunHeader header_for(const Config& cfg, const Prepared& P, const Globals& g) {
     data::RunHeader h;
     h.input = cfg.echo;
-    h.provenance.version = pilelab::version();
-    h.provenance.git_revision = pilelab::git_revision();
-    h.provenance.command_line = g.command_line;
-    h.provenance.host = hostname();
-    h.provenance.started_utc = utc_now();
-    h.provenance.seed = cfg.settings.seed;
-    h.provenance.threads = omp_get_max_threads();
+    h.provenance = data::current_provenance(g.command_line, cfg.settings.seed);
     h.scenario = &P.sc;
     h.fill = P.fill;
     h.packing_source = P.source;
@@ -291,36 +273,7 @@ int info(const std::string& path, bool json) {
         j.str("status", status);
         if (status == "complete") {
             auto res = r.results();
-            for (const char* k : {"n_grains",
-                                  "n_fixed",
-                                  "R_i",
-                                  "H_i",
-                                  "alpha",
-                                  "phi_i",
-                                  "d_mean",
-                                  "R_inf",
-                                  "R99",
-                                  "R_cluster",
-                                  "H_inf",
-                                  "Rr",
-                                  "E_max",
-                                  "t_max",
-                                  "t_f",
-                                  "t_f_front",
-                                  "T_max",
-                                  "T_f",
-                                  "V_cone",
-                                  "V_init",
-                                  "max_overlap_over_d",
-                                  "max_wall_overlap_over_d",
-                                  "dt",
-                                  "kn",
-                                  "steps",
-                                  "t_end",
-                                  "wall_s",
-                                  "neighbor_builds",
-                                  "threads"})
-                j.num(k, res.at(k));
+            for (const std::string& k : data::result_keys()) j.num(k, res.at(k));
             j.boolean("halted", res.at("halted") != 0);
             j.nums("radii_8", r.radii_8());
         } else {

@@ -17,14 +17,23 @@ namespace pa = pilelab::apps;
 
 namespace {
 
-/// OpenMP threads that spin at barriers make a 2-thread run several times slower than one
-/// thread as soon as another process wants a core (measured: 44 s against 6.7 s for the same
-/// run at a load of 8 on 2 cores). libgomp reads OMP_WAIT_POLICY when it loads, before main, so
-/// pilelab re-executes itself once with the passive policy unless the user chose one
-/// (OMP_WAIT_POLICY=active is the right choice on a dedicated machine).
-void prefer_passive_wait(char** argv) {
-    if (std::getenv("OMP_WAIT_POLICY") || std::getenv("PILELAB_NO_REEXEC")) return;
+/// How OpenMP threads wait between parallel regions decides the speed of a 2-thread run, and
+/// both extremes hurt (measured on a 2-core VM, 13k grains, 2 threads): threads that spin
+/// without end (OMP_WAIT_POLICY=active, or libgomp's default of 300,000 spins) made a run
+/// several times slower as soon as another process wanted a core (44 s against 6.7 s at a load
+/// of 8); threads that sleep at once (passive) made it 3x slower on an idle machine (9-10 s
+/// against 3.2-3.3 s for 3,000 steps: waking a halted virtual CPU costs tens of microseconds,
+/// and a step has five parallel regions). pilelab therefore waits passively after a short spin
+/// (GOMP_SPINCOUNT=50000, about 50 microseconds, which covers the gaps between the regions of a
+/// step). libgomp reads these variables when it loads, before main, so pilelab re-executes itself
+/// once with them unless the user set either (OMP_WAIT_POLICY=active is the right choice on a
+/// dedicated machine, passive with GOMP_SPINCOUNT=0 on a crowded one).
+void prefer_short_spin(char** argv) {
+    if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT") ||
+        std::getenv("PILELAB_NO_REEXEC"))
+        return;
     ::setenv("OMP_WAIT_POLICY", "passive", 0);
+    ::setenv("GOMP_SPINCOUNT", "50000", 0);
     ::setenv("PILELAB_NO_REEXEC", "1", 1);
     ::execv("/proc/self/exe", argv); // returns only on failure: run on with the default policy
 }
@@ -32,7 +41,7 @@ void prefer_passive_wait(char** argv) {
 } // namespace
 
 int main(int argc, char** argv) {
-    prefer_passive_wait(argv);
+    prefer_short_spin(argv);
     pa::Globals g;
     for (int i = 0; i < argc; ++i) g.command_line += (i ? " " : "") + std::string(argv[i]);
 

@@ -14,6 +14,7 @@
 #include "data/experiment_table.h"
 #include "data/h5.h"
 #include "data/packing_file.h"
+#include "data/result_file.h"
 #include "sim/contact_law.h"
 #include "sim/observables.h"
 
@@ -21,38 +22,6 @@ namespace pilelab::calib {
 namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-
-/// The keys of `pilelab info --json` for a finished run (apps/cmd_simulate.cpp), in its order.
-const char* const info_keys[] = {"n_grains",
-                                 "n_fixed",
-                                 "R_i",
-                                 "H_i",
-                                 "alpha",
-                                 "phi_i",
-                                 "d_mean",
-                                 "R_inf",
-                                 "R99",
-                                 "R_cluster",
-                                 "H_inf",
-                                 "Rr",
-                                 "E_max",
-                                 "t_max",
-                                 "t_f",
-                                 "t_f_front",
-                                 "T_max",
-                                 "T_f",
-                                 "V_cone",
-                                 "V_init",
-                                 "max_overlap_over_d",
-                                 "max_wall_overlap_over_d",
-                                 "dt",
-                                 "kn",
-                                 "steps",
-                                 "t_end",
-                                 "wall_s",
-                                 "neighbor_builds",
-                                 "threads",
-                                 "halted"};
 
 double result_value(const sim::RunResult& r, const std::string& k) {
     static const std::map<std::string, double sim::RunResult::*> d = {
@@ -139,7 +108,8 @@ std::vector<std::string> standard_columns(int n_species) {
     std::vector<std::string> c = {"case_id", "shape",      "seed",       "n_species", "mu_11",
                                   "mu_22",   "mu_12",      "mu_w",       "x_2",       "phi_target",
                                   "mu_p",    "kn_setting", "restitution"};
-    for (const char* k : info_keys) c.emplace_back(k);
+    for (const std::string& k : data::result_keys()) c.push_back(k);
+    c.emplace_back("halted");
     for (int k = 0; k < 8; ++k) c.push_back("radius_" + std::to_string(k));
     for (int a = 0; a < n_species; ++a)
         for (int b = a; b < n_species; ++b) c.push_back(pair_name(a, b));
@@ -179,7 +149,8 @@ ResultsTable::Row make_row(const std::string& case_id, const sim::Settings& s,
     v["mu_p"] = effective_friction(x, mu);
     v["kn_setting"] = s.contact.kn_N_m;
     v["restitution"] = s.contact.restitution;
-    for (const char* k : info_keys) v[k] = result_value(r, k);
+    for (const std::string& k : data::result_keys()) v[k] = result_value(r, k);
+    v["halted"] = result_value(r, "halted");
     for (int k = 0; k < 8; ++k)
         v["radius_" + std::to_string(k)] = r.radii_8[static_cast<std::size_t>(k)];
     for (int a = 0; a < n; ++a)

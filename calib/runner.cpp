@@ -17,19 +17,6 @@ namespace pilelab::calib {
 namespace fs = std::filesystem;
 namespace {
 
-std::string utc_now() {
-    std::time_t t = std::time(nullptr);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-    return buf;
-}
-
-std::string hostname() {
-    char b[256] = {0};
-    ::gethostname(b, sizeof b - 1);
-    return b;
-}
-
 /// A sink that opens the run file once the released world exists (sim::RunControl::on_release).
 class LazyRunFile final : public sim::RunSink {
 public:
@@ -96,13 +83,7 @@ CaseOutcome fresh_case(const CaseJob& j, const RunnerOptions& o) {
                              const sim::FillReport& fill) {
             data::RunHeader h;
             if (j.input) h.input = *j.input;
-            h.provenance.version = pilelab::version();
-            h.provenance.git_revision = pilelab::git_revision();
-            h.provenance.command_line = o.command_line;
-            h.provenance.host = hostname();
-            h.provenance.started_utc = utc_now();
-            h.provenance.seed = j.s->seed;
-            h.provenance.threads = omp_get_max_threads();
+            h.provenance = data::current_provenance(o.command_line, j.s->seed);
             h.scenario = &sc;
             h.fill = fill;
             h.packing_source = sim::to_string(j.s->column.packing);

@@ -10,5 +10,5 @@ add_library(pilelab_data STATIC
 )
 add_library(pilelab::data ALIAS pilelab_data)
 target_include_directories(pilelab_data PUBLIC ${PROJECT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(pilelab_data PUBLIC pilelab_sim ${HDF5_C_LIBRARIES} ZLIB::ZLIB
+target_link_libraries(pilelab_data PUBLIC pilelab_sim pilelab_version ${HDF5_C_LIBRARIES} ZLIB::ZLIB
                       PRIVATE pilelab_warnings)

@@ -87,6 +87,39 @@ sim::RunResult read_results(const H5File& f, const std::string& g) {
     return r;
 }
 
+const std::vector<std::string>& result_keys() {
+    static const std::vector<std::string> keys = {"n_grains",
+                                                  "n_fixed",
+                                                  "R_i",
+                                                  "H_i",
+                                                  "alpha",
+                                                  "phi_i",
+                                                  "d_mean",
+                                                  "R_inf",
+                                                  "R99",
+                                                  "R_cluster",
+                                                  "H_inf",
+                                                  "Rr",
+                                                  "E_max",
+                                                  "t_max",
+                                                  "t_f",
+                                                  "t_f_front",
+                                                  "T_max",
+                                                  "T_f",
+                                                  "V_cone",
+                                                  "V_init",
+                                                  "max_overlap_over_d",
+                                                  "max_wall_overlap_over_d",
+                                                  "dt",
+                                                  "kn",
+                                                  "steps",
+                                                  "t_end",
+                                                  "wall_s",
+                                                  "neighbor_builds",
+                                                  "threads"};
+    return keys;
+}
+
 std::string hash_hex(const std::string& text) {
     std::uint64_t h = 0xcbf29ce484222325ULL;
     for (unsigned char c : text) {

@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "sim/run.h"
 
@@ -22,6 +23,11 @@ std::optional<sim::RunResult> read_result_file(const std::string& path,
 void write_results(class H5File& f, const std::string& group, const sim::RunResult& r);
 /// Reads them back.
 sim::RunResult read_results(const class H5File& f, const std::string& group);
+
+/// The scalar results of a finished run, in the order `pilelab info --json` prints them (SI
+/// units); the sweep's results table has a column for each, named the same ("halted" is the
+/// one flag and comes after them).
+const std::vector<std::string>& result_keys();
 
 /// 64-bit FNV-1a hash as 16 hex digits (stable across platforms and runs).
 std::string hash_hex(const std::string& text);

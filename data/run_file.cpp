@@ -9,7 +9,10 @@
 #include <sstream>
 #include <unistd.h>
 
+#include <omp.h>
+
 #include "data/result_file.h"
+#include "data/version.h"
 #include "sim/poly/polyhedron.h"
 #include "sim/poly_engine.h"
 
@@ -557,6 +560,8 @@ void copy_header(const H5File& from, H5File& to) {
     to.attr("/", "units", std::string("SI: m, s, kg, J, N"));
 }
 
+} // namespace
+
 std::string utc_now() {
     std::time_t t = std::time(nullptr);
     char buf[32];
@@ -564,7 +569,19 @@ std::string utc_now() {
     return buf;
 }
 
-} // namespace
+Provenance current_provenance(const std::string& command_line, std::uint64_t seed) {
+    Provenance p;
+    p.version = pilelab::version();
+    p.git_revision = pilelab::git_revision();
+    p.command_line = command_line;
+    char host[256] = {0};
+    ::gethostname(host, sizeof host - 1);
+    p.host = host;
+    p.started_utc = utc_now();
+    p.seed = seed;
+    p.threads = omp_get_max_threads();
+    return p;
+}
 
 std::string xdmf_path(const std::string& out) {
     fs::path p(out);

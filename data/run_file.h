@@ -52,6 +52,12 @@ struct Provenance {
     int threads = 1;
 };
 
+/// The current UTC time, ISO 8601 ("2026-12-13T13:40:00Z").
+std::string utc_now();
+/// Provenance of a run that starts now: version, git revision, host, UTC time, the command line,
+/// the seed and the OpenMP thread count.
+Provenance current_provenance(const std::string& command_line, std::uint64_t seed);
+
 struct RunHeader {
     InputEcho input;
     Provenance provenance;

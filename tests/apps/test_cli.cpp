@@ -16,31 +16,21 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/apps/cli.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string exe = PILELAB_EXE;
-
 std::string dir() {
-    const std::string d = std::string(PILELAB_TEST_TMP) + "/cli";
-    fs::create_directories(d);
-    return d;
+    return pilelab::test::tmp_dir("cli");
 }
 
-struct Out {
-    int code;
-    std::string text;
-};
+using pilelab::test::json_number;
+using pilelab::test::Out;
 
 Out run(const std::string& args) {
-    const std::string cmd = "cd " + dir() + " && " + exe + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string text;
-    char buf[4096];
-    while (fgets(buf, sizeof buf, p)) text += buf;
-    const int st = pclose(p);
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, text};
+    return pilelab::test::run_pilelab_in(dir(), args);
 }
 
 const char* tiny = R"(seed = 4
@@ -56,13 +46,6 @@ stop_when_halted = false
 snapshot_interval_s = 0.05
 checkpoint_interval_wall_s = 0.2
 )";
-
-double json_number(const std::string& json, const std::string& key) {
-    const std::regex re("\"" + key + "\": ([-0-9.eE+]+)");
-    std::smatch m;
-    REQUIRE(std::regex_search(json, m, re));
-    return std::stod(m[1]);
-}
 
 } // namespace
 
@@ -113,7 +96,7 @@ TEST_CASE("a killed run resumes to the same results", "[apps][cli][resume]") {
     pid_t pid = fork();
     if (pid == 0) {
         if (chdir(dir().c_str()) != 0) _exit(99);
-        execl(exe.c_str(), exe.c_str(), "simulate", "tiny.toml", "-o", "killed.h5", "--quiet",
+        execl(PILELAB_EXE, PILELAB_EXE, "simulate", "tiny.toml", "-o", "killed.h5", "--quiet",
               "--threads", "1", static_cast<char*>(nullptr));
         _exit(99);
     }

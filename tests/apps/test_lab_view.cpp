@@ -11,38 +11,21 @@
 
 #include <catch2/catch.hpp>
 
+#include "tests/apps/cli.h"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string exe = PILELAB_EXE;
-
 std::string dir() {
-    const std::string d = std::string(PILELAB_TEST_TMP) + "/lab_view";
-    fs::create_directories(d);
-    return d;
+    return pilelab::test::tmp_dir("lab_view");
 }
 
-struct Out {
-    int code;
-    std::string text;
-};
+using pilelab::test::json_number;
+using pilelab::test::Out;
 
 Out run(const std::string& args) {
-    const std::string cmd = "cd " + dir() + " && " + exe + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string text;
-    char buf[4096];
-    while (fgets(buf, sizeof buf, p)) text += buf;
-    const int st = pclose(p);
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, text};
-}
-
-double json_number(const std::string& json, const std::string& key) {
-    const std::regex re("\"" + key + "\": ?([-0-9.eE+]+)");
-    std::smatch m;
-    REQUIRE(std::regex_search(json, m, re));
-    return std::stod(m[1]);
+    return pilelab::test::run_pilelab_in(dir(), args);
 }
 
 // A low, wide column of 1 mm spheres (about 2,000 grains) on a rough base: the pile is some 30
