@@ -251,26 +251,15 @@ void World::narrow_phase_impl() {
 
     // Rows: grain a and its partners of larger id. The share of grain a is summed here (in
     // partner-id order); the partner's share goes to its slot in the partner's reverse row, so
-    // gather reads each grain's contacts contiguously. Each thread takes one contiguous range of
-    // rows holding about the same number of pairs (neighbouring rows on one thread: their slot
-    // writes do not share cache lines with another thread's).
+    // gather reads each grain's contacts contiguously. Rows go to the threads in chunks of 256
+    // consecutive rows, handed out dynamically: a touching pair costs several times a listed
+    // one, and once the pile rests on a rough base the rows of the fixed grains (all touching)
+    // made a static split by pair count 1.6x slower. Each row is summed by one thread in a
+    // fixed order, so the results do not depend on the schedule.
     const int nt = threads_for(np);
-    if (row_split_.size() != static_cast<std::size_t>(nt) + 1 || row_split_.back() != n_all ||
-        row_split_np_ != np) {
-        row_split_.assign(static_cast<std::size_t>(nt) + 1, n_all);
-        row_split_[0] = 0;
-        for (int t = 1; t < nt; ++t) {
-            const std::uint64_t target =
-                np * static_cast<std::uint64_t>(t) / static_cast<std::uint64_t>(nt);
-            row_split_[static_cast<std::size_t>(t)] = static_cast<std::size_t>(
-                std::lower_bound(nl_.row_begin.begin(), nl_.row_begin.end() - 1, target) -
-                nl_.row_begin.begin());
-        }
-        row_split_np_ = np;
-    }
-#pragma omp parallel num_threads(nt) reduction(max : max_ov, max_wall_ov)
-    for (std::ptrdiff_t a = static_cast<std::ptrdiff_t>(row_split_[omp_get_thread_num()]);
-         a < static_cast<std::ptrdiff_t>(row_split_[omp_get_thread_num() + 1]); ++a) {
+    const std::ptrdiff_t n_rows = static_cast<std::ptrdiff_t>(n_all);
+#pragma omp parallel for schedule(dynamic, 256) num_threads(nt) reduction(max : max_ov, max_wall_ov)
+    for (std::ptrdiff_t a = 0; a < n_rows; ++a) {
         Vec3 acc_f = Vec3::Zero(), acc_t = Vec3::Zero();
         const Vec3 xa = x[a], va = v[a], wa = w[a];
         const double ra = r[a];

@@ -172,8 +172,6 @@ private:
     };
     std::vector<PairConst> pair_const_;
     bool list_changed_ = true;
-    std::vector<std::size_t> row_split_; ///< first row of each thread in narrow_phase
-    std::size_t row_split_np_ = 0;
     StepStats stats_;
     StageTimes times_;
     // [poly] the polyhedra engine (null for spheres); it works on the members above
