@@ -219,12 +219,17 @@ TEST_CASE("a killed sweep resumes: same table, nothing lost or counted twice", "
     bool ready = false;
     while (!ready && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        // a checkpoint counts only while its case has not finished (a finishing case has its
+        // final file and, for a moment, its checkpoint too: killing then interrupts nothing)
         int finished = 0, ckpt = 0;
-        if (fs::exists(dir() + "/killed/cases"))
-            for (const auto& e : fs::directory_iterator(dir() + "/killed/cases")) {
+        const std::string cases = dir() + "/killed/cases";
+        if (fs::exists(cases))
+            for (const auto& e : fs::directory_iterator(cases)) {
                 const std::string n = e.path().filename().string();
                 finished += n.size() > 3 && n.substr(n.size() - 3) == ".h5";
-                ckpt += n.size() > 5 && n.substr(n.size() - 5) == ".ckpt";
+                const std::string ck = ".h5.ckpt";
+                if (n.size() > ck.size() && n.substr(n.size() - ck.size()) == ck)
+                    ckpt += !fs::exists(cases + "/" + n.substr(0, n.size() - 5)); // <id>.h5
             }
         ready = finished >= 1 && ckpt >= 1;
     }
