@@ -37,25 +37,6 @@ std::string num(double v, const char* f = "%.6g") {
 
 // ---------------------------------------------------------------- strict TOML reading
 
-std::string type_name(const toml::node& n) {
-    switch (n.type()) {
-    case toml::node_type::string:
-        return "a string";
-    case toml::node_type::integer:
-        return "an integer";
-    case toml::node_type::floating_point:
-        return "a number";
-    case toml::node_type::boolean:
-        return "a boolean";
-    case toml::node_type::array:
-        return "an array";
-    case toml::node_type::table:
-        return "a table";
-    default:
-        return "a date/time";
-    }
-}
-
 /// One table of the calibration file; every key read is remembered so that leftovers (typos)
 /// are reported by finish().
 class Keys {

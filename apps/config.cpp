@@ -14,25 +14,6 @@ std::string where(const std::string& origin, const toml::node& n) {
     return s.begin.line ? origin + ":" + std::to_string(s.begin.line) : origin;
 }
 
-std::string type_name(const toml::node& n) {
-    switch (n.type()) {
-    case toml::node_type::string:
-        return "a string";
-    case toml::node_type::integer:
-        return "an integer";
-    case toml::node_type::floating_point:
-        return "a number";
-    case toml::node_type::boolean:
-        return "a boolean";
-    case toml::node_type::array:
-        return "an array";
-    case toml::node_type::table:
-        return "a table";
-    default:
-        return "a date/time";
-    }
-}
-
 /// Reads the keys of one table, remembering which were used, so leftovers are reported.
 class Section {
 public:
@@ -512,5 +493,24 @@ t_end_s = 1.0               # at most; the run stops once the flow has halted
 [output]
 snapshot_interval_s = 0.01
 )";
+
+std::string type_name(const toml::node& n) {
+    switch (n.type()) {
+    case toml::node_type::string:
+        return "a string";
+    case toml::node_type::integer:
+        return "an integer";
+    case toml::node_type::floating_point:
+        return "a number";
+    case toml::node_type::boolean:
+        return "a boolean";
+    case toml::node_type::array:
+        return "an array";
+    case toml::node_type::table:
+        return "a table";
+    default:
+        return "a date/time";
+    }
+}
 
 } // namespace pilelab::apps

@@ -37,6 +37,9 @@ Config load_config_file(const std::string& path, const std::vector<std::string>&
 void apply_override(toml::table& t, const std::string& assignment);
 
 /// Settings from a TOML table (keys documented in README.md, "Configuration").
+/// "a string", "an integer", "a number", ... for error messages about a TOML value.
+std::string type_name(const toml::node& n);
+
 sim::Settings settings_from_toml(const toml::table& t, const std::string& origin);
 
 /// The built-in demo: spheres, about 3,000 grains, alpha = 2.

@@ -3,10 +3,37 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "sim/poly_engine.h"
 
 namespace pilelab::sim {
+
+namespace {
+
+/// Cosines and sines of the 8 ray directions (45k degrees, counter-clockwise from +x).
+const std::pair<std::array<double, 8>, std::array<double, 8>>& ray_directions() {
+    static const auto dirs = [] {
+        std::pair<std::array<double, 8>, std::array<double, 8>> d;
+        for (std::size_t k = 0; k < 8; ++k) {
+            d.first[k] = std::cos(static_cast<double>(k) * pi / 4);
+            d.second[k] = std::sin(static_cast<double>(k) * pi / 4);
+        }
+        return d;
+    }();
+    return dirs;
+}
+
+/// Share of each contact type among `contacts` touching pairs (zeros when there are none).
+std::vector<double> fractions(const std::vector<std::uint64_t>& count, std::uint64_t contacts) {
+    std::vector<double> f(count.size(), 0.0);
+    if (contacts > 0)
+        for (std::size_t t = 0; t < count.size(); ++t)
+            f[t] = static_cast<double>(count[t]) / static_cast<double>(contacts);
+    return f;
+}
+
+} // namespace
 
 std::uint32_t Observer::find(std::uint32_t a) {
     while (parent_[a] != a) {
@@ -14,6 +41,15 @@ std::uint32_t Observer::find(std::uint32_t a) {
         a = parent_[a];
     }
     return a;
+}
+
+void Observer::unite(const Particles& p, std::uint32_t a, std::uint32_t b) {
+    // union by size; on a tie the root holding the smaller id wins (independent of pair order)
+    std::uint32_t ra = find(a), rb = find(b);
+    if (ra == rb) return;
+    if (size_[ra] < size_[rb] || (size_[ra] == size_[rb] && p.id[ra] > p.id[rb])) std::swap(ra, rb);
+    parent_[rb] = ra;
+    size_[ra] += size_[rb];
 }
 
 Observation Observer::observe(World& w) {
@@ -60,29 +96,16 @@ Observation Observer::observe(World& w) {
             ++type_count[static_cast<std::size_t>(pair_index(p.species[a], p.species[b], ns))];
         }
         if (gap < c_.cluster_gap) {
-            std::uint32_t ra = find(a), rb = find(b);
-            if (ra == rb) continue;
-            if (size_[ra] < size_[rb] || (size_[ra] == size_[rb] && p.id[ra] > p.id[rb]))
-                std::swap(ra, rb);
-            parent_[rb] = ra;
-            size_[ra] += size_[rb];
+            unite(p, a, b);
         }
     }
-    o.contact_fraction.assign(type_count.size(), 0.0);
-    if (o.contacts > 0)
-        for (std::size_t t = 0; t < type_count.size(); ++t)
-            o.contact_fraction[t] =
-                static_cast<double>(type_count[t]) / static_cast<double>(o.contacts);
+    o.contact_fraction = fractions(type_count, o.contacts);
 
     const std::uint32_t best = main_cluster(p, n);
     o.n_cluster = size_[best];
 
     extent_.resize(n);
-    std::array<double, 8> cs{}, sn{};
-    for (int k = 0; k < 8; ++k) {
-        cs[static_cast<std::size_t>(k)] = std::cos(k * pi / 4);
-        sn[static_cast<std::size_t>(k)] = std::sin(k * pi / 4);
-    }
+    const auto& [cs, sn] = ray_directions();
     double h = 0;
     for (std::uint32_t i = 0; i < n; ++i) {
         const Vec3& x = p.x[i];
@@ -156,28 +179,15 @@ void Observer::observe_poly(World& w, Observation& o) { // [poly]
             ++type_count[static_cast<std::size_t>(pair_index(p.species[a], p.species[b], ns))];
         }
         if (springs > 0 || e.pair_within(w, k, c_.cluster_gap)) {
-            std::uint32_t ra = find(a), rb = find(b);
-            if (ra == rb) continue;
-            if (size_[ra] < size_[rb] || (size_[ra] == size_[rb] && p.id[ra] > p.id[rb]))
-                std::swap(ra, rb);
-            parent_[rb] = ra;
-            size_[ra] += size_[rb];
+            unite(p, a, b);
         }
     }
-    o.contact_fraction.assign(type_count.size(), 0.0);
-    if (o.contacts > 0)
-        for (std::size_t t = 0; t < type_count.size(); ++t)
-            o.contact_fraction[t] =
-                static_cast<double>(type_count[t]) / static_cast<double>(o.contacts);
+    o.contact_fraction = fractions(type_count, o.contacts);
     const std::uint32_t best = main_cluster(p, n);
     o.n_cluster = size_[best];
 
     extent_.resize(n);
-    std::array<double, 8> cs{}, sn{};
-    for (int k = 0; k < 8; ++k) {
-        cs[static_cast<std::size_t>(k)] = std::cos(k * pi / 4);
-        sn[static_cast<std::size_t>(k)] = std::sin(k * pi / 4);
-    }
+    const auto& [cs, sn] = ray_directions();
     double h = 0;
     for (std::uint32_t i = 0; i < n; ++i) {
         const Vec3& x = p.x[i];

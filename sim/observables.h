@@ -67,6 +67,7 @@ public:
 
 private:
     std::uint32_t find(std::uint32_t a);
+    void unite(const Particles& p, std::uint32_t a, std::uint32_t b);
     void observe_poly(World& w, Observation& o); // [poly]
     std::uint32_t main_cluster(const Particles& p, std::size_t n);
     double percentile99(std::size_t n);
