@@ -814,6 +814,104 @@ int run_calibration(const std::string& file, const std::vector<std::string>& set
     return 0;
 }
 
+/// `pilelab calibrate calib.toml --twin mu_11=0.2,mu_22=0.6`: the calibration's own DEM model
+/// run at the given values on the points of its run-out table. Writes the same rows with R_inf
+/// replaced by the model's (mean over model.seeds seeds, scaled by the lab R_i when the model is
+/// reduced) and R_inf_sd by the spread of the first seed's eight radii: lab data of known
+/// friction, to see what a calibration on such points can recover before the lab spends time
+/// on them. `--set model.seed=101` makes a fraternal twin (other packings than the calibration).
+int run_twin(const std::string& file, const std::vector<std::string>& sets,
+             const std::string& out_opt, const std::string& spec, bool quiet) {
+    CalibJob job = load_calib_file(file, sets);
+    if (!out_opt.empty()) job.out_dir = out_opt;
+    auto& S = job.settings;
+    pc::ParamValues v = S.fixed;
+    std::string shown;
+    std::stringstream ss(spec);
+    for (std::string item; std::getline(ss, item, ',');) {
+        const auto eq = item.find('=');
+        const std::string name = item.substr(0, eq);
+        const auto p = pc::param_from_string(name);
+        if (eq == std::string::npos || !p || !pc::affects_dem(*p))
+            throw InputError("--twin: '" + item +
+                             "': expected NAME=VALUE with NAME one of the "
+                             "parameters the DEM depends on: " +
+                             pc::param_names() + " except beta");
+        std::size_t used = 0;
+        double x = nan_v;
+        try {
+            x = std::stod(item.substr(eq + 1), &used);
+        } catch (const std::exception&) {
+        }
+        if (used != item.size() - eq - 1 || !std::isfinite(x) || x < 0)
+            throw InputError("--twin: '" + item + "': the value must be a number >= 0");
+        v.set(*p, x);
+        shown += (shown.empty() ? "" : ", ") + name + " = " + num(x);
+    }
+    if (shown.empty())
+        throw InputError("--twin: give the true values, e.g. --twin mu_11=0.2,mu_22=0.6");
+    fs::create_directories(job.out_dir);
+    if (S.model.runner.cache_dir.empty())
+        S.model.runner.cache_dir = (fs::path(job.out_dir) / "cache").string();
+    install_stop_handlers();
+    CalibProgress prog(quiet);
+    std::vector<pc::ModelColumn> cols;
+    for (const auto& p : S.data) cols.push_back(pc::model_column(S.model, p));
+    prog.line("twin: " + std::to_string(cols.size()) + " point(s) of " + job.runout_path +
+              " with the model at " + shown + ", " + std::to_string(S.model.seeds) +
+              " seed(s) from " + std::to_string(S.model.seed));
+    pc::DemPrediction d;
+    try {
+        d = pc::predict_dem(
+            S.model, cols, v, [&](const pc::RunnerProgress& p) { prog.runner("twin", p); },
+            [] { return stop_requested(); });
+    } catch (const pc::CalibrationInterrupted&) {
+        prog.done();
+        std::fprintf(stderr,
+                     "pilelab: interrupted; finished columns are cached in %s, rerun to "
+                     "resume\n",
+                     S.model.runner.cache_dir.c_str());
+        return 130;
+    } catch (const pc::CalibrationError& e) {
+        throw InputError(file + ": " + e.what());
+    }
+    prog.done();
+    for (const auto& w : d.warnings) prog.line("warning: " + w);
+    std::vector<data::RunoutRow> rows;
+    const std::string source = std::string("pilelab ") + pilelab::version() + " (" +
+                               pilelab::git_revision() + ") calibrate --twin (" + shown +
+                               "; DEM, " + std::to_string(S.model.seeds) + " seed(s) from " +
+                               std::to_string(S.model.seed) + ")";
+    for (std::size_t i = 0; i < S.data.size(); ++i) {
+        const auto& p = S.data[i];
+        auto it = std::find_if(job.rows.begin(), job.rows.end(),
+                               [&](const data::RunoutRow& r) { return r.id == p.id; });
+        data::RunoutRow r = *it;
+        const double scale = r.R_i_m / cols[i].R_i_m; // lab R_i / model R_i
+        r.R_inf_m = r.R_i_m * (1 + d.Rr_mean[i]);
+        const auto& radii = d.first_seed[i].radii_8;
+        double m = 0, q = 0;
+        for (double x : radii) m += x / 8;
+        for (double x : radii) q += (x - m) * (x - m);
+        r.R_inf_sd_m = scale * std::sqrt(q / 7);
+        r.r_m.fill(data::table_nan);
+        if (S.model.seeds == 1)
+            for (int k = 0; k < 8; ++k) r.r_m[k] = scale * radii[k];
+        r.px_per_mm = data::table_nan;
+        r.center_source.clear();
+        r.photo.clear();
+        r.source = source;
+        rows.push_back(r);
+        prog.line("  " + r.id + ": alpha " + num(p.alpha, "%.3g") + ", glass fraction " +
+                  num(p.fraction_1, "%.3g") + ": Rr = " + num(d.Rr_mean[i], "%.4g") +
+                  (S.model.seeds > 1 ? " +- " + num(d.Rr_sd[i], "%.2g") + " (seed sd)" : ""));
+    }
+    const std::string path = (fs::path(job.out_dir) / "twin_runout.csv").string();
+    data::write_runout_table(path, rows);
+    std::cout << path << "\n";
+    return 0;
+}
+
 const char* const example_calib =
     R"(# pilelab calibrate: DEM friction from lab run-out curves R(alpha).
 # Paths are relative to this file. Every key is documented in calib/README.md, "Calibration".
@@ -875,6 +973,8 @@ void add_calibrate_command(CLI::App& app, Globals& g) {
         "  pilelab calibrate calib.toml                 report + plot in calibration/\n"
         "  pilelab calibrate calib.toml --json -o out/  one JSON object on stdout\n"
         "  pilelab calibrate --print-example            a commented calib.toml to start from\n"
+        "  pilelab calibrate calib.toml --twin mu_11=0.2,mu_22=0.6 -o twin/\n"
+        "                                               lab data made by the model (a twin)\n"
         "Two stages: a global NLopt search on the alpha_eff master curve (a results table or a\n"
         "small DEM design), then NLopt with DEM columns in a box around that optimum (every\n"
         "column of an evaluation runs in parallel and is cached on disk). Ctrl-C stops; the same\n"
@@ -885,6 +985,7 @@ void add_calibrate_command(CLI::App& app, Globals& g) {
     struct Opts {
         std::string file, out;
         std::vector<std::string> sets;
+        std::string twin;
         bool json = false, quiet = false, example = false;
     };
     auto o = std::make_shared<Opts>();
@@ -897,6 +998,10 @@ void add_calibrate_command(CLI::App& app, Globals& g) {
                 "print one JSON object (parameters, uncertainties, objective, evaluations)");
     c->add_flag("-q,--quiet", o->quiet, "no progress output");
     c->add_flag("--print-example", o->example, "print an example calibration file and exit");
+    c->add_option("--twin", o->twin,
+                  "instead of calibrating, run the model at known values (e.g.\n"
+                  "mu_11=0.2,mu_22=0.6) on the run-out table's points and write\n"
+                  "OUTPUT/twin_runout.csv: lab data to calibrate back (a twin experiment)");
     c->callback([&g, o] {
         apply_threads(g);
         if (o->example) {
@@ -907,7 +1012,8 @@ void add_calibrate_command(CLI::App& app, Globals& g) {
             throw InputError(
                 "calibrate: give a calibration file (pilelab calibrate --print-example "
                 "shows one); see pilelab calibrate --help");
-        g.exit_code = run_calibration(o->file, o->sets, o->out, o->json, o->quiet);
+        g.exit_code = o->twin.empty() ? run_calibration(o->file, o->sets, o->out, o->json, o->quiet)
+                                      : run_twin(o->file, o->sets, o->out, o->twin, o->quiet);
     });
 }
 

@@ -155,3 +155,23 @@ TEST_CASE("bad calibration files name the key and exit with code 2", "[calib][cl
         CHECK(r.err.find("runout.csv") != std::string::npos); // the first file it needs
     }
 }
+
+TEST_CASE("bad --twin values name the item and exit with code 2 before any column runs",
+          "[calib][cli][twin]") {
+    const std::vector<std::pair<std::string, std::string>> bad = {
+        {"mu_33=0.2", "'mu_33=0.2'"},       // not a parameter
+        {"beta=2", "'beta=2'"},             // a surrogate parameter, not a DEM one
+        {"mu_11=abc", "must be a number"},  // not a number
+        {"mu_11=0.2x", "must be a number"}, // trailing characters
+        {"mu_11=-0.1", "must be a number >= 0"},
+        {"mu_11", "expected NAME=VALUE"},
+    };
+    for (const auto& [spec, word] : bad) {
+        const auto r = calibrate_with("twin", good_table, "", "--twin " + spec);
+        INFO(spec << ": " << r.err);
+        CHECK(r.code == 2);
+        CHECK(r.err.find("--twin") != std::string::npos);
+        CHECK(r.err.find(word) != std::string::npos);
+        CHECK_FALSE(std::filesystem::exists(std::string(PILELAB_TEST_TMP) + "/bad/twin/out"));
+    }
+}

@@ -26,6 +26,8 @@
 
 #include "apps/config.h"
 #include "calib/calibrate.h"
+#include "calib/dem_model.h"
+#include "data/experiment_table.h"
 
 #include "calib_cli.h"
 
@@ -83,9 +85,31 @@ struct LabPoint {
 const LabPoint lab_points[] = {
     {"glass", "glass", 1.0, 1.5}, {"sand", "sand", 0.0, 1.5}, {"mix", "mixture", 0.5, 1.5}};
 
-/// The "lab": every point's column run with the DEM at the true friction (its own cache, so
-/// the calibration's cache starts empty), written as a run-out table with the eight radii.
+/// The "lab": `pilelab calibrate --twin` runs every point's column at the true friction (its
+/// own cache, so the calibration's cache starts empty) and writes the run-out table. Checked
+/// against the model itself: predict_dem on the same columns reads them all from that cache
+/// (same settings, same key) and gives the table's Rr and radii.
 void make_lab_table(const std::string& dir) {
+    test::write_file(dir + "/base.toml", twin_base);
+    std::string geo = "id,material,fraction_1,base_material,R_i_m,H_i_m,R_inf_m,source\n";
+    for (const auto& p : lab_points)
+        geo += std::string(p.id) + "," + p.material + "," + std::to_string(p.fraction_1) +
+               ",rough,0.0045," + std::to_string(p.alpha * R_i) + ",0.009,placeholder\n";
+    test::write_file(dir + "/points.csv", geo);
+    test::write_file(dir + "/twin.toml", R"([experiment]
+runout = "points.csv"
+[model]
+config = "base.toml"
+seeds = 1
+parallel = 2
+cache_dir = "truth_cache"
+[parameters.mu_11]
+)");
+    const auto r = test::pilelab(dir, "calibrate twin.toml -q --twin mu_11=0.2,mu_22=0.6 -o truth");
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    fs::copy_file(dir + "/truth/twin_runout.csv", dir + "/lab.csv");
+
     calib::DemModel m;
     m.base = apps::load_config_text(twin_base, "twin base").settings;
     m.seeds = 1;
@@ -98,24 +122,18 @@ void make_lab_table(const std::string& dir) {
     std::vector<calib::ModelColumn> cols;
     for (const auto& p : lab_points) cols.push_back({R_i, p.alpha * R_i, p.fraction_1});
     const auto d = calib::predict_dem(m, cols, v);
-    std::string csv = "# twin experiment: DEM columns at mu_11 = 0.2, mu_22 = 0.6\n"
-                      "id,material,fraction_1,base_material,R_i_m,H_i_m,R_inf_m,r0_m,r1_m,r2_m,"
-                      "r3_m,r4_m,r5_m,r6_m,r7_m,source\n";
-    for (std::size_t i = 0; i < cols.size(); ++i) {
-        const auto& r = d.first_seed[i];
-        char b[512];
-        std::snprintf(b, sizeof b, "%s,%s,%g,rough,%.9g,%.9g,%.9g", lab_points[i].id,
-                      lab_points[i].material, lab_points[i].fraction_1, R_i, cols[i].H_i_m,
-                      R_i * (1 + r.Rr));
-        csv += b;
-        for (double x : r.radii_8) {
-            std::snprintf(b, sizeof b, ",%.9g", x);
-            csv += b;
-        }
-        csv += ",DEM twin\n";
+    CHECK(d.computed == 0);
+    CHECK(d.cached == cols.size());
+    const auto rows = data::read_runout_table(dir + "/lab.csv");
+    REQUIRE(rows.size() == cols.size());
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        CHECK(rows[i].id == lab_points[i].id);
+        CHECK(rows[i].Rr() == Approx(d.Rr_mean[i]).epsilon(1e-8));
+        for (int k = 0; k < 8; ++k)
+            CHECK(rows[i].r_m[k] == Approx(d.first_seed[i].radii_8[k]).epsilon(1e-8));
+        CHECK(rows[i].R_inf_sd_m > 0);
+        CHECK(rows[i].source.find("--twin") != std::string::npos);
     }
-    test::write_file(dir + "/lab.csv", csv);
-    test::write_file(dir + "/base.toml", twin_base);
 }
 
 std::string calib_file(int max_evals) {
