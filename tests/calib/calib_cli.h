@@ -59,6 +59,26 @@ inline pid_t pilelab_background(const std::string& dir, const std::string& args)
     return pid;
 }
 
+/// A sphere column configuration with the two species of a calibration (1 glass, 2 sand; mu 0.3,
+/// mu_w 0.4, the lab's densities): grain diameter d, tube radius R and fill height H (m);
+/// `column_extra` goes into [column] (e.g. "pour_mu = 0.3\n"), `tail` after it.
+inline std::string two_species_toml(double d_m, double R_m, double H_m,
+                                    const std::string& column_extra = "",
+                                    const std::string& tail = "") {
+    auto num = [](double v) {
+        char b[40];
+        std::snprintf(b, sizeof b, "%.9g", v);
+        return std::string(b);
+    };
+    std::string s = "seed = 1\n[grains]\nshape = \"sphere\"\ndiameter_m = " + num(d_m) +
+                    "\npolydispersity = 0.1\n";
+    for (const char* sp : {"name = \"glass\"\ndensity_kg_m3 = 2678.0\n",
+                           "name = \"sand\"\ndensity_kg_m3 = 2664.0\n"})
+        s += std::string("[[species]]\n") + sp + "number_fraction = 0.5\nmu = 0.3\nmu_base = 0.4\n";
+    s += "[column]\nradius_m = " + num(R_m) + "\nheight_m = " + num(H_m) + "\n" + column_extra;
+    return s + tail;
+}
+
 inline void write_file(const std::string& path, const std::string& text) {
     std::ofstream(path) << text;
 }

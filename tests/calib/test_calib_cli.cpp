@@ -18,24 +18,7 @@ const char* const good_table =
     "g1,glass,1,PMMA,0.006,0.006,0.0140,0.0004\n"
     "s1,sand,0,PMMA,0.006,0.006,0.0125,0.0004\n";
 
-const char* const base_toml = R"([grains]
-diameter_m = 0.0015
-[[species]]
-name = "glass"
-number_fraction = 0.5
-density_kg_m3 = 2678.0
-mu = 0.3
-mu_base = 0.4
-[[species]]
-name = "sand"
-number_fraction = 0.5
-density_kg_m3 = 2664.0
-mu = 0.3
-mu_base = 0.4
-[column]
-radius_m = 0.006
-height_m = 0.006
-)";
+const std::string base_toml = test::two_species_toml(0.0015, 0.006, 0.006);
 
 const char* const calib_toml = R"([experiment]
 runout = "lab.csv"

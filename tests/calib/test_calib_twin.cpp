@@ -40,39 +40,14 @@ namespace {
 // alpha = 1.5, about a second of CPU time each; the pour uses a fixed friction
 // (column.pour_mu), so every column of a seed starts from the same packing whatever the
 // friction being calibrated.
-const char* const twin_base = R"(seed = 1
-[grains]
-shape = "sphere"
-diameter_m = 0.0015
-polydispersity = 0.1
-
-[[species]]
-name = "glass"
-number_fraction = 0.5
-density_kg_m3 = 2678.0
-mu = 0.3
-mu_base = 0.4
-
-[[species]]
-name = "sand"
-number_fraction = 0.5
-density_kg_m3 = 2664.0
-mu = 0.3
-mu_base = 0.4
-
-[column]
-radius_m = 0.0045
-height_m = 0.009
-pour_mu = 0.3
-
-[time]
+const std::string twin_base =
+    test::two_species_toml(0.0015, 0.0045, 0.009, "pour_mu = 0.3\n", R"([time]
 t_end_s = 0.5
 halt_extra_s = 0.02
-
 [output]
 observe_interval_s = 0.002
 snapshot_interval_s = 0
-)";
+)");
 
 constexpr double R_i = 0.0045;
 constexpr double true_mu_11 = 0.2, true_mu_22 = 0.6;
@@ -282,4 +257,86 @@ TEST_CASE("twin experiment: DEM-made lab data calibrated back from another start
     CHECK(test::json_number(b.out, "dem_columns_cached") == total + own_hits);
     CHECK(test::json_number(b.out, "mu_11", "best") == mu11);
     CHECK(test::json_number(b.out, "mu_22", "best") == mu22);
+}
+
+namespace {
+
+// The column of examples/twin at R_i/d = 10 (d = 1 mm, R_i = 10 mm), where sphere run-out does
+// respond to a low friction: at alpha = 0.5 (about 1,600 grains, ~10 s of CPU per column) the
+// 2-seed mean Rr falls from 0.49 at mu = 0.05 to 0.39 at 0.2 and then flattens (0.35 at 0.6).
+const std::string twin10_base =
+    test::two_species_toml(0.001, 0.01, 0.005, "pour_mu = 0.3\n", R"([time]
+t_end_s = 1.0
+halt_extra_s = 0.03
+[output]
+observe_interval_s = 0.002
+snapshot_interval_s = 0
+)");
+
+} // namespace
+
+TEST_CASE("twin experiment at R_i/d = 10 recovers a low glass friction", "[calib][twin][cli]") {
+    // The identical twin (the lab's piles are the model's seeds 1 and 2): lab data from
+    // --twin at mu_11 = 0.1, calibrated back from mu_11 = 0.45 over [0.02, 0.6] with 8 DEM
+    // evaluations (2 columns each: 2 seeds of one glass pile). The estimate is the minimum of
+    // the response surface fitted to the evaluations; between evaluations Rr changes by the
+    // DEM's chaotic scatter (~0.01-0.02 for a 2-seed mean) on a slope of ~0.7 per unit mu, so
+    // the estimate must come within 0.05 of the truth, and the truth within 3 stated sd.
+    // Measured: 0.108 +- 0.040 from 16 columns (~3 min on 2 cores, the suite's longest test;
+    // the two-material twin of this column with other packings is examples/twin, ~30 min).
+    const std::string dir = test::calib_tmp("twin10");
+    test::write_file(dir + "/base.toml", twin10_base);
+    test::write_file(dir + "/points.csv",
+                     "id,material,fraction_1,base_material,R_i_m,H_i_m,R_inf_m,source\n"
+                     "glass_a0.5,glass,1,rough,0.01,0.005,0.014,placeholder\n");
+    const std::string model = R"(
+[model]
+config = "base.toml"
+seeds = 2
+parallel = 2
+)";
+    test::write_file(dir + "/twin.toml", "[experiment]\nrunout = \"points.csv\"\n" + model +
+                                             "cache_dir = \"truth_cache\"\n[parameters.mu_11]\n");
+    const auto t = test::pilelab(dir, "calibrate twin.toml -q --twin mu_11=0.1 -o truth");
+    INFO(t.err);
+    REQUIRE(t.code == 0);
+    test::write_file(dir + "/calib.toml", R"([experiment]
+runout = "truth/twin_runout.csv"
+sigma = "sd_of_mean"
+sigma_floor_m = 0.0002
+grain_diameter_m = 0.001
+)" + model + R"(cache_dir = "cache"
+
+[parameters.mu_11]
+lower = 0.02
+upper = 0.6
+start = 0.45
+
+[surrogate]
+enabled = false
+
+[dem]
+algorithm = "GN_CRS2_LM"
+population = 4
+seed = 1
+max_evals = 8
+
+[prediction]
+dem = false
+
+[output]
+plot = false
+)");
+    const auto a = test::pilelab(dir, "calibrate calib.toml --json -o out");
+    INFO(a.err);
+    INFO(a.out);
+    REQUIRE(a.code == 0);
+    const double mu11 = test::json_number(a.out, "mu_11", "best");
+    const double sd11 = test::json_number(a.out, "mu_11", "sd");
+    WARN("twin at R_i/d = 10: mu_11 = " << mu11 << " +- " << sd11 << " (true 0.1), "
+                                        << test::json_number(a.out, "dem_columns_run")
+                                        << " columns");
+    CHECK(std::abs(mu11 - 0.1) < 0.05);
+    CHECK(std::abs(mu11 - 0.1) < 3 * sd11);
+    CHECK(sd11 < 0.1); // the data do constrain a low friction
 }
