@@ -262,7 +262,7 @@ TEST_CASE("twin experiment: DEM-made lab data calibrated back from another start
 namespace {
 
 // The column of examples/twin at R_i/d = 10 (d = 1 mm, R_i = 10 mm), where sphere run-out does
-// respond to a low friction: at alpha = 0.5 (about 1,600 grains, ~10 s of CPU per column) the
+// respond to a low friction: at alpha = 0.5 (about 1,600 grains, 10-20 s of CPU per column) the
 // 2-seed mean Rr falls from 0.49 at mu = 0.05 to 0.39 at 0.2 and then flattens (0.35 at 0.6).
 const std::string twin10_base =
     test::two_species_toml(0.001, 0.01, 0.005, "pour_mu = 0.3\n", R"([time]
