@@ -7,7 +7,12 @@ target_link_libraries(pilelab_catch_main PUBLIC Catch2::Catch2)
 
 # pilelab_add_tests(<name> SOURCES ... LIBS ...)
 function(pilelab_add_tests name)
-  cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
+  # COST: a ctest cost for every test of the executable; ctest -j starts costly tests first, so a
+  # long test does not start last and run alone at the end.
+  cmake_parse_arguments(A "" "COST" "SOURCES;LIBS" ${ARGN})
+  if(NOT A_COST)
+    set(A_COST 0)
+  endif()
   add_executable(${name} ${A_SOURCES} $<TARGET_OBJECTS:pilelab_catch_main>)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${A_LIBS} pilelab_warnings)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
@@ -17,7 +22,8 @@ function(pilelab_add_tests name)
     PILELAB_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
   catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-                       PROPERTIES TIMEOUT 900 ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive")
+                       PROPERTIES TIMEOUT 900 COST ${A_COST}
+                                  ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive")
 endfunction()
 
 foreach(dir sim data apps calib vision render)

@@ -7,5 +7,6 @@ pilelab_add_tests(test_calib
 pilelab_add_tests(test_calib_calibrate
   SOURCES test_calib_surrogate.cpp test_calib_optimizer.cpp test_calib_cli.cpp test_calib_data.cpp
           test_calib_twin.cpp
-  LIBS pilelab_calib pilelab_apps)
+  LIBS pilelab_calib pilelab_apps
+  COST 200) # the twin at R_i/d = 10 takes ~3 min: start these first
 add_dependencies(test_calib_calibrate pilelab) # the command-line tests run PILELAB_EXE
