@@ -3,6 +3,7 @@
 // readers that both turn the file into text cells, one typed parse + validate path.
 #include "data/experiment_table.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -165,6 +166,14 @@ RunoutRow runout_from(const CellRow& c) {
     r.R_inf_m = c.number("R_inf_m");
     r.R_inf_sd_m = c.number("R_inf_sd_m");
     for (int k = 0; k < 8; ++k) r.r_m[static_cast<std::size_t>(k)] = c.number(radius_column(k));
+    // R_inf_sd_m left empty but all eight radii given: their sample sd (what measure-pile writes)
+    if (std::isnan(r.R_inf_sd_m) &&
+        std::all_of(r.r_m.begin(), r.r_m.end(), [](double x) { return std::isfinite(x); })) {
+        double m = 0, q = 0;
+        for (double x : r.r_m) m += x / 8;
+        for (double x : r.r_m) q += (x - m) * (x - m);
+        r.R_inf_sd_m = std::sqrt(q / 7);
+    }
     r.px_per_mm = c.number("px_per_mm");
     r.center_source = CellRow::trim(c.text("center_source"));
     r.photo = c.text("photo");

@@ -71,6 +71,28 @@ TEST_CASE("run-out table round trip, CSV and HDF5", "[data][table]") {
     }
 }
 
+TEST_CASE("a run-out row with the eight radii but no R_inf_sd_m gets their sample sd",
+          "[data][table]") {
+    // radii 72 ... 79 mm: mean 75.5 mm, sample sd sqrt(42 / 7) = sqrt(6) mm
+    std::string csv = "id,material,fraction_1,base_material,R_i_m,H_i_m,R_inf_m,r0_m,r1_m,r2_m,"
+                      "r3_m,r4_m,r5_m,r6_m,r7_m\n"
+                      "all8,sand,0,PMMA,0.023,0.05,0.0755";
+    auto radii = [&csv](int skip) {
+        for (int k = 0; k < 8; ++k) {
+            csv += ',';
+            if (k != skip) csv += std::to_string(0.072 + 0.001 * k);
+        }
+        csv += '\n';
+    };
+    radii(-1);
+    csv += "seven,sand,0,PMMA,0.023,0.04,0.0755";
+    radii(3);
+    const auto rows = read_runout_table(write_text("t_sd8.csv", csv));
+    REQUIRE(rows.size() == 2);
+    CHECK(rows[0].R_inf_sd_m == Approx(std::sqrt(6.0) * 1e-3).epsilon(1e-9));
+    CHECK(std::isnan(rows[1].R_inf_sd_m)); // a radius missing: not measured
+}
+
 TEST_CASE("tilt table round trip", "[data][table]") {
     TiltRow r;
     r.id = "glass_PMMA";
