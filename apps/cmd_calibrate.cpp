@@ -766,8 +766,9 @@ int run_calibration(const std::string& file, const std::vector<std::string>& set
                       " points with the calibrated "
                       "DEM (" +
                       std::to_string(S.model.seeds) + " seeds each)");
-        const auto pred = pc::predict_curves(S, surrogate.get(), out.result, all,
-                                             S.use_dem && job.predict_dem, hooks);
+        const auto pred =
+            pc::predict_curves(S, surrogate.get(), out.result, all, S.use_dem && job.predict_dem,
+                               hooks, &out.prediction_computed, &out.prediction_cached);
         prog.done();
         for (const auto& p : at)
             for (const auto& c : pred)

@@ -54,6 +54,7 @@ struct CalibOutcome {
     const calib::Surrogate* surrogate = nullptr;
     std::string surrogate_written; ///< design table written, if any
     std::size_t design_computed = 0, design_cached = 0;
+    std::size_t prediction_computed = 0, prediction_cached = 0; ///< DEM columns at the estimate
     std::vector<calib::CurvePoint> at_data; ///< model at every data point (alpha, fraction)
     std::vector<calib::CurvePoint> curves;  ///< prediction curves
     std::string calibrated_toml;            ///< path of calibrated.toml

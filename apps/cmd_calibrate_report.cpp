@@ -142,6 +142,9 @@ void write_calib_report(const CalibJob& job, const CalibOutcome& out) {
     if (const auto* d = stage_of(R, "dem"))
         m << ", " << d->evals << " of them with the DEM (" << R.dem_computed << " columns run, "
           << R.dem_cached << " from the cache)";
+    if (out.prediction_computed + out.prediction_cached > 0)
+        m << "; the prediction at the estimate: " << out.prediction_computed << " columns run, "
+          << out.prediction_cached << " from the cache";
     m << ".\n\n";
     m << "Uncertainty: ";
     for (const auto& st : R.stages) m << "**" << st.stage << "**: " << st.estimate.method << ". ";
@@ -285,6 +288,8 @@ void write_calib_report(const CalibJob& job, const CalibOutcome& out) {
     j.num("evaluations", R.evals_total());
     j.num("dem_columns_run", static_cast<double>(R.dem_computed));
     j.num("dem_columns_cached", static_cast<double>(R.dem_cached));
+    j.num("prediction_columns_run", static_cast<double>(out.prediction_computed));
+    j.num("prediction_columns_cached", static_cast<double>(out.prediction_cached));
     std::string stg = "[";
     for (std::size_t s = 0; s < R.stages.size(); ++s) {
         const auto& st = R.stages[s];
@@ -381,6 +386,8 @@ std::string calib_summary_json(const CalibJob& job, const CalibOutcome& out) {
     for (const auto& st : R.stages) j.num(st.stage + "_evaluations", st.evals);
     j.num("dem_columns_run", static_cast<double>(R.dem_computed + out.design_computed));
     j.num("dem_columns_cached", static_cast<double>(R.dem_cached + out.design_cached));
+    j.num("prediction_columns_run", static_cast<double>(out.prediction_computed));
+    j.num("prediction_columns_cached", static_cast<double>(out.prediction_cached));
     j.num("mu_12", R.values.mu_12_effective());
     std::string mix = "[";
     bool first = true;

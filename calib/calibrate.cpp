@@ -773,7 +773,8 @@ CalibrationResult calibrate(const CalibrationSettings& s, const Surrogate* surro
 std::vector<CurvePoint> predict_curves(const CalibrationSettings& s, const Surrogate* surrogate,
                                        const CalibrationResult& r,
                                        const std::vector<std::pair<double, double>>& points,
-                                       bool dem, const CalibrationHooks& h) {
+                                       bool dem, const CalibrationHooks& h,
+                                       std::size_t* dem_computed, std::size_t* dem_cached) {
     std::vector<CurvePoint> out;
     for (const auto& [alpha, f1] : points) {
         CurvePoint c;
@@ -847,6 +848,8 @@ std::vector<CurvePoint> predict_curves(const CalibrationSettings& s, const Surro
                 if (h.progress) h.progress(prog);
             },
             h.stop_requested);
+        if (dem_computed) *dem_computed = d.computed;
+        if (dem_cached) *dem_cached = d.cached;
         for (std::size_t i = 0; i < out.size(); ++i) {
             out[i].Rr_dem = d.Rr_mean[i];
             out[i].Rr_dem_sd = d.Rr_sd[i];

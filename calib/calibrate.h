@@ -170,6 +170,8 @@ struct CurvePoint {
 std::vector<CurvePoint> predict_curves(const CalibrationSettings& s, const Surrogate* surrogate,
                                        const CalibrationResult& r,
                                        const std::vector<std::pair<double, double>>& points,
-                                       bool dem, const CalibrationHooks& h = {});
+                                       bool dem, const CalibrationHooks& h = {},
+                                       std::size_t* dem_computed = nullptr,
+                                       std::size_t* dem_cached = nullptr);
 
 } // namespace pilelab::calib

@@ -254,6 +254,12 @@ TEST_CASE("twin experiment: DEM-made lab data calibrated back from another start
     const auto b = test::pilelab(dir, "calibrate calib.toml --json -o out");
     REQUIRE(b.code == 0);
     CHECK(test::json_number(b.out, "dem_columns_run") == 0);
+    // the prediction at the estimate ran columns the first time (the mixture at least), none now
+    CHECK(test::json_number(a.out, "prediction_columns_run") >= 1);
+    CHECK(test::json_number(b.out, "prediction_columns_run") == 0);
+    CHECK(test::json_number(b.out, "prediction_columns_cached") ==
+          test::json_number(a.out, "prediction_columns_run") +
+              test::json_number(a.out, "prediction_columns_cached"));
     CHECK(test::json_number(b.out, "dem_columns_cached") == total + own_hits);
     CHECK(test::json_number(b.out, "mu_11", "best") == mu11);
     CHECK(test::json_number(b.out, "mu_22", "best") == mu22);
