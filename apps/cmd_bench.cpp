@@ -51,6 +51,13 @@ struct BenchResult {
     sim::PolyTimes poly;                 ///< engine stages (s)
     sim::PolyCounters counters;
     double build_s = 0; ///< building the Voronoi column (s)
+
+    /// Rates from grains, steps and wall_s; contacts summed over `samples` sampled steps.
+    void set_rates(double contacts, std::uint64_t samples) {
+        grain_steps_per_s = static_cast<double>(grains) * static_cast<double>(steps) / wall_s;
+        mean_contacts = samples ? contacts / static_cast<double>(samples) : 0.0;
+        contacts_per_s = mean_contacts * static_cast<double>(steps) / wall_s;
+    }
 };
 
 double cpu_seconds() {
@@ -171,9 +178,7 @@ BenchResult measure_voronoi(std::size_t n, double alpha, int threads, const Benc
     r.grains = w.particles().n_mobile;
     r.threads = threads;
     r.steps = steps;
-    r.grain_steps_per_s = static_cast<double>(r.grains) * static_cast<double>(steps) / r.wall_s;
-    r.mean_contacts = samples ? contacts / static_cast<double>(samples) : 0.0;
-    r.contacts_per_s = r.mean_contacts * static_cast<double>(steps) / r.wall_s;
+    r.set_rates(contacts, samples);
     r.stages = w.stage_times();
     r.poly = w.poly()->times();
     r.counters = w.poly()->counters();
@@ -222,9 +227,7 @@ BenchResult measure(const Column& c, int threads, std::uint64_t warmup, std::uin
     r.fixed = w.particles().size() - r.grains;
     r.threads = threads;
     r.steps = steps;
-    r.grain_steps_per_s = static_cast<double>(r.grains) * static_cast<double>(steps) / r.wall_s;
-    r.mean_contacts = samples ? contacts / static_cast<double>(samples) : 0.0;
-    r.contacts_per_s = r.mean_contacts * static_cast<double>(steps) / r.wall_s;
+    r.set_rates(contacts, samples);
     r.stages = w.stage_times();
     r.builds = w.neighbors().builds() - builds0;
     return r;

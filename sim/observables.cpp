@@ -82,9 +82,7 @@ Observation Observer::observe(World& w) {
     }
 
     // clusters and contact types from the pair list (it holds every pair closer than keep_gap)
-    parent_.resize(n);
-    size_.assign(n, 1);
-    for (std::uint32_t i = 0; i < n; ++i) parent_[i] = i;
+    reset_clusters(n);
     const int ns = c_.n_species;
     std::vector<std::uint64_t> type_count(static_cast<std::size_t>(ns * (ns + 1) / 2), 0);
     for (std::size_t k = 0; k < nl.size(); ++k) {
@@ -124,11 +122,21 @@ Observation Observer::observe(World& w) {
         }
     }
     o.h_axis = h;
+    finish_front(o, n);
+    return o;
+}
+
+void Observer::reset_clusters(std::size_t n) {
+    parent_.resize(n);
+    size_.assign(n, 1);
+    for (std::uint32_t i = 0; i < n; ++i) parent_[i] = i;
+}
+
+void Observer::finish_front(Observation& o, std::size_t n) {
     double sum = 0;
     for (double r : o.radii) sum += r;
     o.r_front = sum / 8.0;
     o.r99 = percentile99(n);
-    return o;
 }
 
 std::uint32_t Observer::main_cluster(const Particles& p, std::size_t n) {
@@ -165,9 +173,7 @@ void Observer::observe_poly(World& w, Observation& o) { // [poly]
     const NeighborList& nl = w.neighbors();
     const PolyEngine& e = *w.poly();
     const std::size_t n = p.n_mobile;
-    parent_.resize(n);
-    size_.assign(n, 1);
-    for (std::uint32_t i = 0; i < n; ++i) parent_[i] = i;
+    reset_clusters(n);
     const int ns = c_.n_species;
     std::vector<std::uint64_t> type_count(static_cast<std::size_t>(ns * (ns + 1) / 2), 0);
     for (std::size_t k = 0; k < nl.size(); ++k) {
@@ -205,10 +211,7 @@ void Observer::observe_poly(World& w, Observation& o) { // [poly]
         }
     }
     o.h_axis = h;
-    double sum = 0;
-    for (double r : o.radii) sum += r;
-    o.r_front = sum / 8.0;
-    o.r99 = percentile99(n);
+    finish_front(o, n);
 }
 
 } // namespace pilelab::sim

@@ -68,7 +68,9 @@ public:
 private:
     std::uint32_t find(std::uint32_t a);
     void unite(const Particles& p, std::uint32_t a, std::uint32_t b);
-    void observe_poly(World& w, Observation& o); // [poly]
+    void observe_poly(World& w, Observation& o);      // [poly]
+    void reset_clusters(std::size_t n);               ///< every grain its own cluster
+    void finish_front(Observation& o, std::size_t n); ///< r_front from the 8 radii, r99
     std::uint32_t main_cluster(const Particles& p, std::size_t n);
     double percentile99(std::size_t n);
     ObserverConfig c_;

@@ -184,6 +184,16 @@ void PolyEngine::size_wall_history(const Particles& p) {
     tube_on_.assign(n, 0);
 }
 
+void PolyEngine::clear_old_lists() {
+    ofbeg_.assign(1, 0);
+    okey_.clear();
+    onext_.clear();
+    oxi_.clear();
+    ofn_.clear();
+    oact_.clear();
+    osecond_.clear();
+}
+
 void PolyEngine::save_old_lists(const World& w) {
     const Particles& p = w.p_;
     const NeighborList& nl = w.nl_;
@@ -192,13 +202,7 @@ void PolyEngine::save_old_lists(const World& w) {
     orow_e_.assign(n, 0);
     const bool have = fbeg_.size() == nl.size() + 1 && nl.row_begin.size() == n + 1;
     if (!have) {
-        ofbeg_.assign(1, 0);
-        okey_.clear();
-        onext_.clear();
-        oxi_.clear();
-        ofn_.clear();
-        oact_.clear();
-        osecond_.clear();
+        clear_old_lists();
         return;
     }
     for (std::size_t a = 0; a < n; ++a) {
@@ -228,13 +232,7 @@ void PolyEngine::old_lists_from_history(const World& w, const PolyHistory& h) {
         if (a.id_b != b.id_b) return a.id_b < b.id_b;
         return a.key < b.key;
     });
-    ofbeg_.assign(1, 0);
-    okey_.clear();
-    onext_.clear();
-    oxi_.clear();
-    ofn_.clear();
-    oact_.clear();
-    osecond_.clear();
+    clear_old_lists();
     for (std::size_t r = 0; r < hs.size(); ++r) {
         const bool new_pair =
             r == 0 || hs[r].id_a != hs[r - 1].id_a || hs[r].id_b != hs[r - 1].id_b;

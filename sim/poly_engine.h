@@ -157,6 +157,7 @@ public:
 
 private:
     void rebuild(World& w, bool all);
+    void clear_old_lists(); ///< no previous lists: every pair starts without history
     void save_old_lists(const World& w);
     void old_lists_from_history(const World& w, const PolyHistory& h);
     void build_lists(World& w, bool all);

@@ -24,9 +24,10 @@ inline std::string tmp_dir(const std::string& name) {
     return d;
 }
 
-/// Runs `pilelab args` in `dir`.
-inline Out run_pilelab_in(const std::string& dir, const std::string& args) {
-    const std::string cmd = "cd " + dir + " && " + PILELAB_EXE + " " + args + " 2>&1";
+/// Runs `pilelab args` in `dir`; `prefix` goes before the program (e.g. "mpirun -np 2 ").
+inline Out run_pilelab_in(const std::string& dir, const std::string& args,
+                          const std::string& prefix = "") {
+    const std::string cmd = "cd " + dir + " && " + prefix + PILELAB_EXE + " " + args + " 2>&1";
     FILE* p = popen(cmd.c_str(), "r");
     std::string text;
     char buf[4096];

@@ -21,6 +21,8 @@
 
 #include "calib/results_table.h"
 
+#include "cli.h"
+
 namespace fs = std::filesystem;
 using namespace pilelab;
 
@@ -30,24 +32,13 @@ const std::string exe = PILELAB_EXE;
 const std::string tiny = std::string(PILELAB_SOURCE_DIR) + "/examples/sweep_tiny.toml";
 
 std::string dir() {
-    const std::string d = std::string(PILELAB_TEST_TMP) + "/sweep";
-    fs::create_directories(d);
-    return d;
+    return test::tmp_dir("sweep");
 }
 
-struct Out {
-    int code;
-    std::string text;
-};
+using test::Out;
 
 Out run(const std::string& args, const std::string& prefix = "") {
-    const std::string cmd = "cd " + dir() + " && " + prefix + exe + " " + args + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    std::string text;
-    char buf[4096];
-    while (fgets(buf, sizeof buf, p)) text += buf;
-    const int st = pclose(p);
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, text};
+    return test::run_pilelab_in(dir(), args, prefix);
 }
 
 /// The table's cells without the columns that measure the machine, not the physics (wall time,

@@ -17,27 +17,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string tmp(const std::string& name) {
-    fs::create_directories(PILELAB_TEST_TMP);
-    const std::string p = std::string(PILELAB_TEST_TMP) + "/" + name;
-    for (const auto& q : {p, p + ".part", p + ".ckpt"}) fs::remove(q);
-    return p;
-}
+using test::tmp;
 
 std::string tmp_keep(const std::string& name) {
     return std::string(PILELAB_TEST_TMP) + "/" + name;
 }
 
 data::RunHeader header(const sim::Scenario& sc) {
-    data::RunHeader h;
-    h.input.config_toml = "seed = 21\n";
-    h.input.flat = {{"seed", "21"}};
-    h.provenance.version = "test";
-    h.provenance.git_revision = "test";
-    h.provenance.seed = 21;
-    h.scenario = &sc;
-    h.packing_source = "test";
-    return h;
+    return test::test_header(sc, 21, "test");
 }
 
 struct Prepared {

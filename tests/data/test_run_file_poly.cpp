@@ -11,17 +11,14 @@
 #include "data/run_file.h"
 #include "sim/poly_engine.h"
 
+#include "small_column.h"
+
 using namespace pilelab;
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string tmp(const std::string& name) {
-    fs::create_directories(PILELAB_TEST_TMP);
-    const std::string p = std::string(PILELAB_TEST_TMP) + "/" + name;
-    for (const auto& q : {p, p + ".part", p + ".ckpt"}) fs::remove(q);
-    return p;
-}
+using test::tmp;
 
 sim::Settings voronoi_settings() {
     sim::Settings s;
@@ -38,14 +35,7 @@ sim::Settings voronoi_settings() {
 }
 
 data::RunHeader header(const sim::Scenario& sc) {
-    data::RunHeader h;
-    h.input.config_toml = "seed = 23\n";
-    h.provenance.version = "test";
-    h.provenance.git_revision = "test";
-    h.provenance.seed = 23;
-    h.scenario = &sc;
-    h.packing_source = "voronoi";
-    return h;
+    return test::test_header(sc, 23, "voronoi");
 }
 
 sim::RunStatus run(sim::VoronoiColumn& c, const std::string& out, std::uint64_t stop_after,
