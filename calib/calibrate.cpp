@@ -565,7 +565,7 @@ StageResult dem_stage(const CalibrationSettings& s, const std::vector<std::size_
         e.method = "best DEM evaluation (too few evaluations for a response surface: need at "
                    "least " +
                    std::to_string(ResponseSurface::terms(1, n) + 1) + ")";
-        e.Rr = res.evaluations.empty() ? std::vector<double>() : std::vector<double>();
+        e.Rr.clear();
         for (const auto& ev : res.evaluations)
             if (ev.stage == "dem" && ev.x == m.x) e.Rr = ev.Rr;
     } else {

@@ -53,8 +53,6 @@ public:
     void set_history(const Particles& p, const std::vector<PairHistory>& h);
 
     std::size_t size() const { return first.size(); }
-    /// The pair exerted a force at the last step (so it carries history).
-    bool is_active(std::size_t k) const { return active[k] != 0; }
     double skin() const { return skin_; }
     double keep_gap() const { return keep_gap_; }
     std::uint64_t builds() const { return builds_; }
