@@ -395,6 +395,8 @@ Config load_config_text(const std::string& text, const std::string& origin,
     std::ostringstream s;
     s << t;
     c.echo.config_toml = s.str();
+    c.echo.text_as_written = text;
+    c.echo.overrides = overrides;
     flatten(t, "", c.echo.flat);
     return c;
 }

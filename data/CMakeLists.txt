@@ -1,6 +1,7 @@
 # pilelab_data: HDF5 run files, packing import, experiment tables. Reads sim types.
 find_package(ZLIB REQUIRED)
 add_library(pilelab_data STATIC
+  docs.cpp
   experiment_table.cpp
   h5.cpp
   lammps_dump.cpp

@@ -147,7 +147,18 @@ std::vector<T> H5File::read(const std::string& dset, std::vector<hsize_t>* out_d
 }
 
 void H5File::write_string(const std::string& dset, const std::string& s) {
-    write_strings(dset, {s});
+    remove(dset);
+    parent_groups(dset);
+    H5Id t(H5Tcopy(H5T_C_S1));
+    H5Tset_size(t.get(), H5T_VARIABLE);
+    H5Tset_cset(t.get(), H5T_CSET_UTF8);
+    H5Id sp(H5Screate(H5S_SCALAR)); // a scalar string (h5py: f[dset][()] is the text)
+    H5Id d(H5Dcreate2(file_.get(), dset.c_str(), t.get(), sp.get(), H5P_DEFAULT, H5P_DEFAULT,
+                      H5P_DEFAULT));
+    if (!d.valid()) fail("cannot create dataset", dset);
+    const char* c = s.c_str();
+    if (H5Dwrite(d.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &c) < 0)
+        fail("write failed", dset);
 }
 
 std::string H5File::read_string(const std::string& dset) const {

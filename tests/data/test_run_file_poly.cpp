@@ -4,9 +4,12 @@
 // equal to an uninterrupted one (the feature-spring and vertex-spring history travel through
 // the file).
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include <catch2/catch.hpp>
 
+#include "data/docs.h"
 #include "data/h5.h"
 #include "data/run_file.h"
 #include "sim/poly_engine.h"
@@ -173,4 +176,49 @@ TEST_CASE("a resumed Voronoi run equals an uninterrupted one", "[data][poly][res
     CHECK(fa.poly.pairs.size() == fb.poly.pairs.size());
     CHECK(data::RunFileReader(out).snapshot_count() ==
           data::RunFileReader(std::string(PILELAB_TEST_TMP) + "/voronoi_full.h5").snapshot_count());
+}
+
+TEST_CASE("every dataset of a run file carries a unit and a description, all in data/README",
+          "[data][docs]") {
+    // a Voronoi run (it has every dataset a sphere run has, plus the shapes and feature springs)
+    // and its checkpoint, stopped half-way so that the checkpoint exists
+    sim::VoronoiColumn c = prepared();
+    c.sc.settings.time.t_end_s = 0.004;
+    c.sc.settings.output.checkpoint_interval_wall_s = 0;
+    const std::string out = tmp("voronoi_docs.h5");
+    REQUIRE(run(c, out, 0, nullptr) == sim::RunStatus::finished);
+    sim::VoronoiColumn c2 = prepared();
+    const std::string cut = tmp("voronoi_docs_cut.h5");
+    REQUIRE(run(c2, cut, 3, nullptr) == sim::RunStatus::interrupted);
+    std::string readme;
+    {
+        std::ifstream in(std::string(PILELAB_SOURCE_DIR) + "/data/README.md");
+        readme.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    for (const std::string& path : {out, cut + ".ckpt", cut + ".part"}) {
+        INFO(path);
+        data::H5File f(path, data::H5File::Mode::read_write);
+        // describe_datasets reports what the table does not know: nothing
+        CHECK(data::describe_datasets(f, data::run_file_docs()).empty());
+        for (const data::Doc& d : data::run_file_docs()) {
+            if (!f.exists(d.name)) continue; // sphere-only or optional datasets
+            INFO(d.name);
+            CHECK(f.attr_string(d.name, "unit") == d.unit);
+            CHECK(f.attr_string(d.name, "description") == d.description);
+        }
+    }
+    // data/README lists every dataset of the table and every result quantity
+    for (const data::Doc& d : data::run_file_docs()) {
+        INFO(d.name);
+        CHECK(readme.find("| `" + std::string(d.name) + "` | " + d.unit + " | " + d.description +
+                          " |") != std::string::npos);
+    }
+    for (const data::Doc& d : data::result_docs()) {
+        INFO(d.name);
+        CHECK(readme.find("| `" + std::string(d.name) + "` | " + d.unit + " | " + d.description +
+                          " |") != std::string::npos);
+    }
+    // the configuration is a scalar string: the text itself (h5py: f[...][()])
+    data::H5File f(out, data::H5File::Mode::read);
+    CHECK(f.dims("/input/config_toml").empty());
 }
