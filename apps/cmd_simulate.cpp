@@ -86,75 +86,43 @@ void print_result(const sim::RunResult& r, const std::string& out) {
     std::cout << s.str() << std::flush;
 }
 
-struct Prepared {
-    sim::Scenario sc;
-    sim::World world;
-    sim::FillReport fill;
-    std::string source;
-};
+using Prepared = sim::PreparedColumn;
 
 Prepared prepare(const Config& cfg, Progress& prog) {
     const sim::Settings& s = cfg.settings;
     sim::PrepControl ctl;
     ctl.progress = [&](const sim::PrepProgress& p) { prog.fill(p); };
     ctl.stop_requested = [] { return stop_requested(); };
-    Prepared P;
-    switch (s.column.packing) {
-    case sim::PackingSource::file: {
-        sim::Packing pk;
-        data::DumpInfo info;
-        try {
-            if (data::is_hdf5(s.column.file)) {
-                pk = data::read_packing(s.column.file);
-                info.units = "si";
-                info.atoms = pk.x.size();
-                for (auto f : pk.fixed) info.fixed += f;
-            } else {
-                pk = data::read_lammps_dump(s.column.file, s.column.file_units,
-                                            s.column.file_fixed_types, &info);
-            }
-        } catch (const std::runtime_error& e) {
-            throw InputError(std::string("column.file: ") + e.what());
-        }
-        const double z_ref = sim::packing_z_ref(pk, 0.0);
-        P.sc = sim::resolve_scenario(s, sim::packing_stats(pk, z_ref));
-        P.world = sim::make_world(P.sc, pk);
-        P.fill.inserted = info.atoms - info.fixed;
-        P.fill.grains = info.atoms - info.fixed;
-        P.fill.fixed = info.fixed;
-        P.source = "file " + s.column.file + " (" + info.units + ", timestep " +
-                   std::to_string(info.timestep) + ")";
-        break;
-    }
-    case sim::PackingSource::pour: {
-        P.sc = sim::resolve_scenario(s, sim::pour_stats(s));
-        P.world = sim::build_sphere_column(P.sc, ctl, &P.fill);
+    if (s.column.packing == sim::PackingSource::voronoi && !prog.quiet())
+        std::fprintf(stderr, "pilelab: building the Voronoi column (voro++, erosion)...\n");
+    if (s.column.packing != sim::PackingSource::file) {
+        Prepared P = sim::prepare_column(s, nullptr, ctl);
         prog.done();
-        P.source = "pour (lattice insertion, settling in the tube, trimmed to H_i)";
-        break;
+        if (s.column.packing == sim::PackingSource::voronoi && !prog.quiet())
+            std::fprintf(stderr, "pilelab: %s\n", P.source.c_str());
+        return P;
     }
-    case sim::PackingSource::voronoi: { // [poly]
-        if (!prog.quiet())
-            std::fprintf(stderr, "pilelab: building the Voronoi column (voro++, erosion)...\n");
-        sim::VoronoiColumn c = sim::build_voronoi_column_world(s);
-        P.sc = std::move(c.sc);
-        P.world = std::move(c.world);
-        const auto& r = c.report;
-        P.fill.inserted = r.carved;
-        P.fill.grains = r.grains;
-        std::ostringstream src;
-        src << "voronoi: " << r.carved << " cells carved (" << r.cells_computed << " computed), "
-            << r.removed << " removed to phi_i = " << num("%.4f", r.solid_fraction) << ", "
-            << r.grains << " grains (" << num("%.2f", r.mean_faces) << " faces, "
-            << num("%.2f", r.mean_vertices) << " vertices per core), carve "
-            << sim::poly::to_string(sim::voronoi_builder_settings(s).carve) << ", "
-            << r.dropped_thin + r.dropped_degenerate << " cells dropped, built in "
-            << num("%.2f", r.seconds_total) << " s";
-        P.source = src.str();
-        if (!prog.quiet()) std::fprintf(stderr, "pilelab: %s\n", P.source.c_str());
-        break;
+    sim::Packing pk;
+    data::DumpInfo info;
+    try {
+        if (data::is_hdf5(s.column.file)) {
+            pk = data::read_packing(s.column.file);
+            info.units = "si";
+            info.atoms = pk.x.size();
+            for (auto f : pk.fixed) info.fixed += f;
+        } else {
+            pk = data::read_lammps_dump(s.column.file, s.column.file_units,
+                                        s.column.file_fixed_types, &info);
+        }
+    } catch (const std::runtime_error& e) {
+        throw InputError(std::string("column.file: ") + e.what());
     }
-    }
+    Prepared P = sim::prepare_column(s, &pk, ctl);
+    P.fill.inserted = info.atoms - info.fixed;
+    P.fill.grains = info.atoms - info.fixed;
+    P.fill.fixed = info.fixed;
+    P.source = "file " + s.column.file + " (" + info.units + ", timestep " +
+               std::to_string(info.timestep) + ")";
     return P;
 }
 
@@ -253,10 +221,22 @@ int resume(const std::string& out, const Globals& g, bool quiet) {
     return finish_run(status, r, out, prog);
 }
 
+/// True if `path` is the run file of a run that blew up (status "failed").
+bool is_failed_run(const std::string& path) {
+    if (!fs::exists(path)) return false;
+    try {
+        return data::RunFileReader(path).status() == "failed";
+    } catch (const data::H5Error&) {
+        return false;
+    }
+}
+
 int info(const std::string& path, bool json) {
     std::string file = path;
     if (!fs::exists(file)) {
-        if (fs::exists(data::checkpoint_path(path)))
+        if (is_failed_run(data::part_path(path)))
+            file = data::part_path(path);
+        else if (fs::exists(data::checkpoint_path(path)))
             file = data::checkpoint_path(path);
         else if (fs::exists(data::part_path(path)))
             file = data::part_path(path);
@@ -265,6 +245,9 @@ int info(const std::string& path, bool json) {
     }
     data::RunFileReader r(file);
     const std::string status = r.status();
+    const bool failed = status == "failed";
+    const std::string ck = data::checkpoint_path(path);
+    const bool have_ckpt = failed && fs::exists(ck);
     const auto prov = r.provenance();
     const auto scn = r.scenario_numbers();
     if (json) {
@@ -276,6 +259,15 @@ int info(const std::string& path, bool json) {
             for (const std::string& k : data::result_keys()) j.num(k, res.at(k));
             j.boolean("halted", res.at("halted") != 0);
             j.nums("radii_8", r.radii_8());
+        } else if (failed) {
+            data::H5File& f = r.file();
+            j.str("failure", f.attr_string("/", "failure"));
+            j.num("failure_step", static_cast<double>(f.attr_int("/", "failure_step")));
+            j.num("failure_t", f.attr_double("/", "failure_t_s"));
+            j.num("failure_grain_id", static_cast<double>(f.attr_int("/", "failure_grain_id")));
+            if (have_ckpt) j.num("checkpoint_t", data::RunFileReader(ck).checkpoint().world.t);
+            j.num("R_i", scn.at("R_i_m"));
+            j.num("dt", scn.at("dt_s"));
         } else {
             const auto st = r.checkpoint();
             j.num("t", st.world.t);
@@ -309,6 +301,13 @@ int info(const std::string& path, bool json) {
                   << ", phi_i = " << res.at("phi_i") << ", max overlap "
                   << 100 * res.at("max_overlap_over_d") << " % of d, wall " << res.at("wall_s")
                   << " s\n";
+    } else if (failed) {
+        std::cout << "  FAILED: " << r.file().attr_string("/", "failure") << "\n";
+        if (have_ckpt)
+            std::cout << "  last checkpoint (finite) at t = "
+                      << data::RunFileReader(ck).checkpoint().world.t << " s: " << ck << "\n";
+        else
+            std::cout << "  no checkpoint was written before the failure\n";
     } else {
         const auto st = r.checkpoint();
         std::cout << "  checkpoint at t = " << st.world.t << " s (step " << st.world.steps

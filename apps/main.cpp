@@ -11,6 +11,7 @@
 #include "apps/config.h"
 #include "data/h5.h"
 #include "data/version.h"
+#include "sim/run.h"
 #include "sim/types.h"
 
 namespace pa = pilelab::apps;
@@ -80,6 +81,9 @@ int main(int argc, char** argv) {
     } catch (const pilelab::data::H5Error& e) {
         std::fprintf(stderr, "pilelab: file error: %s\n", e.what());
         return 2;
+    } catch (const pilelab::sim::RunFailed& e) {
+        std::fprintf(stderr, "pilelab: run failed: %s\n", e.what());
+        return 3;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "pilelab: error: %s\n", e.what());
         return 1;

@@ -16,6 +16,9 @@ namespace pilelab::apps {
 class Progress {
 public:
     explicit Progress(bool quiet, double plain_every_s = 10.0);
+    ~Progress() { done(); } ///< an error message after an open bar starts on its own line
+    Progress(const Progress&) = delete;
+    Progress& operator=(const Progress&) = delete;
     void fill(const sim::PrepProgress& p);
     void run(const sim::RunProgress& p);
     /// Ends the current terminal line.

@@ -79,15 +79,14 @@ CaseOutcome fresh_case(const CaseJob& j, const RunnerOptions& o) {
     sim::RunControl ctl = control(o, j.k, *j.s);
     LazyRunFile sink;
     if (!j.run_file.empty()) {
-        ctl.on_release = [&](const sim::World& w, const sim::Scenario& sc,
-                             const sim::FillReport& fill) {
+        ctl.on_release = [&](const sim::PreparedColumn& col) {
             data::RunHeader h;
             if (j.input) h.input = *j.input;
             h.provenance = data::current_provenance(o.command_line, j.s->seed);
-            h.scenario = &sc;
-            h.fill = fill;
-            h.packing_source = sim::to_string(j.s->column.packing);
-            sink.w.emplace(j.run_file, h, w);
+            h.scenario = &col.sc;
+            h.fill = col.fill;
+            h.packing_source = col.source;
+            sink.w.emplace(j.run_file, h, col.world);
         };
     }
     sim::RunStatus st = sim::RunStatus::finished;

@@ -6,11 +6,13 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <unistd.h>
 
 #include <omp.h>
 
+#include "data/docs.h"
 #include "data/result_file.h"
 #include "data/version.h"
 #include "sim/poly/polyhedron.h"
@@ -159,6 +161,9 @@ void write_header(H5File& f, const RunHeader& h, const sim::World& w0) {
     f.attr("/", "status", std::string("running"));
     f.attr("/", "units", std::string("SI: m, s, kg, J, N"));
     f.write_string("/input/config_toml", h.input.config_toml);
+    if (!h.input.text_as_written.empty())
+        f.write_string("/input/config_as_written", h.input.text_as_written);
+    if (!h.input.overrides.empty()) f.write_strings("/input/overrides", h.input.overrides);
     for (const auto& [k, v] : h.input.flat) f.attr("/input", k, v);
     const auto& pv = h.provenance;
     f.attr("/provenance", "pilelab_version", pv.version);
@@ -195,6 +200,7 @@ void write_header(H5File& f, const RunHeader& h, const sim::World& w0) {
     f.attr(S, "fill_inserted", static_cast<std::int64_t>(h.fill.inserted));
     f.attr(S, "fill_steps", static_cast<std::int64_t>(h.fill.steps));
     f.attr(S, "fill_sim_time_s", h.fill.sim_time);
+    f.attr(S, "fill_wall_s", h.fill.wall_s);
     if (!std::isnan(sc.grains.m_min)) f.attr(S, "m_min_kg", sc.grains.m_min); // [poly]
     f.attr(S, "dt_multiplicity", sc.dt_multiplicity);
     f.attr(S, "feature_skin_m", sc.feature_skin);
@@ -454,6 +460,7 @@ void write_state(H5File& f, const sim::RunState& st) {
         f.attr(C, "feature_skin_m", w.feature_skin);
     }
     write_series(f, st.series);
+    describe_datasets(f, run_file_docs());
 }
 
 sim::RunState read_state(const H5File& f) {
@@ -609,6 +616,7 @@ RunFileWriter::RunFileWriter(std::string path, const RunHeader& header, const si
     write_header(*part_, header, w0);
     n_grains_ = w0.particles().n_mobile;
     create_snapshot_sets(*part_, n_grains_);
+    describe_datasets(*part_, run_file_docs());
     part_->flush();
 }
 
@@ -655,6 +663,7 @@ RunFileWriter RunFileWriter::resume(std::string path, sim::RunState& state, std:
         copy_header(ckf, *w.part_);
         std::size_t n = w.part_->dims("/static/grains/id")[0];
         create_snapshot_sets(*w.part_, n);
+        describe_datasets(*w.part_, run_file_docs());
         if (warning)
             *warning = part + " was missing or damaged and was recreated from " + ck +
                        "; snapshots before the checkpoint are lost (results are complete)";
@@ -694,6 +703,16 @@ void RunFileWriter::checkpoint(const sim::RunState& st) {
 void RunFileWriter::finish(const sim::RunResult& r) {
     H5File& f = *part_;
     write_results(f, "/results", r);
+    const double fill_wall = f.has_attr("/scenario", "fill_wall_s")
+                                 ? f.attr_double("/scenario", "fill_wall_s")
+                                 : std::numeric_limits<double>::quiet_NaN(); // older files
+    f.attr("/results", "fill_wall_s", fill_wall);
+    f.attr("/results", "total_wall_s", fill_wall + r.wall_s);
+    std::string units;
+    for (const Doc& d : result_docs())
+        units += std::string(d.name) + " [" + d.unit + "]: " + d.description + "\n";
+    f.attr("/results", "units", units);
+    describe_datasets(f, run_file_docs());
     f.attr("/provenance", "finished_utc", utc_now());
     f.attr("/", "status", std::string("complete"));
     f.close();
@@ -702,6 +721,19 @@ void RunFileWriter::finish(const sim::RunResult& r) {
     std::error_code ec;
     fs::remove(checkpoint_path(), ec);
     write_xdmf(path_, xdmf_path(path_));
+}
+
+void RunFileWriter::fail(const sim::RunFailure& fl) {
+    if (!part_) return;
+    H5File& f = *part_;
+    f.attr("/", "status", std::string("failed"));
+    f.attr("/", "failure", fl.what);
+    f.attr("/", "failure_step", static_cast<std::int64_t>(fl.step));
+    f.attr("/", "failure_t_s", fl.t);
+    f.attr("/", "failure_grain_id", static_cast<std::int64_t>(fl.grain));
+    f.attr("/provenance", "failed_utc", utc_now());
+    f.close();
+    part_.reset();
 }
 
 // ---------------------------------------------------------------- reader
@@ -724,7 +756,7 @@ std::map<std::string, double> RunFileReader::results() const {
         throw H5Error(f_.path() + ": has no results (status " + status() + ")");
     std::map<std::string, double> m;
     for (const auto& n : f_.attr_names("/results")) {
-        if (n == "radii_8" || n == "contact_fraction") continue;
+        if (n == "radii_8" || n == "contact_fraction" || n == "units") continue; // not numbers
         H5Id o(H5Oopen(f_.id(), "/results", H5P_DEFAULT));
         H5Id a(H5Aopen(o.get(), n.c_str(), H5P_DEFAULT));
         H5Id t(H5Aget_type(a.get()));

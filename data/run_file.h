@@ -42,7 +42,9 @@ namespace pilelab::data {
 
 /// The configuration as the user gave it (after --set overrides), as text and as flat keys.
 struct InputEcho {
-    std::string config_toml;
+    std::string config_toml;            ///< the effective configuration (after --set), for resume
+    std::string text_as_written;        ///< the configuration file's text as the user wrote it
+    std::vector<std::string> overrides; ///< the --set assignments, in order
     std::vector<std::pair<std::string, std::string>> flat; ///< "grains.diameter_m" -> "0.002"
 };
 
@@ -83,6 +85,9 @@ public:
     void snapshot(const sim::Snapshot& s) override;
     void checkpoint(const sim::RunState& st) override;
     void finish(const sim::RunResult& r) override;
+    /// Marks `path`.part as failed (status "failed", /failure attributes) and closes it; the
+    /// checkpoint is left as it was.
+    void fail(const sim::RunFailure& f) override;
 
     const std::string& path() const { return path_; }
     std::string part_path() const { return path_ + ".part"; }
@@ -110,7 +115,7 @@ public:
     explicit RunFileReader(const std::string& path);
     const std::string& path() const { return f_.path(); }
     H5File& file() { return f_; }
-    std::string status() const; ///< "running", "complete", "checkpoint"
+    std::string status() const; ///< "running", "complete", "checkpoint", "failed"
     std::string config_toml() const;
     /// Results as name -> value (SI); radii_8 is returned by radii_8().
     std::map<std::string, double> results() const;

@@ -838,10 +838,12 @@ void PolyEngine::gather_impl(World& w) {
         if (nc > 0 || base_on_[id])
             wall(i, g, wc, nc, Vec3::Zero(), ftab.mu_base[sp_i], &base_xi_[vb], &base_fn_[vb],
                  &base_act_[vb], base_on_[id], f_old, f, t, max_wall_ov, max_wn);
-        // tube: vertices at or above the rim (a lifted tube's lower rim circle is not modelled)
-        nc = tube.active ? poly::cylinder_contacts(g, tube.radius, tube.rim_z, wmargin, wc,
-                                                   poly::max_shape_features)
-                         : 0;
+        // tube: as for spheres the centre decides, at or above the rim the inner cylinder (every
+        // vertex), below it the rim circle (one spring in the slot of vertex 0)
+        nc = !tube.active            ? 0
+             : g.x.z() >= tube.rim_z ? poly::cylinder_contacts(g, tube.radius, -inf, wmargin, wc,
+                                                               poly::max_shape_features)
+                                     : poly::rim_contact(g, tube.radius, tube.rim_z, wmargin, wc);
         if (nc > 0 || tube_on_[id])
             wall(i, g, wc, nc, Vec3(0.0, 0.0, tube.velocity), ftab.mu_tube, &tube_xi_[vb],
                  &tube_fn_[vb], &tube_act_[vb], tube_on_[id], f_old, f, t, max_wall_ov, max_wn);
@@ -855,7 +857,10 @@ void PolyEngine::gather_impl(World& w) {
             const Vec3 L = body_momentum(p.q[i], I, p.w[i]) + h * (p.q[i].conjugate() * t);
             p.w[i] = world_velocity(p.q[i], I, L);
         }
-        bad += p.x[i].allFinite() && p.q[i].coeffs().allFinite() ? 0 : 1;
+        bad += p.x[i].allFinite() && p.q[i].coeffs().allFinite() && p.v[i].allFinite() &&
+                       f.allFinite() && t.allFinite()
+                   ? 0
+                   : 1;
     }
     w.stats_.max_wall_overlap = std::max(w.stats_.max_wall_overlap, max_wall_ov);
     w.stats_.max_wall_springs = std::max(w.stats_.max_wall_springs, max_wn);
@@ -894,13 +899,19 @@ Energy PolyEngine::energy(const World& w) const {
                 e.elastic += 0.5 * c.kn * db * db;
                 if (!wbeg_.empty()) e.elastic += 0.5 * c.kt * base_xi_[vb + v].squaredNorm();
             }
-            if (w.tube_.active && g.v[v].z() >= w.tube_.rim_z) {
+            if (w.tube_.active && g.x.z() >= w.tube_.rim_z) {
                 const double dc = std::hypot(g.v[v].x(), g.v[v].y()) + R - w.tube_.radius;
                 if (dc > 0) {
                     e.elastic += 0.5 * c.kn * dc * dc;
                     if (!wbeg_.empty()) e.elastic += 0.5 * c.kt * tube_xi_[vb + v].squaredNorm();
                 }
             }
+        }
+        poly::WallContact rim;
+        if (w.tube_.active && g.x.z() < w.tube_.rim_z &&
+            poly::rim_contact(g, w.tube_.radius, w.tube_.rim_z, 0.0, &rim) && rim.delta > 0) {
+            e.elastic += 0.5 * c.kn * rim.delta * rim.delta;
+            if (!wbeg_.empty()) e.elastic += 0.5 * c.kt * tube_xi_[vb].squaredNorm();
         }
     }
     for (std::size_t k = 0; k + 1 < fbeg_.size(); ++k) {

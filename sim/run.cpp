@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include <omp.h>
@@ -123,27 +124,13 @@ RunState begin_run(const World& w, const Scenario& sc) {
 
 RunResult run_column(const Settings& s, const Packing* given, const RunControl& ctl, RunSink* sink,
                      RunStatus* status) {
-    Scenario sc;
-    World w;
-    FillReport fill;
     PrepControl prep;
     prep.stop_requested = ctl.stop_requested;
-    if (s.column.packing == PackingSource::file) {
-        if (!given)
-            throw SettingsError("column.file", "run_column needs the packing read by the caller");
-        const double z_ref = packing_z_ref(*given, 0.0);
-        sc = resolve_scenario(s, packing_stats(*given, z_ref));
-        w = make_world(sc, *given);
-        fill.inserted = fill.grains = w.particles().n_mobile;
-        fill.fixed = w.particles().size() - w.particles().n_mobile;
-    } else if (s.column.packing == PackingSource::pour) {
-        sc = resolve_scenario(s, pour_stats(s));
-        w = build_sphere_column(sc, prep, &fill);
-    } else {
-        throw SettingsError("column.packing", "run_column: Voronoi columns are not available yet");
-    }
+    PreparedColumn c = prepare_column(s, given, prep);
+    const Scenario& sc = c.sc;
+    World& w = c.world;
     release_tube(w, sc);
-    if (ctl.on_release) ctl.on_release(w, sc, fill);
+    if (ctl.on_release) ctl.on_release(c);
     RunState st = begin_run(w, sc);
     RunSink none;
     RunResult r;
@@ -185,6 +172,38 @@ Snapshot make_snapshot(const World& w, std::uint32_t index, std::vector<Vec3>& x
     s.v = &v;
     s.w = &om;
     return s;
+}
+
+/// The failure report of a world whose last step left non-finite values (StepStats::non_finite).
+RunFailure non_finite_failure(const World& w) {
+    const Particles& p = w.particles();
+    RunFailure f;
+    f.step = w.step_count();
+    f.t = w.time();
+    const char* what = "state";
+    for (std::uint32_t id = 0; id < p.size(); ++id) {
+        const std::uint32_t i = p.index_of_id[id];
+        const char* bad = !p.x[i].allFinite()            ? "position"
+                          : !p.v[i].allFinite()          ? "velocity"
+                          : !p.f[i].allFinite()          ? "force"
+                          : !p.tq[i].allFinite()         ? "torque"
+                          : !p.w[i].allFinite()          ? "angular velocity"
+                          : !p.q[i].coeffs().allFinite() ? "orientation"
+                                                         : nullptr;
+        if (bad) {
+            f.grain = id;
+            what = bad;
+            break;
+        }
+    }
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "the run blew up: the %s of grain %u is not finite at step %llu (t = %.6g s); "
+                  "the last checkpoint is the last finite state (a smaller time.dt_s or a "
+                  "stiffer contact.kn_N_m may help)",
+                  what, f.grain, static_cast<unsigned long long>(f.step), f.t);
+    f.what = buf;
+    return f;
 }
 
 } // namespace
@@ -235,6 +254,11 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
     if (st.series.empty()) { // fresh start at the release
         w.reset_stats();
         w.prime();
+        if (w.stats().non_finite) {
+            const RunFailure f = non_finite_failure(w);
+            sink.fail(f);
+            throw RunFailed(f);
+        }
         record(observer.observe(w));
         sink.snapshot(make_snapshot(w, st.snapshots++, sx, sq, sv, sw));
         st.next_observe = w.step_count() + obs_every;
@@ -261,6 +285,11 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
             return RunStatus::interrupted;
         }
         w.step();
+        if (w.stats().non_finite) {
+            const RunFailure f = non_finite_failure(w);
+            sink.fail(f);
+            throw RunFailed(f);
+        }
         const std::uint64_t k = w.step_count();
         observed_last = snap_last = false;
         if (k == st.next_observe) {

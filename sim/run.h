@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "sim/neighbor_list.h"
@@ -106,6 +108,21 @@ struct Snapshot {
     const std::vector<Vec3>* w = nullptr;
 };
 
+/// Where and how a run blew up: the first grain (in id order) whose position, velocity, force
+/// or torque is not finite after a step.
+struct RunFailure {
+    std::uint64_t step = 0;  ///< step count when it was found
+    double t = 0;            ///< simulated time (s)
+    std::uint32_t grain = 0; ///< stable id of the grain
+    std::string what;        ///< one line: which quantity, which grain, when
+};
+
+/// Thrown by run_collapse after RunSink::fail: the state is not finite (exit code 3 in apps/).
+struct RunFailed : std::runtime_error {
+    explicit RunFailed(RunFailure f) : std::runtime_error(f.what), failure(std::move(f)) {}
+    RunFailure failure;
+};
+
 /// Receives what a run produces. Every method may throw to abort the run.
 class RunSink {
 public:
@@ -114,6 +131,8 @@ public:
     virtual void snapshot(const Snapshot&) {}
     virtual void checkpoint(const RunState&) {}
     virtual void finish(const RunResult&) {}
+    /// The run blew up (the last checkpoint stays as it was: it is the last finite state).
+    virtual void fail(const RunFailure&) {}
 };
 
 struct RunProgress {
@@ -130,15 +149,16 @@ struct RunControl {
     std::function<void(const RunProgress&)> progress; ///< called about every 0.25 s of wall time
     std::function<bool()> stop_requested;             ///< polled every step
     double checkpoint_interval_wall_s = 60.0;
-    /// run_column: called once with the released world (t = 0) before the collapse starts, e.g.
+    /// run_column: called once with the released column (t = 0) before the collapse starts, e.g.
     /// to open a run file (data::RunFileWriter needs the world at the release).
-    std::function<void(const World&, const Scenario&, const FillReport&)> on_release;
+    std::function<void(const PreparedColumn&)> on_release;
 };
 
 enum class RunStatus { finished, interrupted };
 
 /// Runs the collapse. `state` is the state to continue from (a checkpoint) or a fresh state from
 /// `begin_run`. Returns interrupted (after writing a checkpoint) when a stop was requested.
+/// Throws RunFailed (after RunSink::fail) when a step leaves a non-finite state.
 RunStatus run_collapse(World& w, const Scenario& sc, RunState& state, const RunControl& ctl,
                        RunSink& sink, RunResult* result);
 

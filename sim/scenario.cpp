@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
+
+#include <omp.h>
 
 #include "sim/poly_engine.h"
 #include "sim/random.h"
@@ -472,6 +475,54 @@ VoronoiColumn build_voronoi_column_world(const Settings& s) {
     poly::PolyGrains g = poly::build_voronoi_column(voronoi_builder_settings(s), &c.report);
     c.sc = resolve_scenario(s, voronoi_stats(s, g));
     c.world = make_poly_world(c.sc, std::move(g));
+    return c;
+}
+
+} // namespace pilelab::sim
+
+namespace pilelab::sim {
+
+PreparedColumn prepare_column(const Settings& s, const Packing* given, const PrepControl& ctl) {
+    const double wall0 = omp_get_wtime();
+    PreparedColumn c;
+    switch (s.column.packing) {
+    case PackingSource::file: {
+        if (!given) throw SettingsError("column.file", "the packing was not read (no file given)");
+        c.sc = resolve_scenario(s, packing_stats(*given, packing_z_ref(*given, 0.0)));
+        c.world = make_world(c.sc, *given);
+        const Particles& p = c.world.particles();
+        c.fill.inserted = c.fill.grains = p.n_mobile;
+        c.fill.fixed = p.size() - p.n_mobile;
+        c.source = "file " + s.column.file;
+        break;
+    }
+    case PackingSource::pour:
+        c.sc = resolve_scenario(s, pour_stats(s));
+        c.world = build_sphere_column(c.sc, ctl, &c.fill);
+        c.source = "pour (lattice insertion, settling in the tube, trimmed to H_i)";
+        break;
+    case PackingSource::voronoi: {
+        if (ctl.stop_requested && ctl.stop_requested()) throw Interrupted();
+        VoronoiColumn v = build_voronoi_column_world(s);
+        c.sc = std::move(v.sc);
+        c.world = std::move(v.world);
+        const poly::VoronoiColumnReport& r = v.report;
+        c.fill.inserted = r.carved;
+        c.fill.grains = r.grains;
+        char buf[512];
+        std::snprintf(buf, sizeof buf,
+                      "voronoi: %zu cells carved (%zu computed), %zu removed to phi_i = %.4f, "
+                      "%zu grains (%.2f faces, %.2f vertices per core), carve %s, %zu cells "
+                      "dropped, built in %.2f s",
+                      r.carved, r.cells_computed, r.removed, r.solid_fraction, r.grains,
+                      r.mean_faces, r.mean_vertices,
+                      poly::to_string(voronoi_builder_settings(s).carve),
+                      r.dropped_thin + r.dropped_degenerate, r.seconds_total);
+        c.source = buf;
+        break;
+    }
+    }
+    c.fill.wall_s = omp_get_wtime() - wall0;
     return c;
 }
 

@@ -95,6 +95,7 @@ struct FillReport {
     double phi_i = 0;    ///< solid fraction of the column (-)
     double sim_time = 0; ///< simulated settling time (s)
     std::uint64_t steps = 0;
+    double wall_s = 0; ///< wall time of building the column (s)
 };
 
 /// Random monolayer of fixed spheres resting on the plane (random sequential addition).
@@ -144,5 +145,17 @@ struct VoronoiColumn {
 /// Builds the column of the settings, resolves the scenario from its grains and makes the
 /// world; call release_tube to start.
 VoronoiColumn build_voronoi_column_world(const Settings& s);
+
+/// A column at t = 0 with the tube in place, from any packing source (physics.md 2.4).
+struct PreparedColumn {
+    Scenario sc;
+    World world;
+    FillReport fill;
+    std::string source; ///< one line on how the column was made (run files, the pre-run line)
+};
+/// Builds the column of the settings: poured spheres, the `given` packing (column.packing =
+/// file; the caller reads the file) or a Voronoi column. Throws SettingsError for bad settings
+/// and Interrupted if stopped while filling. Call release_tube to start the collapse.
+PreparedColumn prepare_column(const Settings& s, const Packing* given, const PrepControl& ctl);
 
 } // namespace pilelab::sim

@@ -463,7 +463,7 @@ void World::gather_impl() {
             p_.v[i] += (h * p_.inv_m[i]) * f;
             p_.w[i] += h * t.cwiseProduct(p_.inv_inertia[i]);
         }
-        bad += p_.x[i].allFinite() ? 0 : 1;
+        bad += p_.x[i].allFinite() && p_.v[i].allFinite() && f.allFinite() && t.allFinite() ? 0 : 1;
     }
     stats_.max_wall_overlap = std::max(stats_.max_wall_overlap, max_wall_ov);
     stats_.non_finite += bad;

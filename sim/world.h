@@ -37,7 +37,7 @@ struct Tube {
 struct StepStats {
     double max_overlap = 0;       ///< largest grain-grain overlap since the reset (m)
     double max_wall_overlap = 0;  ///< largest grain-wall overlap since the reset (m)
-    std::uint64_t non_finite = 0; ///< grains whose position became NaN/inf (should stay 0)
+    std::uint64_t non_finite = 0; ///< grains whose x, v, F or T became NaN/inf (run_collapse stops)
     // [poly] contact multiplicity of sphero-polyhedra (0 for spheres)
     std::uint32_t max_springs = 0;      ///< most touching feature springs of one grain pair
     std::uint32_t max_wall_springs = 0; ///< most touching vertex springs of one grain on a wall
@@ -115,9 +115,6 @@ public:
     /// Removes mobile grains for which `drop(storage index)` is true (between steps).
     template <class F>
     void remove_mobile_if(F drop);
-
-    /// Forces the next step to rebuild the neighbour list (after state edits).
-    void invalidate_neighbors() { rebuild_needed_ = true; }
 
     /// Lift parameters (for checkpoints).
     void lift_parameters(bool& lifting, double& rim0, double& speed, double& t0) const {

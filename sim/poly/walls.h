@@ -35,4 +35,18 @@ std::size_t base_plane_contacts(const GrainView& g, double z0, double margin, Wa
 std::size_t cylinder_contacts(const GrainView& g, double Rc, double z_min, double margin,
                               WallContact* out, std::size_t cap);
 
+/// The lower rim of a lifted tube, the circle x^2 + y^2 = Rc^2 at z = z0, against a grain whose
+/// centre is below the rim (above it the grain meets the cylinder: cylinder_contacts, as a
+/// sphere's centre decides between the tube and its rim). One contact at the closest points of
+/// the circle and the core: the core distance f(theta) of the circle point at azimuth theta is
+/// minimised by golden section over the arc that the grain's bounding sphere (+ R_s + margin)
+/// can reach (the core distance is convex along a line; over a grain the arc departs from its
+/// chord by r^2 / 2 Rc, ~2 % of the grain size at R_i/d = 10), to 1e-9 of the arc. Returns 1
+/// (the contact, vertex = 0: the rim spring uses the grain's tube history slot of vertex 0) if
+/// the distance is below R_s + margin, else 0. Normal from the circle point to the core.
+std::size_t rim_contact(const GrainView& g, double Rc, double z0, double margin, WallContact* out);
+
+/// Distance (m) from point p to the core of grain g (0 inside) and the closest core point q.
+double point_core_distance(const GrainView& g, const Vec3& p, Vec3& q);
+
 } // namespace pilelab::sim::poly

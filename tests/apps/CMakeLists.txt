@@ -4,3 +4,5 @@ pilelab_add_tests(test_apps
 add_dependencies(test_apps pilelab)
 pilelab_add_tests(test_sweep SOURCES test_sweep.cpp LIBS pilelab_calib)
 add_dependencies(test_sweep pilelab)
+pilelab_add_tests(test_sweep_voronoi SOURCES test_sweep_voronoi.cpp LIBS pilelab_calib COST 60)
+add_dependencies(test_sweep_voronoi pilelab)

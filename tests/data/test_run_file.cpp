@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <catch2/catch.hpp>
 
@@ -183,4 +184,54 @@ TEST_CASE("resume refuses what cannot be resumed", "[data][resume]") {
     CHECK_THROWS_WITH(data::RunFileWriter::resume(out, st, nullptr),
                       Catch::Contains("before its first checkpoint"));
     CHECK_THROWS_AS(data::RunFileReader(out), data::H5Error);
+}
+
+TEST_CASE("a run that blows up stops with the step, time and grain, and keeps its checkpoint",
+          "[data][runfile][failure]") {
+    Prepared P = prepare();
+    const std::string out = tmp("blowup.h5");
+    data::RunFileWriter writer(out, header(P.sc), P.w);
+    sim::RunState st = sim::begin_run(P.w, P.sc);
+    sim::RunControl ctl;
+    ctl.checkpoint_interval_wall_s = 0; // a checkpoint at every observation
+    std::uint64_t polls = 0;
+    constexpr std::uint64_t poison_at = 400; // well after the first observations
+    std::uint32_t poisoned_id = 0;
+    ctl.stop_requested = [&] { // polled before every step: poison one grain's velocity once
+        if (++polls == poison_at) {
+            sim::Particles& p = P.w.particles();
+            p.v[3].x() = std::numeric_limits<double>::quiet_NaN();
+            poisoned_id = p.id[3];
+        }
+        return false;
+    };
+    sim::RunResult r;
+    std::string what;
+    std::uint64_t step = 0;
+    std::uint32_t grain = 0;
+    try {
+        sim::run_collapse(P.w, P.sc, st, ctl, writer, &r);
+        FAIL("run_collapse went on with a NaN velocity");
+    } catch (const sim::RunFailed& e) {
+        what = e.what();
+        step = e.failure.step;
+        grain = e.failure.grain;
+    }
+    // found in the step that used the NaN, named in the message
+    CHECK(step == P.w.step_count());
+    CHECK(step >= poison_at);
+    CHECK(step <= poison_at + 1);
+    CHECK(what.find("not finite") != std::string::npos);
+    CHECK(what.find("grain " + std::to_string(grain)) != std::string::npos);
+    CHECK(grain <= poisoned_id); // the first in id order; the poisoned grain is one of them
+    // the .part file says so, the final name does not exist, the checkpoint is finite and older
+    CHECK_FALSE(fs::exists(out));
+    data::RunFileReader part(out + ".part");
+    CHECK(part.status() == "failed");
+    CHECK(part.file().attr_int("/", "failure_step") == static_cast<std::int64_t>(step));
+    CHECK(part.file().attr_int("/", "failure_grain_id") == grain);
+    REQUIRE(fs::exists(out + ".ckpt"));
+    const sim::RunState ck = data::RunFileReader(out + ".ckpt").checkpoint();
+    CHECK(ck.world.steps < step);
+    for (const auto& v : ck.world.v) CHECK(v.allFinite());
 }

@@ -321,3 +321,39 @@ TEST_CASE("walls: a cube on the base plane and inside the cylinder", "[sim][poly
         CHECK(cylinder_contacts(C.view, Rc, -1e300, 0.0, wc, 16) == 0);
     }
 }
+
+TEST_CASE("walls: the rim of a lifted tube against a cube below it", "[sim][poly]") {
+    ShapeTable t;
+    const auto cube = add_box(t, Vec3(0.5, 0.5, 0.5));
+    const double Rc = 3.0, z0 = 1.0;
+    WallContact wc[1];
+    SECTION("a face under the rim: the overlap of the face") {
+        const double gap = 0.02; // core face below the circle, within R_s
+        const PosedGrain A(t, cube, Vec3(Rc, 0, z0 - 0.5 - gap), Quat::Identity());
+        REQUIRE(rim_contact(A.view, Rc, z0, 0.0, wc) == 1);
+        CHECK(wc[0].delta == Approx(Rs - gap).epsilon(1e-9));
+        CHECK((wc[0].n + Vec3::UnitZ()).norm() < 1e-6); // pushes the grain down
+        // beyond R_s no contact, within the margin one
+        const PosedGrain B(t, cube, Vec3(Rc, 0, z0 - 0.5 - 0.06), Quat::Identity());
+        CHECK(rim_contact(B.view, Rc, z0, 0.0, wc) == 0);
+        CHECK(rim_contact(B.view, Rc, z0, 0.02, wc) == 1);
+    }
+    SECTION("an edge outside and below the rim: the circle's closest point at the edge") {
+        const double c = 0.02; // the core's upper inner edge at rho = Rc + c, z = z0 - c
+        const double th = 0.3; // any azimuth
+        const Vec3 u(std::cos(th), std::sin(th), 0.0);
+        const Quat q(Eigen::AngleAxisd(th, Vec3::UnitZ()));
+        const PosedGrain A(t, cube, (Rc + 0.5 + c) * u + Vec3(0, 0, z0 - 0.5 - c), q);
+        REQUIRE(rim_contact(A.view, Rc, z0, 0.0, wc) == 1);
+        CHECK(wc[0].delta == Approx(Rs - std::sqrt(2.0) * c).epsilon(1e-7));
+        const Vec3 n = (u - Vec3::UnitZ()).normalized(); // outward and down
+        CHECK((wc[0].n - n).norm() < 1e-6);
+        // the contact point lies on the line from the rim point along the normal
+        const Vec3 rim = Rc * u + Vec3(0, 0, z0);
+        CHECK(((wc[0].point - rim).cross(n)).norm() < 1e-6);
+    }
+    SECTION("far from the rim: nothing") {
+        const PosedGrain A(t, cube, Vec3(0.5, 0, z0 - 0.6), Quat::Identity());
+        CHECK(rim_contact(A.view, Rc, z0, 0.0, wc) == 0);
+    }
+}
