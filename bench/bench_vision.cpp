@@ -6,6 +6,8 @@
 //   bench_vision accuracy [--cases N] [--method otsu|flat|lda|all]
 //                                                  R_inf and r_k errors on generated photos
 //   bench_vision tilt [--cases N]                  theta_s errors on generated tilt videos
+//   bench_vision lab-tilt [--cases N] [--size full|small]
+//                                                  plain carts, 2-15 deg, 1-2.5 deg/s, PNG folders
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -240,14 +242,28 @@ int timing(int argc, char** argv) {
     return 0;
 }
 
+/// With PL_TILT_DEBUG set: the hinge and the displacement around the onset.
+void debug_trial(const pv::TiltTrial& t, const ps::TiltScene& sc) {
+    if (!std::getenv("PL_TILT_DEBUG")) return;
+    std::printf("    hinge %.1f,%.1f (truth %.1f,%.1f), onset frame %.2f\n", t.pivot_px.x,
+                t.pivot_px.y,
+                sc.hinge_right ? sc.image_size.width - 1 - sc.pivot_px.x : sc.pivot_px.x,
+                sc.pivot_px.y, t.onset_frame);
+    for (int f = std::max(0, static_cast<int>(t.onset_frame) - 12);
+         f < std::min(t.frames, static_cast<int>(t.onset_frame) + 14); ++f)
+        std::printf("    frame %3d theta %6.3f slide %8.3f px\n", f,
+                    t.theta_deg[static_cast<std::size_t>(f)], t.slide_px[static_cast<std::size_t>(f)]);
+}
+
 int tilt(int argc, char** argv) {
     const int n = std::atoi(arg(argc, argv, "--cases", "10"));
+    const double only_rate = std::atof(arg(argc, argv, "--rate", "0"));
     double worst = 0, worst_thr = 0;
     std::printf("case theta_s  rate/frame  measured  error   threshold(upper bound)\n");
     for (int i = 0; i < n; ++i) {
         ps::TiltScene sc;
         sc.theta_s_deg = 18 + 2.3 * i;
-        sc.rate_deg_per_frame = 0.2 + 0.05 * (i % 5);
+        sc.rate_deg_per_frame = only_rate > 0 ? only_rate : 0.2 + 0.05 * (i % 5);
         sc.theta0_deg = sc.theta_s_deg - sc.rate_deg_per_frame * (25 + 3 * (i % 4));
         sc.mu_k_ratio = 0.7 + 0.05 * (i % 4);
         std::mt19937_64 rng(500 + static_cast<unsigned>(i));
@@ -263,6 +279,7 @@ int tilt(int argc, char** argv) {
             worst_thr = std::max(worst_thr, t.theta_threshold_deg - sc.theta_s_deg);
             std::printf("%4d %7.2f %8.2f %10.2f %+7.2f %10.2f\n", i, sc.theta_s_deg,
                         sc.rate_deg_per_frame, t.theta_s_deg, e, t.theta_threshold_deg);
+            debug_trial(t, sc);
         } catch (const std::exception& e) {
             worst = INFINITY;
             std::printf("%4d error: %s\n", i, e.what());
@@ -274,6 +291,55 @@ int tilt(int argc, char** argv) {
     return 0;
 }
 
+/// Lab-like tilt videos (synth::lab_tilt_scene): plain carts, 2-15 deg, 1-2.5 deg/s; full HD
+/// frames are written as a PNG folder and read back like a lab's.
+int lab_tilt(int argc, char** argv) {
+    const int n = std::atoi(arg(argc, argv, "--cases", "16"));
+    const bool small = std::string(arg(argc, argv, "--size", "full")) == "small";
+    double worst = 0;
+    int ok = 0;
+    std::printf("case theta_s deg/s hinge  stops  cart(BGR)        measured  error  frames\n");
+    const std::string dir =
+        (std::filesystem::temp_directory_path() / "pilelab_bench_labtilt").string();
+    const int first = std::atoi(arg(argc, argv, "--first", "0"));
+    for (int i = first; i < first + n; ++i) {
+        const ps::TiltScene sc = ps::lab_tilt_scene(i, !small);
+        std::mt19937_64 rng(900 + static_cast<unsigned>(i));
+        std::filesystem::remove_all(dir);
+        std::filesystem::create_directories(dir);
+        std::size_t frames = 0;
+        {
+            const ps::SynthTilt v = ps::make_tilt_video(sc, rng);
+            frames = v.frames.size();
+            for (std::size_t f = 0; f < v.frames.size(); ++f) {
+                char name[32];
+                std::snprintf(name, sizeof name, "/frame_%05zu.png", f);
+                cv::imwrite(dir + name, v.frames[f]);
+            }
+        }
+        std::printf("%4d %7.2f %5.2f %-6s %-5s (%3.0f,%3.0f,%3.0f) ", i, sc.theta_s_deg,
+                    sc.rate_deg_per_frame * sc.fps, sc.hinge_right ? "right" : "left",
+                    sc.cart_stops ? "yes" : "no", sc.cart_bgr[0], sc.cart_bgr[1], sc.cart_bgr[2]);
+        try {
+            pv::TiltSettings s;
+            s.fps = sc.fps;
+            const pv::TiltTrial t = pv::analyse_tilt(dir, s);
+            const double e = t.theta_s_deg - sc.theta_s_deg;
+            worst = std::max(worst, std::abs(e));
+            ok += std::abs(e) <= 0.3;
+            std::printf("%8.2f %+6.2f %5zu\n", t.theta_s_deg, e, frames);
+            debug_trial(t, sc);
+        } catch (const std::exception& e) {
+            worst = INFINITY;
+            std::printf("error: %s\n", e.what());
+        }
+        std::fflush(stdout);
+    }
+    std::filesystem::remove_all(dir);
+    std::printf("%d/%d within 0.3 deg; worst |theta_s error| %.2f deg\n", ok, n, worst);
+    return 0;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -282,6 +348,7 @@ int main(int argc, char** argv) {
         if (mode == "timing") return timing(argc, argv);
         if (mode == "accuracy") return accuracy(argc, argv);
         if (mode == "tilt") return tilt(argc, argv);
+        if (mode == "lab-tilt") return lab_tilt(argc, argv);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_vision: %s\n", e.what());
         return 1;

@@ -511,8 +511,9 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
                 t += dt;
             }
             // a stop at the lower end of the plate keeps the cart in the picture
-            slide[static_cast<std::size_t>(i)] =
-                ti > onset / s.fps ? std::min(x, s.cart_position_mm - s.cart_length_mm / 2 - 5) : 0;
+            const double stop =
+                s.cart_stops ? s.cart_position_mm - s.cart_length_mm / 2 - 5 : 1e9;
+            slide[static_cast<std::size_t>(i)] = ti > onset / s.fps ? std::min(x, stop) : 0;
         }
     }
     const std::uint64_t seed = rng();
@@ -520,10 +521,10 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
     cv::Mat wall(s.image_size, CV_8UC3);
     for (int y = 0; y < wall.rows; ++y)
         for (int x = 0; x < wall.cols; ++x) {
-            cv::Vec3d c(170, 185, 195);
+            cv::Vec3d c(s.wall_bgr[0], s.wall_bgr[1], s.wall_bgr[2]);
             c *= 1 + 0.06 * fbm(x / 60.0, y / 60.0, seed, 4) +
                  0.03 * fbm(x / 3.0, y / 3.0, seed + 5, 2);
-            c *= 1 - 0.15 * y / wall.rows;
+            c *= 1 - s.wall_gradient * (0.5 * y / wall.rows + 0.5 * x / wall.cols);
             if (y > s.pivot_px.y + 4)
                 c = cv::Vec3d(95, 100, 105) * (1 + 0.05 * fbm(x / 8.0, y / 2.0, seed + 9, 2));
             wall.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<unsigned char>(c[0]),
@@ -532,7 +533,8 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
         }
     const double ppm = s.px_per_mm;
     const double L = s.plate_length_mm * ppm, T = s.plate_thickness_mm * ppm;
-    const double Lc = s.cart_length_mm * ppm, Hc = s.cart_height_mm * ppm, feet = 1.5 * ppm;
+    const double Lc = s.cart_length_mm * ppm, Hc = s.cart_height_mm * ppm;
+    const double feet = s.textured_cart ? 1.5 * ppm : 0.0; // a plain box stands on its base
     for (int i = 0; i < n; ++i) {
         const double th = (s.theta0_deg + rate * i) * deg;
         out.truth.theta_deg.push_back(s.theta0_deg + rate * i);
@@ -554,21 +556,27 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
                     // plate (dark side face)
                     const double kp = cover(0, L, a) * cover(0, T, b);
                     if (kp > 0)
-                        c = lerp(
-                            c, cv::Vec3d(38, 36, 34) * (1 + 0.05 * fbm(a / 6, b / 2, seed + 3, 2)),
-                            kp);
+                        c = lerp(c,
+                                 cv::Vec3d(s.plate_bgr[0], s.plate_bgr[1], s.plate_bgr[2]) *
+                                     (1 + 0.05 * fbm(a / 6, b / 2, seed + 3, 2)),
+                                 kp);
                     // cart body with a printed pattern, and its grain feet
                     const double ca = a - sc;
                     const double kc = cover(-Lc / 2, Lc / 2, ca) * cover(T + feet, T + Hc, b);
                     if (kc > 0) {
                         const double q = (ca + Lc / 2) / Lc, h = (b - T - feet) / (Hc - feet);
-                        cv::Vec3d body(40, 70, 200);
-                        if (std::fmod(q * 9 + 0.3 * std::floor(h * 3), 1.0) < 0.35)
-                            body = {220, 220, 230};
-                        if (std::hypot(q - 0.5, (h - 0.5) * Hc / Lc) < 0.14) body = {30, 160, 60};
+                        cv::Vec3d body(s.cart_bgr[0], s.cart_bgr[1], s.cart_bgr[2]);
+                        if (s.textured_cart) {
+                            if (std::fmod(q * 9 + 0.3 * std::floor(h * 3), 1.0) < 0.35)
+                                body = {220, 220, 230};
+                            if (std::hypot(q - 0.5, (h - 0.5) * Hc / Lc) < 0.14)
+                                body = {30, 160, 60};
+                        } else {
+                            body *= 1 + 0.04 * (h - 0.5); // soft top light, no pattern
+                        }
                         c = lerp(c, body, kc);
                     }
-                    for (int k = 0; k < 4; ++k) {
+                    for (int k = 0; k < (s.textured_cart ? 4 : 0); ++k) {
                         const double fa = (-0.4 + 0.8 * k / 3.0) * Lc;
                         const double kf =
                             cover(fa - 1.5 * ppm, fa + 1.5 * ppm, ca) * cover(T, T + feet + 0.5, b);
@@ -580,10 +588,47 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
                 }
             }
         });
-        finish(f, s.blur_px, s.noise, 0, rng);
+        if (s.hinge_right) cv::flip(f, f, 1);
+        finish(f, s.blur_px, s.noise, s.jpeg_quality, rng);
         out.frames.push_back(f);
     }
     return out;
+}
+
+TiltScene lab_tilt_scene(int i, bool full_hd) {
+    auto frac = [](double x) { return x - std::floor(x); };
+    const double u1 = frac(0.37 * i + 0.11), u2 = frac(0.61 * i + 0.29), u3 = frac(0.83 * i + 0.5);
+    TiltScene s;
+    s.image_size = full_hd ? cv::Size(1920, 1080) : cv::Size(640, 360);
+    s.plate_length_mm = 300;
+    s.px_per_mm = 0.72 * s.image_size.width / s.plate_length_mm;
+    s.pivot_px = {0.12 * s.image_size.width, 0.8 * s.image_size.height};
+    s.fps = 30;
+    s.theta_s_deg = 2 + 13 * u1;
+    const double rate_deg_s = 1 + 1.5 * u2;
+    s.rate_deg_per_frame = rate_deg_s / s.fps;
+    s.theta0_deg = std::max(0.0, s.theta_s_deg - rate_deg_s * (1.6 + 0.8 * u3));
+    s.mu_k_ratio = 0.6 + 0.35 * frac(0.29 * i + 0.7);
+    s.textured_cart = false;
+    const cv::Scalar carts[] = {{40, 40, 200},  {200, 90, 30},   {40, 200, 230}, {235, 235, 235},
+                                {60, 160, 50},  {30, 120, 240},  {150, 150, 150}, {70, 60, 55}};
+    const cv::Scalar plates[] = {{38, 36, 34}, {20, 20, 22}, {70, 40, 30}, {30, 45, 60}};
+    const cv::Scalar walls[] = {{170, 185, 195}, {200, 215, 225}, {235, 235, 232}, {210, 190, 160},
+                                {140, 140, 140}};
+    s.cart_bgr = carts[i % 8];
+    s.plate_bgr = plates[(i / 2) % 4];
+    s.wall_bgr = walls[(i / 3) % 5];
+    s.wall_gradient = 0.3 * frac(0.47 * i);
+    s.cart_length_mm = 40 + 20 * frac(0.53 * i);
+    s.cart_height_mm = 15 + 15 * frac(0.71 * i);
+    s.cart_position_mm = 180 + 60 * frac(0.19 * i);
+    s.hinge_right = i % 2 == 1;
+    s.cart_stops = i % 3 != 2; // every third one slides off and out of the picture
+    s.frames_after = s.cart_stops ? 25 : 45;
+    s.blur_px = 0.5 + frac(0.23 * i);
+    s.noise = 1 + 3 * frac(0.41 * i);
+    s.jpeg_quality = i % 4 == 3 ? 85 : 0;
+    return s;
 }
 
 void write_mjpg(const std::vector<cv::Mat>& frames, const std::string& path, double fps) {

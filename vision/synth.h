@@ -96,6 +96,14 @@ struct TiltScene {
     int frames_after = 20;         ///< frames drawn after the onset
     double blur_px = 0.7;
     double noise = 2.0;
+    bool textured_cart = true;           ///< printed pattern; false: one uniform colour
+    cv::Scalar cart_bgr{40, 70, 200};    ///< body colour (BGR)
+    cv::Scalar plate_bgr{38, 36, 34};    ///< the plate's side face
+    cv::Scalar wall_bgr{170, 185, 195};  ///< the wall behind
+    double wall_gradient = 0.15;         ///< relative brightness change across the frame
+    bool hinge_right = false;            ///< mirror the scene: the hinge at the lower right
+    bool cart_stops = true;              ///< a stop at the lower end; false: it slides away
+    int jpeg_quality = 0;                ///< JPEG round trip of every frame (0 = none)
 };
 
 struct TiltTruth {
@@ -111,6 +119,13 @@ struct SynthTilt {
 };
 
 SynthTilt make_tilt_video(const TiltScene& scene, std::mt19937_64& rng);
+
+/// Case `i` of a varied set of lab-like tilt scenes (issue 15): a plain box cart of one of
+/// several colours, plates and walls of several colours, theta_s 2-15 deg, raised at 1-2.5
+/// deg/s at 30 fps, the hinge left or right, carts that slide off the plate and out of the
+/// picture, wall gradients, noise, blur and JPEG. `full_hd`: 1920x1080 frames at ~4.5 px/mm;
+/// otherwise 640x360 (for fast tests).
+TiltScene lab_tilt_scene(int i, bool full_hd);
 
 /// Writes frames as an MJPG AVI (OpenCV VideoWriter); throws std::runtime_error on failure.
 void write_mjpg(const std::vector<cv::Mat>& frames, const std::string& path, double fps);

@@ -12,7 +12,9 @@
 //     sqrt(d) linear in t, without square roots of noisy small displacements); theta_s is the
 //     plate angle at t0. The first frame where d exceeds a threshold for several frames gives an
 //     upper bound (a threshold alone lags by a few frames).
-// Protractor readings (CSV) are accepted as trials too; several trials give mean and sd.
+// With an angle log (a phone inclinometer's CSV of time and angle) theta_s is the logged angle at
+// the onset time instead. Protractor readings (CSV) are accepted as trials too; several trials
+// give mean and sd.
 #pragma once
 
 #include <optional>
@@ -29,6 +31,8 @@ struct TiltSettings {
     double threshold_px = 1.5;        ///< threshold onset: displacement down the plate (px)
     int hold_frames = 3;              ///< ... exceeded in this many consecutive frames
     std::optional<cv::Rect> cart_box; ///< the cart in frame 0 (px); default: found automatically
+    std::string angle_log;            ///< inclinometer CSV (time, angle); empty = the video's plate
+    double angle_log_offset_s = 0;    ///< the log's time at the video's first frame (s)
     void validate() const;
 };
 
@@ -46,6 +50,8 @@ struct TiltTrial {
     double mu = 0;                  ///< tan(theta_s)
     cv::Point2d pivot_px;           ///< hinge in the image (px)
     double noise_px = 0;            ///< sd of the cart position at rest (px)
+    std::string angle_source;       ///< "video" | "angle log" | "reading"
+    double theta_video_deg = 0;     ///< the video's plate angle at the onset (deg)
     std::vector<std::string> warnings;
 };
 
@@ -64,6 +70,15 @@ TiltTrial analyse_tilt_frames(const std::vector<cv::Mat>& frames, double fps, co
 /// Protractor readings: a CSV with a header naming a theta_s_deg (or other "theta"/"angle")
 /// column, or one angle per line (a second column is taken as the angle when there are two).
 std::vector<TiltTrial> read_protractor_readings(const std::string& path, const TiltSettings& s);
+/// An inclinometer's record of the plate angle (e.g. a phone lying on the plate).
+struct AngleLog {
+    std::vector<double> t_s, angle_deg; ///< increasing times (s), angles (deg)
+};
+/// Reads an angle log: rows of (time, angle), separated by commas, semicolons or tabs, an
+/// optional header (the time column: a name with "time" or "t", in s or, with "ms", in
+/// milliseconds; the angle column: the first name with angle, theta, tilt, incl, pitch, roll
+/// or deg, else the column after the time), '#' comments. Throws VisionError naming the line.
+AngleLog read_angle_log(const std::string& path);
 /// Mean and sample sd over trials.
 TiltSummary summarize(const std::vector<TiltTrial>& trials);
 
