@@ -61,7 +61,7 @@ struct PileOpts {
     double R_i_mm = 0, H_i_mm = 0;
     std::string material, base_material = "unspecified", method = "lda";
     double grain_mm = 2.0, max_radius_mm = 250, view_px_per_mm = 4.0;
-    bool json = false, skip_failed = false;
+    bool json = false, skip_failed = false, allow_cut = false;
     std::vector<std::string> outputs;
     std::string annotate;
 };
@@ -95,6 +95,7 @@ vision::PileSettings settings_from(const PileOpts& o) {
     s.segment.grain_mm = o.grain_mm;
     s.max_radius_mm = o.max_radius_mm;
     s.view_px_per_mm = o.view_px_per_mm;
+    s.allow_cut = o.allow_cut;
     return s;
 }
 
@@ -112,6 +113,11 @@ std::string pile_json(const vision::PileMeasurement& m) {
     j.str("scale_source", m.scale_source);
     j.num("area_mm2", m.area_mm2);
     j.str("segmentation", m.segmentation);
+    j.nums("confidence", std::vector<double>(m.confidence.begin(), m.confidence.end()));
+    j.nums("edge_contrast", std::vector<double>(m.edge_contrast.begin(), m.edge_contrast.end()));
+    j.nums("cut_directions", std::vector<double>(m.cut_directions.begin(), m.cut_directions.end()));
+    j.raw("cut_reason", json_strings(m.cut_reason));
+    j.raw("touches_border", m.touches_border ? "true" : "false");
     j.raw("warnings", json_strings(m.warnings));
     return j.text();
 }
@@ -121,7 +127,9 @@ void print_pile(const vision::PileMeasurement& m) {
                     num("%.1f", m.spread_mm) + " mm over 8 directions)";
     if (m.R_i_mm > 0) s += ", Rr = (R_inf - R_i)/R_i = " + num("%.3f", m.Rr);
     s += "\n  r_k (mm; k = 0..7 at 45k deg counter-clockwise from +x):";
-    for (double r : m.radii_mm) s += " " + num("%.1f", r);
+    for (double r : m.radii_mm) s += " " + (std::isfinite(r) ? num("%.1f", r) : "cut");
+    s += "\n  confidence:";
+    for (double c : m.confidence) s += " " + num("%.2f", c);
     s += "\n  axis " + num("%.1f", m.center_px.x) + "," + num("%.1f", m.center_px.y) + " px (" +
          m.center_source + (m.center_source == "centroid" ? ": a weaker estimate" : "") + "), " +
          "scale " + num("%.3f", m.px_per_mm) + " px/mm (" + m.scale_source + "), " +
@@ -171,7 +179,19 @@ int measure_pile(const PileOpts& o) {
     for (const auto& job : jobs) {
         try {
             const vision::Photo photo = vision::load_photo(job.photo);
-            vision::PileMeasurement m = vision::measure_pile(photo, job.settings);
+            vision::PileMeasurement m;
+            try {
+                m = vision::measure_pile(photo, job.settings);
+            } catch (const vision::PileFailure& f) {
+                // the overlay of a failure shows what was found and why it stopped
+                if (!o.annotate.empty()) {
+                    const std::string out = annotate_path(o, job.photo, many);
+                    if (cv::imwrite(out, vision::annotate(photo, f.partial)))
+                        std::fprintf(stderr, "pilelab: %s: the overlay of the failure is %s\n",
+                                     job.photo.c_str(), out.c_str());
+                }
+                throw;
+            }
             if (!o.annotate.empty()) {
                 const std::string out = annotate_path(o, job.photo, many);
                 if (!cv::imwrite(out, vision::annotate(photo, m)))
@@ -222,9 +242,9 @@ int measure_pile(const PileOpts& o) {
 
 struct TiltOpts {
     std::vector<std::string> inputs;
-    double fps = 0, offset_deg = 0, threshold_px = 1.5;
+    double fps = 0, offset_deg = 0, threshold_px = 1.5, angle_log_offset_s = 0;
     int hold = 3;
-    std::string cart, material, base_material, id;
+    std::string cart, material, base_material, id, angle_log;
     bool json = false;
     std::vector<std::string> outputs;
 };
@@ -242,6 +262,8 @@ std::string trial_json(const vision::TiltTrial& t) {
         j.num("frames", t.frames);
         j.num("fps", t.fps);
         j.num("noise_px", t.noise_px);
+        j.str("angle_source", t.angle_source);
+        j.num("theta_video_deg", t.theta_video_deg);
     }
     j.raw("warnings", json_strings(t.warnings));
     return j.text();
@@ -255,6 +277,8 @@ int tilt(const TiltOpts& o) {
     s.protractor_offset_deg = o.offset_deg;
     s.threshold_px = o.threshold_px;
     s.hold_frames = o.hold;
+    s.angle_log = o.angle_log;
+    s.angle_log_offset_s = o.angle_log_offset_s;
     if (!o.cart.empty()) {
         std::vector<double> v;
         std::string item;
@@ -385,6 +409,9 @@ void add_vision_commands(CLI::App& app, Globals& g) {
     mp->add_option("--annotate", o->annotate,
                    "write the photo with outline and radii (PNG); a folder for several photos");
     mp->add_flag("--skip-failed", o->skip_failed, "keep going past photos that cannot be measured");
+    mp->add_flag("--allow-cut", o->allow_cut,
+                 "measure a pile the picture cuts along its whole directions only (the cut ones "
+                 "are null, listed in cut_directions); default: refuse it");
     mp->callback([&g, o] { g.exit_code = as_input_error([&] { return measure_pile(*o); }); });
 
     auto* tl = app.add_subcommand(
@@ -405,6 +432,12 @@ void add_vision_commands(CLI::App& app, Globals& g) {
     tl->add_option("--hold-frames", t->hold, "... held for this many frames")
         ->capture_default_str();
     tl->add_option("--cart", t->cart, "X,Y,W,H: the cart in the first frame (px); default: found");
+    tl->add_option("--angle-log", t->angle_log,
+                   "CSV of (time s, angle deg) from an inclinometer on the plate (a phone): "
+                   "theta_s is its angle at the video's onset time");
+    tl->add_option("--angle-log-offset", t->angle_log_offset_s,
+                   "the angle log's time at the video's first frame (s)")
+        ->capture_default_str();
     tl->add_flag("--json", t->json, "print one JSON object");
     tl->add_option("-o,--output", t->outputs,
                    "write a tilt experiment table (.csv or .h5); may be repeated")

@@ -6,6 +6,9 @@
 //   bench_vision accuracy [--cases N] [--method otsu|flat|lda|all]
 //                                                  R_inf and r_k errors on generated photos
 //   bench_vision tilt [--cases N]                  theta_s errors on generated tilt videos
+//   bench_vision lab-piles [--cases N] [--size full|small] [--condition NAME] [--save DIR]
+//                                                  glass on white, mixture on light paper, sand,
+//                                                  piles cut by the frame (12-20 px/mm)
 //   bench_vision lab-tilt [--cases N] [--size full|small]
 //                                                  plain carts, 2-15 deg, 1-2.5 deg/s, PNG folders
 #include <algorithm>
@@ -72,6 +75,9 @@ pv::PileSettings settings_for(const ps::PileScene& sc) {
         s.scale.kind = pv::ScaleSpec::Kind::marker;
         s.scale.marker_id = sc.marker_id;
         s.scale.marker_mm = sc.marker_mm;
+    } else if (sc.target == ps::Target::none) {
+        s.scale.kind = pv::ScaleSpec::Kind::px_per_mm; // straight above, resolution given
+        s.scale.px_per_mm = sc.px_per_mm;
     } else {
         s.scale.kind = pv::ScaleSpec::Kind::checkerboard;
         s.scale.board_cols = sc.board_cols;
@@ -291,6 +297,74 @@ int tilt(int argc, char** argv) {
     return 0;
 }
 
+/// Lab-like pile photos (synth::lab_pile_scene): per condition, R_inf and r_k errors, or the
+/// refusal. A cut pile counts as handled when it is refused naming the image border, or
+/// measured with --allow-cut within the bounds on its whole directions.
+int lab_piles(int argc, char** argv) {
+    const int n = std::atoi(arg(argc, argv, "--cases", "6"));
+    const bool small = std::string(arg(argc, argv, "--size", "full")) == "small";
+    const std::string only = arg(argc, argv, "--condition", "");
+    const int first = std::atoi(arg(argc, argv, "--first", "0"));
+    const std::string save = arg(argc, argv, "--save", "");
+    const char* names[] = {"glass_on_white", "mixture_on_light", "sand_on_light", "cut_by_frame"};
+    std::printf("condition         case px/mm  MP   R_inf  dR%%    max|dr|  min conf  result\n");
+    for (int ci = 0; ci < 4; ++ci) {
+        if (!only.empty() && only != names[ci]) continue;
+        int ok = 0;
+        double worst_R = 0, worst_r = 0;
+        for (int i = first; i < first + n; ++i) {
+            const ps::PileScene sc = ps::lab_pile_scene(static_cast<ps::LabPile>(ci), i, !small);
+            std::mt19937_64 rng(3000 + 100 * static_cast<unsigned>(ci) + static_cast<unsigned>(i));
+            const ps::SynthPile sp = ps::make_pile_photo(sc, rng);
+            const pv::Photo ph = pv::make_photo(sp.photo, names[ci] + std::to_string(i));
+            pv::PileSettings s = settings_for(sc);
+            s.center_px = sp.truth.center_px;
+            s.allow_cut = ci == 3;
+            std::printf("%-17s %4d %5.1f %4.1f ", names[ci], i, sc.px_per_mm,
+                        sc.image_size.area() / 1e6);
+            try {
+                const pv::PileMeasurement m = pv::measure_pile(ph, s);
+                double mx = 0, sum = 0, conf = 1;
+                int nw = 0;
+                for (std::size_t k = 0; k < 8; ++k) {
+                    if (!std::isfinite(m.radii_mm[k])) continue;
+                    mx = std::max(mx, std::abs(m.radii_mm[k] - sp.truth.radii_mm[k]));
+                    sum += sp.truth.radii_mm[k], ++nw;
+                    conf = std::min(conf, m.confidence[k]);
+                }
+                const double dR = 100 * (m.R_inf_mm / (sum / nw) - 1);
+                const bool good = std::abs(dR) <= 1.0 && mx <= 1.5;
+                ok += good;
+                worst_R = std::max(worst_R, std::abs(dR)), worst_r = std::max(worst_r, mx);
+                std::printf("%6.1f %+6.2f %7.2f %8.2f  %s%s\n", m.R_inf_mm, dR, mx, conf,
+                            good ? "ok" : "FAIL",
+                            m.cut_directions.empty()
+                                ? ""
+                                : (" (" + std::to_string(m.cut_directions.size()) +
+                                   " directions cut)")
+                                      .c_str());
+                if (!save.empty())
+                    cv::imwrite(save + "/" + names[ci] + std::to_string(i) + ".png",
+                                pv::annotate(ph, m));
+            } catch (const pv::PileFailure& e) {
+                const bool refusal_ok = ci == 3 && std::string(e.what()).find("image border") !=
+                                                       std::string::npos;
+                ok += refusal_ok;
+                if (!refusal_ok) worst_R = worst_r = INFINITY;
+                std::printf("refused%s: %s\n", refusal_ok ? " (ok)" : "", e.what());
+                if (!save.empty())
+                    cv::imwrite(save + "/" + names[ci] + std::to_string(i) + ".png",
+                                pv::annotate(ph, e.partial));
+            }
+            std::fflush(stdout);
+        }
+        std::printf("%s: %d/%d within (|dR| <= 1 %%, every r_k <= 1.5 mm) or refused with the "
+                    "reason; worst |dR| %.2f %%, worst |dr| %.2f mm\n",
+                    names[ci], ok, n, worst_R, worst_r);
+    }
+    return 0;
+}
+
 /// Lab-like tilt videos (synth::lab_tilt_scene): plain carts, 2-15 deg, 1-2.5 deg/s; full HD
 /// frames are written as a PNG folder and read back like a lab's.
 int lab_tilt(int argc, char** argv) {
@@ -349,6 +423,7 @@ int main(int argc, char** argv) {
         if (mode == "accuracy") return accuracy(argc, argv);
         if (mode == "tilt") return tilt(argc, argv);
         if (mode == "lab-tilt") return lab_tilt(argc, argv);
+        if (mode == "lab-piles") return lab_piles(argc, argv);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_vision: %s\n", e.what());
         return 1;

@@ -236,6 +236,10 @@ std::vector<ManifestRow> read_manifest(const std::string& path, const PileSettin
 data::RunoutRow to_runout_row(const PileMeasurement& m, const std::string& id,
                               const std::string& material, double fraction_1,
                               const std::string& base_material, const std::string& source) {
+    if (!m.cut_directions.empty())
+        throw VisionError(m.photo + ": " + std::to_string(m.cut_directions.size()) +
+                          " of the eight directions are cut by the picture: not written to an "
+                          "experiment table (which needs all eight radii)");
     data::RunoutRow r;
     r.id = id;
     r.material = material;

@@ -131,8 +131,9 @@ std::vector<cv::Point2d> circle_px(const PlaneMap& map, cv::Point2d c_mm, double
 
 /// Distance (view px) from `c` along the unit direction `d` to the farthest point where the
 /// bilinearly interpolated mask is >= 0.5, its 0.5 crossing interpolated between samples a
-/// quarter pixel apart (robust to holes); -1 when the ray meets no pile.
-double farthest_on_ray(const cv::Mat& mask, cv::Point2d c, cv::Point2d d) {
+/// quarter pixel apart (robust to holes); -1 when the ray meets no pile. `first_exit`: where
+/// the ray first leaves the mask.
+double farthest_on_ray(const cv::Mat& mask, cv::Point2d c, cv::Point2d d, double* first_exit) {
     constexpr double step = 0.25;
     const double t_max = std::hypot(mask.cols, mask.rows);
     double last_in = -1, crossing = -1, prev = 0;
@@ -144,6 +145,7 @@ double farthest_on_ray(const cv::Mat& mask, cv::Point2d c, cv::Point2d d) {
             last_in = t;
         } else if (last_in >= 0 && t - last_in <= step + 1e-9) {
             crossing = last_in + step * (prev - 0.5) / std::max(1e-9, prev - val);
+            if (*first_exit < 0) *first_exit = crossing;
         }
         prev = val;
     }
@@ -222,13 +224,13 @@ cv::Point2d find_tube_axis(const Photo& before, const PlaneMap& map, const PileS
     return {circ[0], circ[1]};
 }
 
-PileMeasurement measure_pile(const Photo& photo, const PileSettings& s) {
+/// The measurement, filled in as far as it gets (for the overlay of a failure).
+void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m) {
     try {
         s.validate();
     } catch (const VisionError& e) {
         throw VisionError(photo.name + ": " + e.what());
     }
-    PileMeasurement m;
     m.photo = photo.name;
     m.R_i_mm = s.R_i_mm;
     m.H_i_mm = s.H_i_mm;
@@ -302,23 +304,38 @@ PileMeasurement measure_pile(const Photo& photo, const PileSettings& s) {
                      (seg.dprime > 0 ? ", d' " + fmt("%.1f", seg.dprime) : std::string()) + ")";
     const cv::Mat& mask = seg.mask;
     m.area_mm2 = cv::countNonZero(mask) / (res * res);
+    {
+        std::vector<std::vector<cv::Point>> contours;
+        cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+        if (!contours.empty()) {
+            const auto& big =
+                *std::max_element(contours.begin(), contours.end(),
+                                  [](const auto& a, const auto& b) { return a.size() < b.size(); });
+            for (const auto& p : big)
+                m.outline_px.push_back(map.to_image(v.to_mm(cv::Point2d(p))));
+        }
+    }
     const double min_area = m.R_i_mm > 0 ? 0.5 * pi * m.R_i_mm * m.R_i_mm : 50.0;
     if (m.area_mm2 < min_area)
         throw VisionError(photo.name + ": pile not found (the blob " +
                           (axis_mm ? std::string("at the axis") : std::string("found")) +
                           " covers " + fmt("%.0f", m.area_mm2) + " mm^2, less than " +
                           fmt("%.0f", min_area) + " mm^2)");
+    // where the picture ends: the photo's border (features there are blurred with the black
+    // outside, so a grain and a few px of margin) and, inside the photo, the view's edge at
+    // --max-radius
+    const double grain_px = s.segment.grain_mm * res;
+    const int margin = static_cast<int>(std::ceil(grain_px)) + 3;
+    cv::Mat photo_zone, radius_zone = cv::Mat::zeros(mask.size(), CV_8U);
+    cv::dilate(~v.footprint, photo_zone,
+               cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * margin + 1, 2 * margin + 1)));
+    cv::rectangle(radius_zone, cv::Rect(0, 0, mask.cols, mask.rows), cv::Scalar(255),
+                  2 * margin);
+    radius_zone &= ~photo_zone;
+    const bool touches_photo = cv::countNonZero(mask & photo_zone) > 0;
+    const bool touches_radius = cv::countNonZero(mask & radius_zone) > 0;
     {
         const cv::Mat k5 = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5));
-        cv::Mat photo_edge, view_edge = cv::Mat::zeros(mask.size(), CV_8U);
-        cv::dilate(~v.footprint, photo_edge, k5);
-        if (cv::countNonZero(mask & photo_edge) > 0)
-            throw VisionError(photo.name + ": the pile touches the image border: the whole pile "
-                                           "must be in the picture");
-        cv::rectangle(view_edge, cv::Rect(0, 0, mask.cols, mask.rows), cv::Scalar(255), 3);
-        if (cv::countNonZero(mask & view_edge) > 0) // the view was clipped at max_radius_mm
-            throw VisionError(photo.name + ": the pile reaches farther than --max-radius " +
-                              fmt("%.0f", s.max_radius_mm) + " mm from the axis");
         cv::Mat near_target;
         cv::dilate(v.target, near_target, k5);
         if (cv::countNonZero(mask & near_target) > 0)
@@ -326,6 +343,11 @@ PileMeasurement measure_pile(const Photo& photo, const PileSettings& s) {
                                  "be short");
     }
     if (!axis_mm) {
+        if (touches_photo || touches_radius)
+            throw VisionError(photo.name + ": the pile runs out of the " +
+                              (touches_photo ? std::string("photo") : "--max-radius view") +
+                              " and no tube axis is given: its centroid cannot stand in for the "
+                              "axis (give --center or --before)");
         const cv::Moments mo = cv::moments(mask, true);
         axis_mm = v.to_mm({mo.m10 / mo.m00, mo.m01 / mo.m00});
         m.center_source = "centroid";
@@ -336,38 +358,122 @@ PileMeasurement measure_pile(const Photo& photo, const PileSettings& s) {
     m.center_mm = *axis_mm;
     m.px_per_mm = map.px_per_mm_at(m.center_px);
 
-    // ---- the eight radii: farthest pile point along each ray, boundary interpolated
+    // ---- the eight radii: farthest pile point along each ray, boundary interpolated; per
+    // direction whether the picture cuts it and how clear its edge is
     const double phi0 = map.image_x_angle_at(m.center_px);
     const cv::Point2d c = v.to_view(*axis_mm);
+    std::vector<int> cut_photo, cut_radius;
     for (int k = 0; k < 8; ++k) {
+        const auto kk = static_cast<std::size_t>(k);
         const double phi = phi0 + k * pi / 4;
         const cv::Point2d d(std::cos(phi), -std::sin(phi)); // plane Y points down on screen
-        const double t = farthest_on_ray(mask, c, d);
+        double first_exit = -1;
+        const double t = farthest_on_ray(mask, c, d, &first_exit);
         if (t < 0)
             throw VisionError(photo.name + ": no pile along direction " + std::to_string(45 * k) +
                               " deg from the axis");
         const double r = t / res;
-        m.radii_mm[static_cast<std::size_t>(k)] = r;
-        m.ray_end_px[static_cast<std::size_t>(k)] = map.to_image(*axis_mm + r * d);
+        m.radii_mm[kk] = r;
+        m.ray_end_px[kk] = map.to_image(*axis_mm + r * d);
+        const cv::Point2d e = c + t * d;
+        const cv::Point ei(std::clamp(static_cast<int>(std::lround(e.x)), 0, mask.cols - 1),
+                           std::clamp(static_cast<int>(std::lround(e.y)), 0, mask.rows - 1));
+        if (photo_zone.at<unsigned char>(ei)) {
+            cut_photo.push_back(k);
+        } else if (radius_zone.at<unsigned char>(ei)) {
+            cut_radius.push_back(k);
+        }
+        // confidence: the classifier's contrast across the edge (in class sd), and how far
+        // the farthest pile point lies beyond the first exit (a ragged or bridged edge)
+        double in = 0, out = 0;
+        int ni = 0, no = 0;
+        for (double u = 0.5 * grain_px; u <= 2.5 * grain_px; u += 0.5) {
+            const cv::Point2d pi_ = e - u * d, po = e + u * d;
+            if (pi_.x >= 0 && pi_.y >= 0 && pi_.x <= mask.cols - 1 && pi_.y <= mask.rows - 1)
+                in += sample_bilinear(seg.score, pi_.x, pi_.y), ++ni;
+            if (po.x >= 0 && po.y >= 0 && po.x <= mask.cols - 1 && po.y <= mask.rows - 1)
+                out += sample_bilinear(seg.score, po.x, po.y), ++no;
+        }
+        const double contrast = ni > 0 && no > 0 ? in / ni - out / no : 0.0;
+        const double ragged = first_exit >= 0 ? (t - first_exit) / std::max(1.0, grain_px) : 0.0;
+        m.edge_contrast[kk] = contrast;
+        m.confidence[kk] = std::clamp((contrast - 1.0) / 3.0, 0.0, 1.0) *
+                           std::clamp(1.0 - (ragged - 1.0) / 4.0, 0.0, 1.0);
     }
-    m.R_inf_mm = std::accumulate(m.radii_mm.begin(), m.radii_mm.end(), 0.0) / 8;
-    double ss = 0;
-    for (double r : m.radii_mm) ss += (r - m.R_inf_mm) * (r - m.R_inf_mm);
-    m.spread_mm = std::sqrt(ss / 7);
+    auto dirs = [](const std::vector<int>& ks) {
+        std::string out;
+        for (std::size_t i = 0; i < ks.size(); ++i)
+            out += (i ? ", " : "") + std::string("r") + std::to_string(ks[i]) + " (" +
+                   std::to_string(45 * ks[i]) + " deg)";
+        return out;
+    };
+    for (int k : cut_photo) m.cut_directions.push_back(k);
+    for (int k : cut_radius) m.cut_directions.push_back(k);
+    std::sort(m.cut_directions.begin(), m.cut_directions.end());
+    for (int k : m.cut_directions) {
+        m.confidence[static_cast<std::size_t>(k)] = 0;
+        m.cut_reason.push_back(std::find(cut_photo.begin(), cut_photo.end(), k) != cut_photo.end()
+                                   ? "image border"
+                                   : "max radius");
+    }
+    m.touches_border = touches_photo || touches_radius;
+    if (!m.cut_directions.empty()) {
+        std::string why;
+        if (!cut_photo.empty())
+            why = "the pile runs out of the photo (its edge is at the image border) along " +
+                  dirs(cut_photo);
+        if (!cut_radius.empty())
+            why += (why.empty() ? "" : "; ") + std::string("the pile reaches farther than ") +
+                   "--max-radius " + fmt("%.0f", s.max_radius_mm) + " mm from the axis along " +
+                   dirs(cut_radius);
+        if (8 - static_cast<int>(m.cut_directions.size()) < 3 || !s.allow_cut)
+            throw VisionError(
+                photo.name + ": " + why + (cut_photo.empty() ? "" : ": frame the whole pile") +
+                (cut_radius.empty() ? "" : ": raise --max-radius") +
+                (s.allow_cut ? " (fewer than 3 whole directions are left)"
+                             : " (or --allow-cut to measure the whole directions only)"));
+        m.warnings.push_back(why + ": those radii are not measured (null); R_inf and its sd "
+                                   "are over the " +
+                             std::to_string(8 - m.cut_directions.size()) + " whole directions");
+        for (int k : m.cut_directions) m.radii_mm[static_cast<std::size_t>(k)] = std::nan("");
+    } else if (m.touches_border) {
+        m.warnings.push_back("the pile touches the " +
+                             std::string(touches_photo ? "image border" : "--max-radius view edge") +
+                             " between the eight directions: the radii are whole, the area is a "
+                             "lower bound");
+    }
+    for (int k = 0; k < 8; ++k)
+        if (std::isfinite(m.radii_mm[static_cast<std::size_t>(k)]) &&
+            m.confidence[static_cast<std::size_t>(k)] < 0.3)
+            m.warnings.push_back("r" + std::to_string(k) + " (" + std::to_string(45 * k) +
+                                 " deg): low confidence " +
+                                 fmt("%.2f", m.confidence[static_cast<std::size_t>(k)]) +
+                                 " (edge contrast " +
+                                 fmt("%.1f", m.edge_contrast[static_cast<std::size_t>(k)]) +
+                                 " sd): check the overlay");
+    double sum = 0, ss = 0;
+    int nw = 0;
+    for (double r : m.radii_mm)
+        if (std::isfinite(r)) sum += r, ++nw;
+    m.R_inf_mm = sum / nw;
+    for (double r : m.radii_mm)
+        if (std::isfinite(r)) ss += (r - m.R_inf_mm) * (r - m.R_inf_mm);
+    m.spread_mm = std::sqrt(ss / std::max(1, nw - 1));
     m.Rr = m.R_i_mm > 0 ? (m.R_inf_mm - m.R_i_mm) / m.R_i_mm : std::nan("");
-
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-    if (!contours.empty()) {
-        const auto& big =
-            *std::max_element(contours.begin(), contours.end(),
-                              [](const auto& a, const auto& b) { return a.size() < b.size(); });
-        for (const auto& p : big) m.outline_px.push_back(map.to_image(v.to_mm(cv::Point2d(p))));
-    }
     if (m.tube_radius_mm > 0)
         m.tube_px = circle_px(map, *axis_mm, m.tube_radius_mm);
     else if (m.R_i_mm > 0)
         m.tube_px = circle_px(map, *axis_mm, m.R_i_mm);
+}
+
+PileMeasurement measure_pile(const Photo& photo, const PileSettings& s) {
+    PileMeasurement m;
+    try {
+        measure_into(photo, s, m);
+    } catch (const VisionError& e) {
+        m.error = e.what();
+        throw PileFailure(e.what(), std::move(m));
+    }
     return m;
 }
 
@@ -400,34 +506,73 @@ cv::Mat annotate(const Photo& photo, const PileMeasurement& m) {
                       cv::Scalar(0, 0, 0), cv::FILLED);
         cv::putText(out, s, o, cv::FONT_HERSHEY_SIMPLEX, fs, col, t, cv::LINE_AA);
     };
-    for (int k = 0; k < 8; ++k) {
-        const cv::Point2d e = m.ray_end_px[static_cast<std::size_t>(k)];
-        cv::line(out, P(m.center_px), P(e), cv::Scalar(0, 220, 255), t, cv::LINE_AA, shift);
+    const bool have_axis = !m.center_source.empty();
+    for (int k = 0; k < 8 && have_axis; ++k) {
+        const auto kk = static_cast<std::size_t>(k);
+        const cv::Point2d e = m.ray_end_px[kk];
+        if (e == cv::Point2d(0, 0)) continue; // not measured (the failure came first)
+        const bool cut = !std::isfinite(m.radii_mm[kk]);
+        const cv::Scalar col = cut ? cv::Scalar(0, 0, 255)
+                                   : (m.confidence[kk] < 0.3 ? cv::Scalar(0, 140, 255)
+                                                             : cv::Scalar(0, 220, 255));
+        cv::line(out, P(m.center_px), P(e), col, t, cv::LINE_AA, shift);
         cv::circle(out, P(e), (2 * t + 1) << shift, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_AA,
                    shift);
         const cv::Point2d dir = e - m.center_px;
         const double n = std::max(1e-9, cv::norm(dir));
         label(std::string("r") + std::to_string(k) + " " +
-                  fmt("%.1f", m.radii_mm[static_cast<std::size_t>(k)]),
-              e + dir * (fs * 60 / n), cv::Scalar(0, 220, 255));
+                  (cut ? std::string("cut") : fmt("%.1f", m.radii_mm[kk])),
+              cut ? e - dir * (fs * 60 / n) : e + dir * (fs * 60 / n), col);
     }
     const int arm = 6 * t;
-    cv::line(out, P(m.center_px - cv::Point2d(arm, 0)), P(m.center_px + cv::Point2d(arm, 0)),
-             cv::Scalar(0, 0, 255), t, cv::LINE_AA, shift);
-    cv::line(out, P(m.center_px - cv::Point2d(0, arm)), P(m.center_px + cv::Point2d(0, arm)),
-             cv::Scalar(0, 0, 255), t, cv::LINE_AA, shift);
-    std::string head =
-        "R_inf " + fmt("%.1f", m.R_inf_mm) + " mm, sd " + fmt("%.1f", m.spread_mm) + " mm";
-    if (std::isfinite(m.Rr)) head += ", Rr " + fmt("%.2f", m.Rr);
-    head += " | axis: " + m.center_source + (m.center_source == "centroid" ? " (weaker)" : "");
-    head += " | scale: " + m.scale_source + " " + fmt("%.2f", m.px_per_mm) + " px/mm";
-    int base = 0;
-    const cv::Size sz = cv::getTextSize(head, cv::FONT_HERSHEY_SIMPLEX, fs, t, &base);
-    cv::rectangle(out, cv::Point(0, 0), cv::Point(sz.width + 20, sz.height + base + 20),
-                  cv::Scalar(0, 0, 0), cv::FILLED);
-    cv::putText(out, head, cv::Point(10, sz.height + 10), cv::FONT_HERSHEY_SIMPLEX, fs,
-                m.center_source == "centroid" ? cv::Scalar(0, 160, 255) : cv::Scalar(255, 255, 255),
-                t, cv::LINE_AA);
+    if (have_axis) {
+        cv::line(out, P(m.center_px - cv::Point2d(arm, 0)), P(m.center_px + cv::Point2d(arm, 0)),
+                 cv::Scalar(0, 0, 255), t, cv::LINE_AA, shift);
+        cv::line(out, P(m.center_px - cv::Point2d(0, arm)), P(m.center_px + cv::Point2d(0, arm)),
+                 cv::Scalar(0, 0, 255), t, cv::LINE_AA, shift);
+    }
+    std::vector<std::string> lines;
+    cv::Scalar head_col(255, 255, 255);
+    if (!m.error.empty()) {
+        // the failure, wrapped to the picture's width
+        head_col = cv::Scalar(80, 80, 255);
+        std::string cur = "FAILED:";
+        std::size_t p = 0;
+        while (p < m.error.size()) {
+            std::size_t q = m.error.find(' ', p);
+            if (q == std::string::npos) q = m.error.size();
+            const std::string word = m.error.substr(p, q - p);
+            int base = 0;
+            if (cv::getTextSize(cur + " " + word, cv::FONT_HERSHEY_SIMPLEX, fs, t, &base).width >
+                out.cols - 40)
+                lines.push_back(cur), cur = word;
+            else
+                cur += " " + word;
+            p = q + 1;
+        }
+        lines.push_back(cur);
+    } else {
+        std::string head =
+            "R_inf " + fmt("%.1f", m.R_inf_mm) + " mm, sd " + fmt("%.1f", m.spread_mm) + " mm";
+        if (std::isfinite(m.Rr)) head += ", Rr " + fmt("%.2f", m.Rr);
+        head += " | axis: " + m.center_source + (m.center_source == "centroid" ? " (weaker)" : "");
+        head += " | scale: " + m.scale_source + " " + fmt("%.2f", m.px_per_mm) + " px/mm";
+        if (!m.cut_directions.empty())
+            head += " | " + std::to_string(m.cut_directions.size()) + " directions cut";
+        lines.push_back(head);
+        if (m.center_source == "centroid") head_col = cv::Scalar(0, 160, 255);
+        if (!m.cut_directions.empty()) head_col = cv::Scalar(0, 160, 255);
+    }
+    int y = 10;
+    for (const auto& ln : lines) {
+        int base = 0;
+        const cv::Size sz = cv::getTextSize(ln, cv::FONT_HERSHEY_SIMPLEX, fs, t, &base);
+        cv::rectangle(out, cv::Point(0, y - 10), cv::Point(sz.width + 20, y + sz.height + base + 10),
+                      cv::Scalar(0, 0, 0), cv::FILLED);
+        cv::putText(out, ln, cv::Point(10, y + sz.height), cv::FONT_HERSHEY_SIMPLEX, fs, head_col,
+                    t, cv::LINE_AA);
+        y += sz.height + base + 10;
+    }
     return out;
 }
 

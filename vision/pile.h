@@ -30,6 +30,9 @@ struct PileSettings {
     double view_px_per_mm = 4.0; ///< resolution of the rectified top view (px/mm)
     double max_radius_mm = 250;  ///< the pile search ends this far from the axis (mm)
     double max_view_mpx = 4.0;   ///< cap on the top view's size (megapixels)
+    /// A pile the picture cuts (image border or --max-radius) is refused unless this is set;
+    /// then the radii along the cut directions are NaN and R_inf is over the whole ones.
+    bool allow_cut = false;
     /// Throws VisionError naming the bad option.
     void validate() const;
 };
@@ -50,6 +53,14 @@ struct PileMeasurement {
     std::string segmentation;         ///< method and features, e.g. "lda (chroma)"
     double tube_radius_mm = 0;        ///< radius of the tube circle in the before photo
     std::vector<std::string> warnings;
+    /// per direction: 0..1 from the edge's contrast (classifier score in class sd, 1 from 4
+    /// sd up) and raggedness (pile beyond the first exit); 0 for a cut direction
+    std::array<double, 8> confidence{};
+    std::array<double, 8> edge_contrast{}; ///< score inside minus outside the edge (class sd)
+    std::vector<int> cut_directions;       ///< k whose edge the picture cuts (radius NaN)
+    std::vector<std::string> cut_reason;   ///< per cut direction: image border | max radius
+    bool touches_border = false;           ///< the outline reaches the picture's edge somewhere
+    std::string error;                     ///< why the measurement failed (overlay of a failure)
     // for drawing
     std::vector<cv::Point2d> outline_px;     ///< the pile's outline in the photo (px)
     std::array<cv::Point2d, 8> ray_end_px{}; ///< end of each radius in the photo (px)
@@ -57,7 +68,15 @@ struct PileMeasurement {
     std::vector<cv::Point2d> target_px;      ///< calibration target outline (px)
 };
 
-/// Measures one photo; throws VisionError naming the photo and the problem.
+/// A failed measurement: the message, and what was found up to the failure (for the overlay).
+class PileFailure : public VisionError {
+public:
+    PileFailure(const std::string& what, PileMeasurement m)
+        : VisionError(what), partial(std::move(m)) {}
+    PileMeasurement partial;
+};
+
+/// Measures one photo; throws PileFailure (a VisionError) naming the photo and the problem.
 PileMeasurement measure_pile(const Photo& photo, const PileSettings& s);
 
 /// The photo with the outline, the eight radii and their values drawn on it.

@@ -137,6 +137,7 @@ struct Discriminant {
     std::vector<double> w;
     double threshold = 0; ///< score > threshold: pile
     double dprime = 0;
+    double sd = 1; ///< pooled sd of the score
 };
 
 /// Fisher's linear discriminant between pile and background statistics on the feature subset
@@ -170,7 +171,8 @@ Discriminant fisher(const ClassStats& p, const ClassStats& b, const std::vector<
             vb += D.w[i] * D.w[j] * b.cov[i * d + j];
         }
     D.threshold = 0.5 * (mp + mb);
-    D.dprime = (mp - mb) / std::sqrt(0.5 * (vp + vb) + 1e-30);
+    D.sd = std::sqrt(0.5 * (vp + vb) + 1e-30);
+    D.dprime = (mp - mb) / D.sd;
     return D;
 }
 
@@ -285,6 +287,13 @@ SegmentResult threshold_method(const TopView& v, std::optional<cv::Point2d> seed
     }
     bin &= valid;
     SegmentResult r;
+    {
+        cv::Scalar mean, sd;
+        cv::meanStdDev(f, mean, sd, band);
+        const bool pile_above = seed ? cv::countNonZero(bin & (f > t)) > cv::countNonZero(bin & (f <= t))
+                                     : bg <= t;
+        r.score = (f - t) * ((pile_above ? 1.0 : -1.0) / std::max(1e-6, sd[0]));
+    }
     r.features = s.method == SegmentMethod::otsu ? "grey" : "flattened intensity";
     r.mask = pick_component(clean(bin, s.grain_mm * v.px_per_mm), seed, seed_r, &r.seed_view);
     return r;
@@ -436,7 +445,8 @@ SegmentResult lda_method(const TopView& v, std::optional<cv::Point2d> seed, doub
     if (!(D.dprime > 1.0))
         throw VisionError("pile not found (pile and background look alike: class separation d' = " +
                           std::to_string(D.dprime) + ")");
-    const cv::Mat bin = (project(F, D.w) > D.threshold) & valid;
+    r.score = (project(F, D.w) - D.threshold) * (1.0 / D.sd);
+    const cv::Mat bin = (r.score > 0) & valid;
     r.mask = pick_component(clean(bin, grain_px), seed, seed_r, &r.seed_view);
     return r;
 }

@@ -47,6 +47,9 @@ struct SegmentResult {
     cv::Point2d seed_view; ///< the point the pile was grown from (view px)
     std::string features;  ///< what separated the classes, e.g. "chroma", "chroma+intensity"
     double dprime = 0;     ///< class separation along the discriminant (lda), else 0
+    /// CV_32F, the view's size: the classifier's score in units of the classes' sd, > 0 on
+    /// the pile's side (before morphology); per-direction edge contrast is read from it
+    cv::Mat score;
 };
 
 /// Otsu's threshold (256 bins between the extremes) of a 1-channel 8-bit or float image where

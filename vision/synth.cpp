@@ -134,9 +134,13 @@ Worley worley(cv::Point2d p, double cell, std::uint64_t seed) {
     return w;
 }
 
+bool is_glass(std::uint64_t id, Grain g) {
+    return g == Grain::glass || (g == Grain::mixture && u01(mix(id ^ 0x33ull)) < 0.5);
+}
+
 cv::Vec3d grain_colour(std::uint64_t id, Grain g) {
     const double u = u01(mix(id ^ 0x51ull)), j = 0.85 + 0.3 * u01(mix(id ^ 0x77ull));
-    const bool glass = g == Grain::glass || (g == Grain::mixture && u01(mix(id ^ 0x33ull)) < 0.5);
+    const bool glass = is_glass(id, g);
     cv::Vec3d c;
     if (glass) {
         c = u < 0.8 ? cv::Vec3d(188, 206, 182) : cv::Vec3d(140, 158, 138); // greenish, translucent
@@ -156,15 +160,38 @@ cv::Vec3d grain_colour(std::uint64_t id, Grain g) {
     return c * j;
 }
 
-/// Colour of the grain layer at p (mm): grains with dark gaps, highlights on glass.
-cv::Vec3d grains_at(cv::Point2d p, double grain_mm, Grain g, std::uint64_t seed) {
+/// A clear glass bead over `bg` (the table under it): mostly the table seen through it, a
+/// dark refraction rim towards its outline (`rim` 0 at the centre .. 1 at the outline) and a
+/// specular highlight; `seen_through` is how much of the table shows (less under several
+/// layers of beads).
+cv::Vec3d clear_bead(const cv::Vec3d& bg, double rim, double seen_through, bool highlight) {
+    const cv::Vec3d glass(196, 208, 200);
+    cv::Vec3d c = seen_through * cv::Vec3d(bg[0] * 0.93, bg[1] * 0.97, bg[2] * 0.94) +
+                  (1 - seen_through) * glass;
+    c *= 1 - 0.5 * smoothstep(0.55, 0.95, rim);
+    if (highlight && rim < 0.2) c = {252, 252, 252};
+    return c;
+}
+
+/// Colour of the grain layer at p (mm): grains with dark gaps, highlights on glass. With
+/// `clear` glass beads show the table `bg` through them, the more so the nearer the outline
+/// (`depth_mm` inside it: a single layer at the edge).
+cv::Vec3d grains_at(cv::Point2d p, double grain_mm, Grain g, std::uint64_t seed,
+                    const cv::Vec3d& bg = {}, bool clear = false, double depth_mm = 1e9) {
     const Worley w = worley(p, grain_mm, seed);
+    const bool glass = is_glass(w.id, g);
     cv::Vec3d c = grain_colour(w.id, g);
     const double edge = (w.f2 - w.f1) / grain_mm;
-    if (u01(mix(w.id ^ 0x99ull)) < 0.03) return c * 0.3; // a missing grain: a dark hole
-    if (edge < 0.07) return c * 0.45;                    // gap between grains
+    const double layers = std::clamp(depth_mm / (3 * grain_mm), 0.0, 1.0); // 0 at the outline
+    if (u01(mix(w.id ^ 0x99ull)) < 0.03) // a missing grain: a hole, the table at the edge
+        return clear && layers < 0.7 ? bg * (0.8 + 0.15 * layers) : c * 0.3;
+    if (clear && glass) {
+        if (edge < 0.06) return bg * (0.75 - 0.3 * layers); // the gap: shadowed table
+        return clear_bead(bg, 1 - std::min(1.0, edge / 0.45), 0.9 - 0.6 * layers,
+                          u01(mix(w.id ^ 0x42ull)) < 0.5 && w.f1 < 0.16 * grain_mm);
+    }
+    if (edge < 0.07) return c * 0.45; // gap between grains
     c *= std::clamp(0.85 + 0.3 * (1 - w.f1 / (0.7 * grain_mm)), 0.8, 1.15);
-    const bool glass = g == Grain::glass || (g == Grain::mixture && u01(mix(w.id ^ 0x33ull)) < 0.5);
     if (glass && u01(mix(w.id ^ 0x42ull)) < 0.3 && w.f1 < 0.14 * grain_mm) c = {250, 250, 250};
     return c;
 }
@@ -352,7 +379,8 @@ cv::Mat render(const PileScene& s, const cv::Matx33d& H, const Outline& o,
                         const double sd = o.sd(p);
                         if (sd < 0) {
                             on_pile = true;
-                            c = grains_at(p, s.grain_mm, s.grain, seed + 11);
+                            c = grains_at(p, s.grain_mm, s.grain, seed + 11, c, s.clear_glass,
+                                          -sd);
                             const cv::Point2d d = p - o.c;
                             const double rr = std::hypot(d.x, d.y);
                             const double az = std::atan2(-d.y, d.x);
@@ -364,8 +392,11 @@ cv::Mat render(const PileScene& s, const cv::Matx33d& H, const Outline& o,
                                     const Stray& g = stray[static_cast<std::size_t>(i)];
                                     const double dd = std::hypot(p.x - g.c.x, p.y - g.c.y);
                                     if (dd < g.r) {
-                                        c = grain_colour(g.id, s.grain) *
-                                            (0.8 + 0.3 * (1 - dd / g.r));
+                                        c = s.clear_glass && is_glass(g.id, s.grain)
+                                                ? clear_bead(c, dd / g.r, 0.9,
+                                                             u01(mix(g.id ^ 0x42ull)) < 0.5)
+                                                : grain_colour(g.id, s.grain) *
+                                                      (0.8 + 0.3 * (1 - dd / g.r));
                                         on_pile = true;
                                     }
                                 }
@@ -593,6 +624,59 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
         out.frames.push_back(f);
     }
     return out;
+}
+
+PileScene lab_pile_scene(LabPile c, int i, bool full) {
+    auto frac = [](double x) { return x - std::floor(x); };
+    const double u1 = frac(0.37 * i + 0.13), u2 = frac(0.61 * i + 0.41), u3 = frac(0.83 * i + 0.7);
+    PileScene s;
+    s.px_per_mm = full ? 12 + 8 * u1 : 5.0;
+    const double field_w = full ? 300 : 240, field_h = full ? 220 : 180;
+    s.image_size = cv::Size(static_cast<int>(field_w * s.px_per_mm),
+                            static_cast<int>(field_h * s.px_per_mm));
+    s.R_mean_mm = full ? 64 + 12 * u2 : 52 + 8 * u2;
+    s.lobes = 0.03 + 0.05 * u3;
+    s.deposit_offset_mm = {4 * std::cos(2.1 * i), 4 * std::sin(2.1 * i)};
+    s.grain_mm = 1.6 + 0.8 * frac(0.29 * i);
+    s.stray_grains = 40 + (i % 4) * 20;
+    s.background = Background::card;
+    const cv::Scalar papers[] = {{238, 240, 241}, {226, 236, 242}, {214, 218, 220},
+                                 {205, 228, 238}, {232, 232, 226}};
+    s.card_bgr = papers[i % 5];
+    switch (c) {
+    case LabPile::glass_on_white:
+        s.grain = Grain::glass, s.clear_glass = true, s.card_bgr = papers[i % 2];
+        break;
+    case LabPile::mixture_on_light:
+        s.grain = Grain::mixture, s.clear_glass = i % 3 != 2;
+        break;
+    case LabPile::sand_on_light:
+        s.grain = Grain::sand;
+        break;
+    case LabPile::cut_by_frame:
+        s.grain = i % 2 ? Grain::sand : Grain::mixture, s.clear_glass = true;
+        break;
+    }
+    s.light_azimuth_deg = 360 * frac(0.17 * i);
+    s.light_gradient = 0.05 + 0.4 * frac(0.53 * i);
+    s.shadow = 0.1 + 0.3 * frac(0.71 * i);
+    s.shadow_length_mm = 5 + 10 * frac(0.43 * i);
+    s.extra_shadow = i % 4 == 1 ? 0.3 : 0.0;
+    // straight above, scale and axis given (--px-per-mm, --center), as in the issue
+    s.target = Target::none;
+    s.tilt_deg = 0;
+    s.roll_deg = -6 + 12 * frac(0.67 * i);
+    s.blur_px = (0.6 + 1.0 * frac(0.19 * i)) * (full ? 1.6 : 1.0);
+    s.noise = 2 + 4 * frac(0.47 * i);
+    s.jpeg_quality = 75 + static_cast<int>(20 * frac(0.59 * i));
+    if (c == LabPile::cut_by_frame) {
+        // the axis near an edge or a corner: the pile runs out of the frame on one or two sides
+        const double R = s.R_mean_mm * s.px_per_mm;
+        const double ax = i % 2 ? 0.5 * s.image_size.width - 0.75 * R : 0;
+        const double ay = i % 2 == 0 || i % 4 == 3 ? 0.5 * s.image_size.height - 0.75 * R : 0;
+        s.axis_offset_px = {ax, ay};
+    }
+    return s;
 }
 
 TiltScene lab_tilt_scene(int i, bool full_hd) {

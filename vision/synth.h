@@ -31,6 +31,9 @@ struct PileScene {
     double R_i_mm = 23;            ///< tube radius (mm), for the before photo
     Grain grain = Grain::sand;
     double grain_mm = 2.0; ///< mean grain diameter (mm)
+    /// glass grains are clear beads: the table shows through them (most at the outline, where
+    /// they lie in one layer), with dark refraction rims and highlights
+    bool clear_glass = false;
     int stray_grains = 60; ///< grains scattered around the pile
     Background background = Background::paper;
     cv::Scalar card_bgr{150, 95, 45}; ///< colour of Background::card (BGR, 0..255)
@@ -62,6 +65,14 @@ struct PileScene {
     int board_cols = 7, board_rows = 5; ///< checkerboard inner corners
     double square_mm = 10;
 };
+
+/// The conditions of issue 15 (a lab's top-view photos at 12-20 px/mm).
+enum class LabPile { glass_on_white, mixture_on_light, sand_on_light, cut_by_frame };
+/// Case `i` of condition `c`: lighting gradient, noise, blur, JPEG quality, paper colour,
+/// shadows, roll and scale varied with i; straight above without a target (the scale and the
+/// axis are given, as in the issue). `full`: 12-20 px/mm on a photo 300 x 220 mm
+/// wide (up to 26 MP); otherwise 5 px/mm on a 240 x 180 mm field (fast tests).
+PileScene lab_pile_scene(LabPile c, int i, bool full);
 
 struct PileTruth {
     std::array<double, 8> radii_mm{}; ///< from the tube axis along the eight directions (mm)

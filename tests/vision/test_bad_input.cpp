@@ -60,11 +60,13 @@ TEST_CASE("a pile touching the border is refused", "[vision][bad]") {
     PileSettings s = settings_for(sc);
     s.center_px = sp.truth.center_px;
     CHECK_THROWS_WITH(measure_pile(make_photo(sp.photo, "cut.jpg"), s),
-                      Catch::Contains("cut.jpg") && Catch::Contains("touches the image border"));
+                      Catch::Contains("cut.jpg") && Catch::Contains("runs out of the photo") &&
+                          Catch::Contains("r0 (0 deg)") && Catch::Contains("--allow-cut") &&
+                          !Catch::Contains("max-radius"));
     // and the same photo through the centroid fallback
     s.center_px.reset();
     CHECK_THROWS_WITH(measure_pile(make_photo(sp.photo, "cut.jpg"), s),
-                      Catch::Contains("touches the image border"));
+                      Catch::Contains("runs out of the photo") && Catch::Contains("no tube axis"));
 }
 
 TEST_CASE("no pile in the picture", "[vision][bad]") {
