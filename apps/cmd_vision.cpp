@@ -117,7 +117,7 @@ std::string pile_json(const vision::PileMeasurement& m) {
     j.nums("edge_contrast", std::vector<double>(m.edge_contrast.begin(), m.edge_contrast.end()));
     j.nums("cut_directions", std::vector<double>(m.cut_directions.begin(), m.cut_directions.end()));
     j.raw("cut_reason", json_strings(m.cut_reason));
-    j.raw("touches_border", m.touches_border ? "true" : "false");
+    j.boolean("touches_border", m.touches_border);
     j.raw("warnings", json_strings(m.warnings));
     return j.text();
 }

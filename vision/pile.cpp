@@ -326,9 +326,24 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
     // --max-radius
     const double grain_px = s.segment.grain_mm * res;
     const int margin = static_cast<int>(std::ceil(grain_px)) + 3;
+    // the photo's outline drawn on a canvas larger than the view: beyond a view edge that is
+    // the photo's edge the canvas is empty, beyond one cut at --max-radius it is not
     cv::Mat photo_zone, radius_zone = cv::Mat::zeros(mask.size(), CV_8U);
-    cv::dilate(~v.footprint, photo_zone,
-               cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * margin + 1, 2 * margin + 1)));
+    {
+        const int pad = margin + 3;
+        cv::Mat canvas = cv::Mat::zeros(mask.rows + 2 * pad, mask.cols + 2 * pad, CV_8U);
+        std::vector<cv::Point> poly;
+        for (const auto& q : footprint_mm(photo, map)) {
+            const cv::Point2d u = v.to_view(q) + cv::Point2d(pad, pad);
+            poly.emplace_back(static_cast<int>(std::lround(std::clamp(u.x, -1e6, 1e6))),
+                              static_cast<int>(std::lround(std::clamp(u.y, -1e6, 1e6))));
+        }
+        cv::fillPoly(canvas, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
+        cv::dilate(canvas == 0, canvas,
+                   cv::getStructuringElement(cv::MORPH_RECT,
+                                             cv::Size(2 * margin + 5, 2 * margin + 5)));
+        photo_zone = canvas(cv::Rect(pad, pad, mask.cols, mask.rows)).clone();
+    }
     cv::rectangle(radius_zone, cv::Rect(0, 0, mask.cols, mask.rows), cv::Scalar(255),
                   2 * margin);
     radius_zone &= ~photo_zone;

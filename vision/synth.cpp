@@ -708,7 +708,7 @@ TiltScene lab_tilt_scene(int i, bool full_hd) {
     s.cart_position_mm = 180 + 60 * frac(0.19 * i);
     s.hinge_right = i % 2 == 1;
     s.cart_stops = i % 3 != 2; // every third one slides off and out of the picture
-    s.frames_after = s.cart_stops ? 25 : 45;
+    s.frames_after = s.cart_stops ? 25 : 75; // long enough to leave the picture
     s.blur_px = 0.5 + frac(0.23 * i);
     s.noise = 1 + 3 * frac(0.41 * i);
     s.jpeg_quality = i % 4 == 3 ? 85 : 0;

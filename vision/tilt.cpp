@@ -208,6 +208,10 @@ PlateLine plate_line(const cv::Mat& gray, int T, const PlateLine* prev = nullptr
         std::vector<cv::Point> pts;
         cv::findNonZero(labels(box) == i, pts);
         for (auto& p : pts) p += box.tl();
+        // a table or bench along the bottom of the frame is not a plate seen edge-on
+        int bottom = 0;
+        for (const auto& p : pts) bottom += p.y >= gray.rows - 2;
+        if (bottom > 0.1 * gray.cols) continue;
         const PlateLine pl = fit_bar(pts, gray.size());
         if (!pl.ok) continue;
         const double score =
@@ -760,6 +764,10 @@ TiltTrial analyse(FrameSource& src, double fps, const TiltSettings& s, const std
         th_lo = std::min(th_lo, l.theta_deg), th_hi = std::max(th_hi, l.theta_deg);
     }
 
+    if (th_hi - th_lo < 0.3)
+        throw fail("the plate does not turn (the dark bar taken for it turns by " +
+                   fmt("%.2f", th_hi - th_lo) +
+                   " deg over the video): no tilt to measure, or the plate was not found");
     // hinge: every plate centre line keeps a fixed distance rho from it (n_i . P - rho =
     // n_i . q_i, least squares). Below 8 degrees of turn rho cannot be told from the lines'
     // offset and is taken as 0 (the hinge on the centre line); the displacement then drifts by
