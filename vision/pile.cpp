@@ -457,6 +457,16 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
                              " between the eight directions: the radii are whole, the area is a "
                              "lower bound");
     }
+    for (int k = 0; k < 8; ++k) {
+        const auto kk = static_cast<std::size_t>(k);
+        if (std::isfinite(m.radii_mm[kk]) && m.confidence[kk] < 0.15)
+            throw VisionError(photo.name + ": no clear edge along r" + std::to_string(k) + " (" +
+                              std::to_string(45 * k) + " deg): confidence " +
+                              fmt("%.2f", m.confidence[kk]) + ", edge contrast " +
+                              fmt("%.1f", m.edge_contrast[kk]) +
+                              " sd (the pile and the table look alike there, or the outline "
+                              "leaks into a shadow or stray grains): see the overlay");
+    }
     for (int k = 0; k < 8; ++k)
         if (std::isfinite(m.radii_mm[static_cast<std::size_t>(k)]) &&
             m.confidence[static_cast<std::size_t>(k)] < 0.3)
