@@ -258,7 +258,8 @@ void debug_trial(const pv::TiltTrial& t, const ps::TiltScene& sc) {
     for (int f = std::max(0, static_cast<int>(t.onset_frame) - 12);
          f < std::min(t.frames, static_cast<int>(t.onset_frame) + 14); ++f)
         std::printf("    frame %3d theta %6.3f slide %8.3f px\n", f,
-                    t.theta_deg[static_cast<std::size_t>(f)], t.slide_px[static_cast<std::size_t>(f)]);
+                    t.theta_deg[static_cast<std::size_t>(f)],
+                    t.slide_px[static_cast<std::size_t>(f)]);
 }
 
 int tilt(int argc, char** argv) {
@@ -336,19 +337,19 @@ int lab_piles(int argc, char** argv) {
                 const bool good = std::abs(dR) <= 1.0 && mx <= 1.5;
                 ok += good;
                 worst_R = std::max(worst_R, std::abs(dR)), worst_r = std::max(worst_r, mx);
-                std::printf("%6.1f %+6.2f %7.2f %8.2f  %s%s\n", m.R_inf_mm, dR, mx, conf,
-                            good ? "ok" : "FAIL",
-                            m.cut_directions.empty()
-                                ? ""
-                                : (" (" + std::to_string(m.cut_directions.size()) +
-                                   " directions cut)")
-                                      .c_str());
+                std::printf(
+                    "%6.1f %+6.2f %7.2f %8.2f  %s%s\n", m.R_inf_mm, dR, mx, conf,
+                    good ? "ok" : "FAIL",
+                    m.cut_directions.empty()
+                        ? ""
+                        : (" (" + std::to_string(m.cut_directions.size()) + " directions cut)")
+                              .c_str());
                 if (!save.empty())
                     cv::imwrite(save + "/" + names[ci] + std::to_string(i) + ".png",
                                 pv::annotate(ph, m));
             } catch (const pv::PileFailure& e) {
-                const bool refusal_ok = ci == 3 && std::string(e.what()).find("image border") !=
-                                                       std::string::npos;
+                const bool refusal_ok =
+                    ci == 3 && std::string(e.what()).find("image border") != std::string::npos;
                 ok += refusal_ok;
                 if (!refusal_ok) worst_R = worst_r = INFINITY;
                 std::printf("refused%s: %s\n", refusal_ok ? " (ok)" : "", e.what());

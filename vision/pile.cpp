@@ -311,8 +311,7 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
             const auto& big =
                 *std::max_element(contours.begin(), contours.end(),
                                   [](const auto& a, const auto& b) { return a.size() < b.size(); });
-            for (const auto& p : big)
-                m.outline_px.push_back(map.to_image(v.to_mm(cv::Point2d(p))));
+            for (const auto& p : big) m.outline_px.push_back(map.to_image(v.to_mm(cv::Point2d(p))));
         }
     }
     const double min_area = m.R_i_mm > 0 ? 0.5 * pi * m.R_i_mm * m.R_i_mm : 50.0;
@@ -339,13 +338,12 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
                               static_cast<int>(std::lround(std::clamp(u.y, -1e6, 1e6))));
         }
         cv::fillPoly(canvas, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
-        cv::dilate(canvas == 0, canvas,
-                   cv::getStructuringElement(cv::MORPH_RECT,
-                                             cv::Size(2 * margin + 5, 2 * margin + 5)));
+        cv::dilate(
+            canvas == 0, canvas,
+            cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * margin + 5, 2 * margin + 5)));
         photo_zone = canvas(cv::Rect(pad, pad, mask.cols, mask.rows)).clone();
     }
-    cv::rectangle(radius_zone, cv::Rect(0, 0, mask.cols, mask.rows), cv::Scalar(255),
-                  2 * margin);
+    cv::rectangle(radius_zone, cv::Rect(0, 0, mask.cols, mask.rows), cv::Scalar(255), 2 * margin);
     radius_zone &= ~photo_zone;
     const bool touches_photo = cv::countNonZero(mask & photo_zone) > 0;
     const bool touches_radius = cv::countNonZero(mask & radius_zone) > 0;
@@ -447,15 +445,17 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
                 (cut_radius.empty() ? "" : ": raise --max-radius") +
                 (s.allow_cut ? " (fewer than 3 whole directions are left)"
                              : " (or --allow-cut to measure the whole directions only)"));
-        m.warnings.push_back(why + ": those radii are not measured (null); R_inf and its sd "
-                                   "are over the " +
+        m.warnings.push_back(why +
+                             ": those radii are not measured (null); R_inf and its sd "
+                             "are over the " +
                              std::to_string(8 - m.cut_directions.size()) + " whole directions");
         for (int k : m.cut_directions) m.radii_mm[static_cast<std::size_t>(k)] = std::nan("");
     } else if (m.touches_border) {
-        m.warnings.push_back("the pile touches the " +
-                             std::string(touches_photo ? "image border" : "--max-radius view edge") +
-                             " between the eight directions: the radii are whole, the area is a "
-                             "lower bound");
+        m.warnings.push_back(
+            "the pile touches the " +
+            std::string(touches_photo ? "image border" : "--max-radius view edge") +
+            " between the eight directions: the radii are whole, the area is a "
+            "lower bound");
     }
     for (int k = 0; k < 8; ++k) {
         const auto kk = static_cast<std::size_t>(k);
@@ -470,12 +470,11 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
     for (int k = 0; k < 8; ++k)
         if (std::isfinite(m.radii_mm[static_cast<std::size_t>(k)]) &&
             m.confidence[static_cast<std::size_t>(k)] < 0.3)
-            m.warnings.push_back("r" + std::to_string(k) + " (" + std::to_string(45 * k) +
-                                 " deg): low confidence " +
-                                 fmt("%.2f", m.confidence[static_cast<std::size_t>(k)]) +
-                                 " (edge contrast " +
-                                 fmt("%.1f", m.edge_contrast[static_cast<std::size_t>(k)]) +
-                                 " sd): check the overlay");
+            m.warnings.push_back(
+                "r" + std::to_string(k) + " (" + std::to_string(45 * k) + " deg): low confidence " +
+                fmt("%.2f", m.confidence[static_cast<std::size_t>(k)]) + " (edge contrast " +
+                fmt("%.1f", m.edge_contrast[static_cast<std::size_t>(k)]) +
+                " sd): check the overlay");
     double sum = 0, ss = 0;
     int nw = 0;
     for (double r : m.radii_mm)
@@ -537,9 +536,9 @@ cv::Mat annotate(const Photo& photo, const PileMeasurement& m) {
         const cv::Point2d e = m.ray_end_px[kk];
         if (e == cv::Point2d(0, 0)) continue; // not measured (the failure came first)
         const bool cut = !std::isfinite(m.radii_mm[kk]);
-        const cv::Scalar col = cut ? cv::Scalar(0, 0, 255)
-                                   : (m.confidence[kk] < 0.3 ? cv::Scalar(0, 140, 255)
-                                                             : cv::Scalar(0, 220, 255));
+        const cv::Scalar col =
+            cut ? cv::Scalar(0, 0, 255)
+                : (m.confidence[kk] < 0.3 ? cv::Scalar(0, 140, 255) : cv::Scalar(0, 220, 255));
         cv::line(out, P(m.center_px), P(e), col, t, cv::LINE_AA, shift);
         cv::circle(out, P(e), (2 * t + 1) << shift, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_AA,
                    shift);
@@ -592,8 +591,9 @@ cv::Mat annotate(const Photo& photo, const PileMeasurement& m) {
     for (const auto& ln : lines) {
         int base = 0;
         const cv::Size sz = cv::getTextSize(ln, cv::FONT_HERSHEY_SIMPLEX, fs, t, &base);
-        cv::rectangle(out, cv::Point(0, y - 10), cv::Point(sz.width + 20, y + sz.height + base + 10),
-                      cv::Scalar(0, 0, 0), cv::FILLED);
+        cv::rectangle(out, cv::Point(0, y - 10),
+                      cv::Point(sz.width + 20, y + sz.height + base + 10), cv::Scalar(0, 0, 0),
+                      cv::FILLED);
         cv::putText(out, ln, cv::Point(10, y + sz.height), cv::FONT_HERSHEY_SIMPLEX, fs, head_col,
                     t, cv::LINE_AA);
         y += sz.height + base + 10;

@@ -290,8 +290,8 @@ SegmentResult threshold_method(const TopView& v, std::optional<cv::Point2d> seed
     {
         cv::Scalar mean, sd;
         cv::meanStdDev(f, mean, sd, band);
-        const bool pile_above = seed ? cv::countNonZero(bin & (f > t)) > cv::countNonZero(bin & (f <= t))
-                                     : bg <= t;
+        const bool pile_above =
+            seed ? cv::countNonZero(bin & (f > t)) > cv::countNonZero(bin & (f <= t)) : bg <= t;
         r.score = (f - t) * ((pile_above ? 1.0 : -1.0) / std::max(1e-6, sd[0]));
     }
     r.features = s.method == SegmentMethod::otsu ? "grey" : "flattened intensity";

@@ -379,8 +379,7 @@ cv::Mat render(const PileScene& s, const cv::Matx33d& H, const Outline& o,
                         const double sd = o.sd(p);
                         if (sd < 0) {
                             on_pile = true;
-                            c = grains_at(p, s.grain_mm, s.grain, seed + 11, c, s.clear_glass,
-                                          -sd);
+                            c = grains_at(p, s.grain_mm, s.grain, seed + 11, c, s.clear_glass, -sd);
                             const cv::Point2d d = p - o.c;
                             const double rr = std::hypot(d.x, d.y);
                             const double az = std::atan2(-d.y, d.x);
@@ -542,8 +541,7 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
                 t += dt;
             }
             // a stop at the lower end of the plate keeps the cart in the picture
-            const double stop =
-                s.cart_stops ? s.cart_position_mm - s.cart_length_mm / 2 - 5 : 1e9;
+            const double stop = s.cart_stops ? s.cart_position_mm - s.cart_length_mm / 2 - 5 : 1e9;
             slide[static_cast<std::size_t>(i)] = ti > onset / s.fps ? std::min(x, stop) : 0;
         }
     }
@@ -632,16 +630,16 @@ PileScene lab_pile_scene(LabPile c, int i, bool full) {
     PileScene s;
     s.px_per_mm = full ? 12 + 8 * u1 : 5.0;
     const double field_w = full ? 300 : 240, field_h = full ? 220 : 180;
-    s.image_size = cv::Size(static_cast<int>(field_w * s.px_per_mm),
-                            static_cast<int>(field_h * s.px_per_mm));
+    s.image_size =
+        cv::Size(static_cast<int>(field_w * s.px_per_mm), static_cast<int>(field_h * s.px_per_mm));
     s.R_mean_mm = full ? 64 + 12 * u2 : 52 + 8 * u2;
     s.lobes = 0.03 + 0.05 * u3;
     s.deposit_offset_mm = {4 * std::cos(2.1 * i), 4 * std::sin(2.1 * i)};
     s.grain_mm = 1.6 + 0.8 * frac(0.29 * i);
     s.stray_grains = 40 + (i % 4) * 20;
     s.background = Background::card;
-    const cv::Scalar papers[] = {{238, 240, 241}, {226, 236, 242}, {214, 218, 220},
-                                 {205, 228, 238}, {232, 232, 226}};
+    const cv::Scalar papers[] = {
+        {238, 240, 241}, {226, 236, 242}, {214, 218, 220}, {205, 228, 238}, {232, 232, 226}};
     s.card_bgr = papers[i % 5];
     switch (c) {
     case LabPile::glass_on_white:
@@ -694,11 +692,11 @@ TiltScene lab_tilt_scene(int i, bool full_hd) {
     s.theta0_deg = std::max(0.0, s.theta_s_deg - rate_deg_s * (1.6 + 0.8 * u3));
     s.mu_k_ratio = 0.6 + 0.35 * frac(0.29 * i + 0.7);
     s.textured_cart = false;
-    const cv::Scalar carts[] = {{40, 40, 200},  {200, 90, 30},   {40, 200, 230}, {235, 235, 235},
-                                {60, 160, 50},  {30, 120, 240},  {150, 150, 150}, {70, 60, 55}};
+    const cv::Scalar carts[] = {{40, 40, 200}, {200, 90, 30},  {40, 200, 230},  {235, 235, 235},
+                                {60, 160, 50}, {30, 120, 240}, {150, 150, 150}, {70, 60, 55}};
     const cv::Scalar plates[] = {{38, 36, 34}, {20, 20, 22}, {70, 40, 30}, {30, 45, 60}};
-    const cv::Scalar walls[] = {{170, 185, 195}, {200, 215, 225}, {235, 235, 232}, {210, 190, 160},
-                                {140, 140, 140}};
+    const cv::Scalar walls[] = {
+        {170, 185, 195}, {200, 215, 225}, {235, 235, 232}, {210, 190, 160}, {140, 140, 140}};
     s.cart_bgr = carts[i % 8];
     s.plate_bgr = plates[(i / 2) % 4];
     s.wall_bgr = walls[(i / 3) % 5];
@@ -707,7 +705,7 @@ TiltScene lab_tilt_scene(int i, bool full_hd) {
     s.cart_height_mm = 15 + 15 * frac(0.71 * i);
     s.cart_position_mm = 180 + 60 * frac(0.19 * i);
     s.hinge_right = i % 2 == 1;
-    s.cart_stops = i % 3 != 2; // every third one slides off and out of the picture
+    s.cart_stops = i % 3 != 2;               // every third one slides off and out of the picture
     s.frames_after = s.cart_stops ? 25 : 75; // long enough to leave the picture
     s.blur_px = 0.5 + frac(0.23 * i);
     s.noise = 1 + 3 * frac(0.41 * i);

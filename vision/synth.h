@@ -107,14 +107,14 @@ struct TiltScene {
     int frames_after = 20;         ///< frames drawn after the onset
     double blur_px = 0.7;
     double noise = 2.0;
-    bool textured_cart = true;           ///< printed pattern; false: one uniform colour
-    cv::Scalar cart_bgr{40, 70, 200};    ///< body colour (BGR)
-    cv::Scalar plate_bgr{38, 36, 34};    ///< the plate's side face
-    cv::Scalar wall_bgr{170, 185, 195};  ///< the wall behind
-    double wall_gradient = 0.15;         ///< relative brightness change across the frame
-    bool hinge_right = false;            ///< mirror the scene: the hinge at the lower right
-    bool cart_stops = true;              ///< a stop at the lower end; false: it slides away
-    int jpeg_quality = 0;                ///< JPEG round trip of every frame (0 = none)
+    bool textured_cart = true;          ///< printed pattern; false: one uniform colour
+    cv::Scalar cart_bgr{40, 70, 200};   ///< body colour (BGR)
+    cv::Scalar plate_bgr{38, 36, 34};   ///< the plate's side face
+    cv::Scalar wall_bgr{170, 185, 195}; ///< the wall behind
+    double wall_gradient = 0.15;        ///< relative brightness change across the frame
+    bool hinge_right = false;           ///< mirror the scene: the hinge at the lower right
+    bool cart_stops = true;             ///< a stop at the lower end; false: it slides away
+    int jpeg_quality = 0;               ///< JPEG round trip of every frame (0 = none)
 };
 
 struct TiltTruth {

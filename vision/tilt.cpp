@@ -3,8 +3,8 @@
 #include "vision/tilt.h"
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -214,10 +214,9 @@ PlateLine plate_line(const cv::Mat& gray, int T, const PlateLine* prev = nullptr
         if (bottom > 0.1 * gray.cols) continue;
         const PlateLine pl = fit_bar(pts, gray.size());
         if (!pl.ok) continue;
-        const double score =
-            prev ? std::abs((prev->q - pl.q).dot(cv::Point2d(-pl.u.y, pl.u.x))) +
-                       10 * std::abs(prev->theta_deg - pl.theta_deg)
-                 : -(pl.a_max - pl.a_min);
+        const double score = prev ? std::abs((prev->q - pl.q).dot(cv::Point2d(-pl.u.y, pl.u.x))) +
+                                        10 * std::abs(prev->theta_deg - pl.theta_deg)
+                                  : -(pl.a_max - pl.a_min);
         if (score < best_score) best_score = score, best = pl;
     }
     return best;
@@ -245,8 +244,8 @@ struct CartModel {
     cv::Vec3d w[2];      ///< against the wall, against the plate
     double s_bg[2] = {}; ///< p_j = w_j . bgr - s_bg_j; the cart's coverage is min(p_0, p_1)
     double dprime = 0;   ///< the smaller of the two separations
-    cv::Rect box;    ///< in frame 0 (image px)
-    double area = 0; ///< p > 0.5 pixels in frame 0
+    cv::Rect box;        ///< in frame 0 (image px)
+    double area = 0;     ///< p > 0.5 pixels in frame 0
 };
 
 struct CartHit {
@@ -278,7 +277,8 @@ CartHit locate(const cv::Mat& frame, const CartModel& m, cv::Rect win, double mi
     const cv::Mat p = coverage(frame(win), m);
     cv::Mat bin = p > 0.5;
     // thin lines of mixed colour (the blurred edge between a dark plate and a light wall can
-    // look like a grey cart) go; then a printed pattern breaks the cart into pieces: join what lies closer than join_px
+    // look like a grey cart) go; then a printed pattern breaks the cart into pieces: join what lies
+    // closer than join_px
     cv::morphologyEx(bin, bin, cv::MORPH_OPEN,
                      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
     cv::Mat joined;
@@ -347,9 +347,9 @@ CartModel find_cart(const cv::Mat& bgr, const PlateLine& pl, const std::optional
         // the given box (image px) in band coordinates
         std::vector<cv::Point> poly;
         const cv::Rect& b = *given;
-        for (const cv::Point2d c : {cv::Point2d(b.x, b.y), cv::Point2d(b.x + b.width, b.y),
-                                    cv::Point2d(b.x + b.width, b.y + b.height),
-                                    cv::Point2d(b.x, b.y + b.height)}) {
+        for (const cv::Point2d c :
+             {cv::Point2d(b.x, b.y), cv::Point2d(b.x + b.width, b.y),
+              cv::Point2d(b.x + b.width, b.y + b.height), cv::Point2d(b.x, b.y + b.height)}) {
             const cv::Point2d d = c - o;
             poly.emplace_back(static_cast<int>(d.dot(pl.u)), static_cast<int>(-d.dot(up)));
         }
@@ -367,8 +367,7 @@ CartModel find_cart(const cv::Mat& bgr, const PlateLine& pl, const std::optional
             for (int ch = 0; ch < 3; ++ch) {
                 v.clear();
                 for (int y = 0; y < rows; ++y)
-                    if (inside.at<unsigned char>(y, x))
-                        v.push_back(band.at<cv::Vec3b>(y, x)[ch]);
+                    if (inside.at<unsigned char>(y, x)) v.push_back(band.at<cv::Vec3b>(y, x)[ch]);
                 if (v.size() < 5) continue;
                 std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
                 const double med = v[v.size() / 2];
@@ -385,7 +384,8 @@ CartModel find_cart(const cv::Mat& bgr, const PlateLine& pl, const std::optional
         for (int y = 0; y < rows; y += 2)
             for (int x = 0; x < bw; x += 2)
                 if (in_top.at<unsigned char>(y, x)) dv.push_back(diff.at<float>(y, x));
-        if (dv.size() < 20) throw fail("no room above the plate in the first frame to look for a cart");
+        if (dv.size() < 20)
+            throw fail("no room above the plate in the first frame to look for a cart");
         std::nth_element(dv.begin(), dv.begin() + static_cast<long>(dv.size() / 2), dv.end());
         const double thr = std::max(otsu_threshold(diff, in_top), 4.0 * dv[dv.size() / 2] + 6);
         cv::Mat bin = (diff > thr) & in_top;
@@ -478,9 +478,8 @@ CartModel find_cart(const cv::Mat& bgr, const PlateLine& pl, const std::optional
     // the box in the image
     cv::Rect bb = cv::boundingRect(cart);
     double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-    for (const cv::Point2d c :
-         {cv::Point2d(bb.x, bb.y), cv::Point2d(bb.br().x, bb.y), cv::Point2d(bb.br()),
-          cv::Point2d(bb.x, bb.br().y)}) {
+    for (const cv::Point2d c : {cv::Point2d(bb.x, bb.y), cv::Point2d(bb.br().x, bb.y),
+                                cv::Point2d(bb.br()), cv::Point2d(bb.x, bb.br().y)}) {
         const cv::Point2d q = o + c.x * pl.u - c.y * up;
         x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x),
         y1 = std::max(y1, q.y);
@@ -527,10 +526,10 @@ Onset find_onset(const std::vector<double>& d, double thr, int hold, double fps,
     int n = static_cast<int>(d.size());
     int nf = 0; // tracking stops at the first loss
     while (nf < n && std::isfinite(d[static_cast<std::size_t>(nf)])) ++nf;
-    const std::string lost =
-        nf < n ? "; the cart was lost from frame " + std::to_string(nf) + " (t = " +
-                     fmt("%.2f", nf / fps) + " s: out of the picture, hidden, or unlike frame 0)"
-               : std::string();
+    const std::string lost = nf < n ? "; the cart was lost from frame " + std::to_string(nf) +
+                                          " (t = " + fmt("%.2f", nf / fps) +
+                                          " s: out of the picture, hidden, or unlike frame 0)"
+                                    : std::string();
     n = nf;
     if (n < 8) {
         *problem = "the cart could be followed for only " + std::to_string(n) + " frames" + lost;
@@ -571,7 +570,8 @@ Onset find_onset(const std::vector<double>& d, double thr, int hold, double fps,
     const int r0 = std::max(0, it - W);
     rest_line(d, r0, it, &la, &lb);
     std::vector<double> dev;
-    for (int j = r0; j < it; ++j) dev.push_back(std::abs(d[static_cast<std::size_t>(j)] - la - lb * j));
+    for (int j = r0; j < it; ++j)
+        dev.push_back(std::abs(d[static_cast<std::size_t>(j)] - la - lb * j));
     std::nth_element(dev.begin(), dev.begin() + static_cast<long>(dev.size() / 2), dev.end());
     o.noise = std::max(0.02, 1.4826 * dev[dev.size() / 2]);
     int quiet = it - 1;
@@ -601,7 +601,8 @@ Onset find_onset(const std::vector<double>& d, double thr, int hold, double fps,
             r += y * bj;
             yy += y * y;
         }
-        for (const auto& use : {cv::Vec4d(1, 1, 1, 1), cv::Vec4d(1, 1, 1, 0), cv::Vec4d(1, 1, 0, 1)}) {
+        for (const auto& use :
+             {cv::Vec4d(1, 1, 1, 1), cv::Vec4d(1, 1, 1, 0), cv::Vec4d(1, 1, 0, 1)}) {
             cv::Matx44d A = cv::Matx44d::eye();
             cv::Vec4d rhs(0, 0, 0, 0);
             for (int a = 0; a < 4; ++a) {
@@ -731,13 +732,12 @@ TiltTrial analyse(FrameSource& src, double fps, const TiltSettings& s, const std
                 h = locate(f, cart, win, 0.3 * cart.area,
                            std::min(cart.box.width, cart.box.height) / 4);
                 const cv::Rect clipped = win & cv::Rect(0, 0, f.cols, f.rows);
-                const bool at_win = h.found && (h.box.x <= clipped.x || h.box.y <= clipped.y ||
-                                                h.box.br().x >= clipped.br().x ||
-                                                h.box.br().y >= clipped.br().y);
+                const bool at_win =
+                    h.found && (h.box.x <= clipped.x || h.box.y <= clipped.y ||
+                                h.box.br().x >= clipped.br().x || h.box.br().y >= clipped.br().y);
                 if (!at_win || h.at_border) break;
             }
-            if (!h.found || h.at_border || h.area < 0.75 * cart.area ||
-                h.area > 1.35 * cart.area) {
+            if (!h.found || h.at_border || h.area < 0.75 * cart.area || h.area > 1.35 * cart.area) {
                 tracking = false;
                 lost_at = i;
             }
@@ -982,7 +982,8 @@ AngleLog read_angle_log(const std::string& path) {
             header_seen = true;
             std::vector<std::string> low;
             for (auto c : cells) {
-                for (auto& ch : c) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+                for (auto& ch : c)
+                    ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
                 low.push_back(c);
             }
             tcol = -1;
@@ -1014,7 +1015,8 @@ AngleLog read_angle_log(const std::string& path) {
         t *= tscale;
         if (!log.t_s.empty() && !(t > log.t_s.back()))
             throw VisionError(where + ": the times must increase");
-        if (std::abs(a) > 90) throw VisionError(where + ": angle " + fmt("%.3g", a) + " deg is not within +-90");
+        if (std::abs(a) > 90)
+            throw VisionError(where + ": angle " + fmt("%.3g", a) + " deg is not within +-90");
         log.t_s.push_back(t);
         log.angle_deg.push_back(a);
     }

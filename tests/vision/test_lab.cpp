@@ -107,8 +107,8 @@ TEST_CASE("an inclinometer's angle log gives the angle", "[vision][tilt][lab][an
     CHECK(t.warnings.empty());
     // the log must cover the onset, and its lines must be times and angles
     s.angle_log_offset_s = 60;
-    CHECK_THROWS_WITH(run_tilt(i, nullptr, s), Catch::Contains("angles_lab.csv") &&
-                                                   Catch::Contains("--angle-log-offset"));
+    CHECK_THROWS_WITH(run_tilt(i, nullptr, s),
+                      Catch::Contains("angles_lab.csv") && Catch::Contains("--angle-log-offset"));
     const std::string bad = tmp_path("angles_bad.csv");
     std::ofstream(bad) << "time,angle\n0,1\n0.1,x\n";
     CHECK_THROWS_WITH(read_angle_log(bad), Catch::Contains("angles_bad.csv:3"));
@@ -118,7 +118,8 @@ TEST_CASE("an inclinometer's angle log gives the angle", "[vision][tilt][lab][an
     CHECK(r.code == 2);
 }
 
-TEST_CASE("tilt videos that cannot be measured say what was not found", "[vision][tilt][lab][bad]") {
+TEST_CASE("tilt videos that cannot be measured say what was not found",
+          "[vision][tilt][lab][bad]") {
     synth::TiltScene sc = synth::lab_tilt_scene(16, false);
     std::mt19937_64 rng(5);
     // motion: the video ends before the slide
@@ -197,7 +198,8 @@ TEST_CASE("a pile cut by the frame: refused, or measured where whole", "[vision]
                           !Catch::Contains("image border"));
 }
 
-TEST_CASE("measure-pile: the overlay of a failure, --allow-cut in the JSON", "[vision][pile][lab][cli]") {
+TEST_CASE("measure-pile: the overlay of a failure, --allow-cut in the JSON",
+          "[vision][pile][lab][cli]") {
     const synth::PileScene sc = synth::lab_pile_scene(synth::LabPile::cut_by_frame, 0, false);
     std::mt19937_64 rng(3300);
     const synth::SynthPile sp = synth::make_pile_photo(sc, rng);
@@ -214,6 +216,6 @@ TEST_CASE("measure-pile: the overlay of a failure, --allow-cut in the JSON", "[v
     CHECK(std::filesystem::exists(overlay));
     const Run j = run_pilelab(common + " --allow-cut --json");
     CHECK(j.code == 0);
-    CHECK_THAT(j.out, Catch::Contains("\"cut_directions\": [6, 7]") &&
-                          Catch::Contains("null") && Catch::Contains("\"confidence\""));
+    CHECK_THAT(j.out, Catch::Contains("\"cut_directions\": [6, 7]") && Catch::Contains("null") &&
+                          Catch::Contains("\"confidence\""));
 }
