@@ -6,6 +6,11 @@
 //   bench_vision accuracy [--cases N] [--method otsu|flat|lda|all]
 //                                                  R_inf and r_k errors on generated photos
 //   bench_vision tilt [--cases N]                  theta_s errors on generated tilt videos
+//   bench_vision lab-piles [--cases N] [--size full|small] [--condition NAME] [--save DIR]
+//                                                  glass on white, mixture on light paper, sand,
+//                                                  piles cut by the frame (12-20 px/mm)
+//   bench_vision lab-tilt [--cases N] [--size full|small]
+//                                                  plain carts, 2-15 deg, 1-2.5 deg/s, PNG folders
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -70,6 +75,9 @@ pv::PileSettings settings_for(const ps::PileScene& sc) {
         s.scale.kind = pv::ScaleSpec::Kind::marker;
         s.scale.marker_id = sc.marker_id;
         s.scale.marker_mm = sc.marker_mm;
+    } else if (sc.target == ps::Target::none) {
+        s.scale.kind = pv::ScaleSpec::Kind::px_per_mm; // straight above, resolution given
+        s.scale.px_per_mm = sc.px_per_mm;
     } else {
         s.scale.kind = pv::ScaleSpec::Kind::checkerboard;
         s.scale.board_cols = sc.board_cols;
@@ -240,14 +248,29 @@ int timing(int argc, char** argv) {
     return 0;
 }
 
+/// With PL_TILT_DEBUG set: the hinge and the displacement around the onset.
+void debug_trial(const pv::TiltTrial& t, const ps::TiltScene& sc) {
+    if (!std::getenv("PL_TILT_DEBUG")) return;
+    std::printf("    hinge %.1f,%.1f (truth %.1f,%.1f), onset frame %.2f\n", t.pivot_px.x,
+                t.pivot_px.y,
+                sc.hinge_right ? sc.image_size.width - 1 - sc.pivot_px.x : sc.pivot_px.x,
+                sc.pivot_px.y, t.onset_frame);
+    for (int f = std::max(0, static_cast<int>(t.onset_frame) - 12);
+         f < std::min(t.frames, static_cast<int>(t.onset_frame) + 14); ++f)
+        std::printf("    frame %3d theta %6.3f slide %8.3f px\n", f,
+                    t.theta_deg[static_cast<std::size_t>(f)],
+                    t.slide_px[static_cast<std::size_t>(f)]);
+}
+
 int tilt(int argc, char** argv) {
     const int n = std::atoi(arg(argc, argv, "--cases", "10"));
+    const double only_rate = std::atof(arg(argc, argv, "--rate", "0"));
     double worst = 0, worst_thr = 0;
     std::printf("case theta_s  rate/frame  measured  error   threshold(upper bound)\n");
     for (int i = 0; i < n; ++i) {
         ps::TiltScene sc;
         sc.theta_s_deg = 18 + 2.3 * i;
-        sc.rate_deg_per_frame = 0.2 + 0.05 * (i % 5);
+        sc.rate_deg_per_frame = only_rate > 0 ? only_rate : 0.2 + 0.05 * (i % 5);
         sc.theta0_deg = sc.theta_s_deg - sc.rate_deg_per_frame * (25 + 3 * (i % 4));
         sc.mu_k_ratio = 0.7 + 0.05 * (i % 4);
         std::mt19937_64 rng(500 + static_cast<unsigned>(i));
@@ -263,6 +286,7 @@ int tilt(int argc, char** argv) {
             worst_thr = std::max(worst_thr, t.theta_threshold_deg - sc.theta_s_deg);
             std::printf("%4d %7.2f %8.2f %10.2f %+7.2f %10.2f\n", i, sc.theta_s_deg,
                         sc.rate_deg_per_frame, t.theta_s_deg, e, t.theta_threshold_deg);
+            debug_trial(t, sc);
         } catch (const std::exception& e) {
             worst = INFINITY;
             std::printf("%4d error: %s\n", i, e.what());
@@ -274,6 +298,123 @@ int tilt(int argc, char** argv) {
     return 0;
 }
 
+/// Lab-like pile photos (synth::lab_pile_scene): per condition, R_inf and r_k errors, or the
+/// refusal. A cut pile counts as handled when it is refused naming the image border, or
+/// measured with --allow-cut within the bounds on its whole directions.
+int lab_piles(int argc, char** argv) {
+    const int n = std::atoi(arg(argc, argv, "--cases", "6"));
+    const bool small = std::string(arg(argc, argv, "--size", "full")) == "small";
+    const std::string only = arg(argc, argv, "--condition", "");
+    const int first = std::atoi(arg(argc, argv, "--first", "0"));
+    const std::string save = arg(argc, argv, "--save", "");
+    const char* names[] = {"glass_on_white", "mixture_on_light", "sand_on_light", "cut_by_frame"};
+    std::printf("condition         case px/mm  MP   R_inf  dR%%    max|dr|  min conf  result\n");
+    for (int ci = 0; ci < 4; ++ci) {
+        if (!only.empty() && only != names[ci]) continue;
+        int ok = 0;
+        double worst_R = 0, worst_r = 0;
+        for (int i = first; i < first + n; ++i) {
+            const ps::PileScene sc = ps::lab_pile_scene(static_cast<ps::LabPile>(ci), i, !small);
+            std::mt19937_64 rng(3000 + 100 * static_cast<unsigned>(ci) + static_cast<unsigned>(i));
+            const ps::SynthPile sp = ps::make_pile_photo(sc, rng);
+            const pv::Photo ph = pv::make_photo(sp.photo, names[ci] + std::to_string(i));
+            pv::PileSettings s = settings_for(sc);
+            s.center_px = sp.truth.center_px;
+            s.allow_cut = ci == 3;
+            std::printf("%-17s %4d %5.1f %4.1f ", names[ci], i, sc.px_per_mm,
+                        sc.image_size.area() / 1e6);
+            try {
+                const pv::PileMeasurement m = pv::measure_pile(ph, s);
+                double mx = 0, sum = 0, conf = 1;
+                int nw = 0;
+                for (std::size_t k = 0; k < 8; ++k) {
+                    if (!std::isfinite(m.radii_mm[k])) continue;
+                    mx = std::max(mx, std::abs(m.radii_mm[k] - sp.truth.radii_mm[k]));
+                    sum += sp.truth.radii_mm[k], ++nw;
+                    conf = std::min(conf, m.confidence[k]);
+                }
+                const double dR = 100 * (m.R_inf_mm / (sum / nw) - 1);
+                const bool good = std::abs(dR) <= 1.0 && mx <= 1.5;
+                ok += good;
+                worst_R = std::max(worst_R, std::abs(dR)), worst_r = std::max(worst_r, mx);
+                std::printf(
+                    "%6.1f %+6.2f %7.2f %8.2f  %s%s\n", m.R_inf_mm, dR, mx, conf,
+                    good ? "ok" : "FAIL",
+                    m.cut_directions.empty()
+                        ? ""
+                        : (" (" + std::to_string(m.cut_directions.size()) + " directions cut)")
+                              .c_str());
+                if (!save.empty())
+                    cv::imwrite(save + "/" + names[ci] + std::to_string(i) + ".png",
+                                pv::annotate(ph, m));
+            } catch (const pv::PileFailure& e) {
+                const bool refusal_ok =
+                    ci == 3 && std::string(e.what()).find("image border") != std::string::npos;
+                ok += refusal_ok;
+                if (!refusal_ok) worst_R = worst_r = INFINITY;
+                std::printf("refused%s: %s\n", refusal_ok ? " (ok)" : "", e.what());
+                if (!save.empty())
+                    cv::imwrite(save + "/" + names[ci] + std::to_string(i) + ".png",
+                                pv::annotate(ph, e.partial));
+            }
+            std::fflush(stdout);
+        }
+        std::printf("%s: %d/%d within (|dR| <= 1 %%, every r_k <= 1.5 mm) or refused with the "
+                    "reason; worst |dR| %.2f %%, worst |dr| %.2f mm\n",
+                    names[ci], ok, n, worst_R, worst_r);
+    }
+    return 0;
+}
+
+/// Lab-like tilt videos (synth::lab_tilt_scene): plain carts, 2-15 deg, 1-2.5 deg/s; full HD
+/// frames are written as a PNG folder and read back like a lab's.
+int lab_tilt(int argc, char** argv) {
+    const int n = std::atoi(arg(argc, argv, "--cases", "16"));
+    const bool small = std::string(arg(argc, argv, "--size", "full")) == "small";
+    double worst = 0;
+    int ok = 0;
+    std::printf("case theta_s deg/s hinge  stops  cart(BGR)        measured  error  frames\n");
+    const std::string dir =
+        (std::filesystem::temp_directory_path() / "pilelab_bench_labtilt").string();
+    const int first = std::atoi(arg(argc, argv, "--first", "0"));
+    for (int i = first; i < first + n; ++i) {
+        const ps::TiltScene sc = ps::lab_tilt_scene(i, !small);
+        std::mt19937_64 rng(900 + static_cast<unsigned>(i));
+        std::filesystem::remove_all(dir);
+        std::filesystem::create_directories(dir);
+        std::size_t frames = 0;
+        {
+            const ps::SynthTilt v = ps::make_tilt_video(sc, rng);
+            frames = v.frames.size();
+            for (std::size_t f = 0; f < v.frames.size(); ++f) {
+                char name[32];
+                std::snprintf(name, sizeof name, "/frame_%05zu.png", f);
+                cv::imwrite(dir + name, v.frames[f]);
+            }
+        }
+        std::printf("%4d %7.2f %5.2f %-6s %-5s (%3.0f,%3.0f,%3.0f) ", i, sc.theta_s_deg,
+                    sc.rate_deg_per_frame * sc.fps, sc.hinge_right ? "right" : "left",
+                    sc.cart_stops ? "yes" : "no", sc.cart_bgr[0], sc.cart_bgr[1], sc.cart_bgr[2]);
+        try {
+            pv::TiltSettings s;
+            s.fps = sc.fps;
+            const pv::TiltTrial t = pv::analyse_tilt(dir, s);
+            const double e = t.theta_s_deg - sc.theta_s_deg;
+            worst = std::max(worst, std::abs(e));
+            ok += std::abs(e) <= 0.3;
+            std::printf("%8.2f %+6.2f %5zu\n", t.theta_s_deg, e, frames);
+            debug_trial(t, sc);
+        } catch (const std::exception& e) {
+            worst = INFINITY;
+            std::printf("error: %s\n", e.what());
+        }
+        std::fflush(stdout);
+    }
+    std::filesystem::remove_all(dir);
+    std::printf("%d/%d within 0.3 deg; worst |theta_s error| %.2f deg\n", ok, n, worst);
+    return 0;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -282,6 +423,8 @@ int main(int argc, char** argv) {
         if (mode == "timing") return timing(argc, argv);
         if (mode == "accuracy") return accuracy(argc, argv);
         if (mode == "tilt") return tilt(argc, argv);
+        if (mode == "lab-tilt") return lab_tilt(argc, argv);
+        if (mode == "lab-piles") return lab_piles(argc, argv);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_vision: %s\n", e.what());
         return 1;

@@ -134,9 +134,13 @@ Worley worley(cv::Point2d p, double cell, std::uint64_t seed) {
     return w;
 }
 
+bool is_glass(std::uint64_t id, Grain g) {
+    return g == Grain::glass || (g == Grain::mixture && u01(mix(id ^ 0x33ull)) < 0.5);
+}
+
 cv::Vec3d grain_colour(std::uint64_t id, Grain g) {
     const double u = u01(mix(id ^ 0x51ull)), j = 0.85 + 0.3 * u01(mix(id ^ 0x77ull));
-    const bool glass = g == Grain::glass || (g == Grain::mixture && u01(mix(id ^ 0x33ull)) < 0.5);
+    const bool glass = is_glass(id, g);
     cv::Vec3d c;
     if (glass) {
         c = u < 0.8 ? cv::Vec3d(188, 206, 182) : cv::Vec3d(140, 158, 138); // greenish, translucent
@@ -156,15 +160,38 @@ cv::Vec3d grain_colour(std::uint64_t id, Grain g) {
     return c * j;
 }
 
-/// Colour of the grain layer at p (mm): grains with dark gaps, highlights on glass.
-cv::Vec3d grains_at(cv::Point2d p, double grain_mm, Grain g, std::uint64_t seed) {
+/// A clear glass bead over `bg` (the table under it): mostly the table seen through it, a
+/// dark refraction rim towards its outline (`rim` 0 at the centre .. 1 at the outline) and a
+/// specular highlight; `seen_through` is how much of the table shows (less under several
+/// layers of beads).
+cv::Vec3d clear_bead(const cv::Vec3d& bg, double rim, double seen_through, bool highlight) {
+    const cv::Vec3d glass(196, 208, 200);
+    cv::Vec3d c = seen_through * cv::Vec3d(bg[0] * 0.93, bg[1] * 0.97, bg[2] * 0.94) +
+                  (1 - seen_through) * glass;
+    c *= 1 - 0.5 * smoothstep(0.55, 0.95, rim);
+    if (highlight && rim < 0.2) c = {252, 252, 252};
+    return c;
+}
+
+/// Colour of the grain layer at p (mm): grains with dark gaps, highlights on glass. With
+/// `clear` glass beads show the table `bg` through them, the more so the nearer the outline
+/// (`depth_mm` inside it: a single layer at the edge).
+cv::Vec3d grains_at(cv::Point2d p, double grain_mm, Grain g, std::uint64_t seed,
+                    const cv::Vec3d& bg = {}, bool clear = false, double depth_mm = 1e9) {
     const Worley w = worley(p, grain_mm, seed);
+    const bool glass = is_glass(w.id, g);
     cv::Vec3d c = grain_colour(w.id, g);
     const double edge = (w.f2 - w.f1) / grain_mm;
-    if (u01(mix(w.id ^ 0x99ull)) < 0.03) return c * 0.3; // a missing grain: a dark hole
-    if (edge < 0.07) return c * 0.45;                    // gap between grains
+    const double layers = std::clamp(depth_mm / (3 * grain_mm), 0.0, 1.0); // 0 at the outline
+    if (u01(mix(w.id ^ 0x99ull)) < 0.03) // a missing grain: a hole, the table at the edge
+        return clear && layers < 0.7 ? bg * (0.8 + 0.15 * layers) : c * 0.3;
+    if (clear && glass) {
+        if (edge < 0.06) return bg * (0.75 - 0.3 * layers); // the gap: shadowed table
+        return clear_bead(bg, 1 - std::min(1.0, edge / 0.45), 0.9 - 0.6 * layers,
+                          u01(mix(w.id ^ 0x42ull)) < 0.5 && w.f1 < 0.16 * grain_mm);
+    }
+    if (edge < 0.07) return c * 0.45; // gap between grains
     c *= std::clamp(0.85 + 0.3 * (1 - w.f1 / (0.7 * grain_mm)), 0.8, 1.15);
-    const bool glass = g == Grain::glass || (g == Grain::mixture && u01(mix(w.id ^ 0x33ull)) < 0.5);
     if (glass && u01(mix(w.id ^ 0x42ull)) < 0.3 && w.f1 < 0.14 * grain_mm) c = {250, 250, 250};
     return c;
 }
@@ -352,7 +379,7 @@ cv::Mat render(const PileScene& s, const cv::Matx33d& H, const Outline& o,
                         const double sd = o.sd(p);
                         if (sd < 0) {
                             on_pile = true;
-                            c = grains_at(p, s.grain_mm, s.grain, seed + 11);
+                            c = grains_at(p, s.grain_mm, s.grain, seed + 11, c, s.clear_glass, -sd);
                             const cv::Point2d d = p - o.c;
                             const double rr = std::hypot(d.x, d.y);
                             const double az = std::atan2(-d.y, d.x);
@@ -364,8 +391,11 @@ cv::Mat render(const PileScene& s, const cv::Matx33d& H, const Outline& o,
                                     const Stray& g = stray[static_cast<std::size_t>(i)];
                                     const double dd = std::hypot(p.x - g.c.x, p.y - g.c.y);
                                     if (dd < g.r) {
-                                        c = grain_colour(g.id, s.grain) *
-                                            (0.8 + 0.3 * (1 - dd / g.r));
+                                        c = s.clear_glass && is_glass(g.id, s.grain)
+                                                ? clear_bead(c, dd / g.r, 0.9,
+                                                             u01(mix(g.id ^ 0x42ull)) < 0.5)
+                                                : grain_colour(g.id, s.grain) *
+                                                      (0.8 + 0.3 * (1 - dd / g.r));
                                         on_pile = true;
                                     }
                                 }
@@ -511,8 +541,8 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
                 t += dt;
             }
             // a stop at the lower end of the plate keeps the cart in the picture
-            slide[static_cast<std::size_t>(i)] =
-                ti > onset / s.fps ? std::min(x, s.cart_position_mm - s.cart_length_mm / 2 - 5) : 0;
+            const double stop = s.cart_stops ? s.cart_position_mm - s.cart_length_mm / 2 - 5 : 1e9;
+            slide[static_cast<std::size_t>(i)] = ti > onset / s.fps ? std::min(x, stop) : 0;
         }
     }
     const std::uint64_t seed = rng();
@@ -520,10 +550,10 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
     cv::Mat wall(s.image_size, CV_8UC3);
     for (int y = 0; y < wall.rows; ++y)
         for (int x = 0; x < wall.cols; ++x) {
-            cv::Vec3d c(170, 185, 195);
+            cv::Vec3d c(s.wall_bgr[0], s.wall_bgr[1], s.wall_bgr[2]);
             c *= 1 + 0.06 * fbm(x / 60.0, y / 60.0, seed, 4) +
                  0.03 * fbm(x / 3.0, y / 3.0, seed + 5, 2);
-            c *= 1 - 0.15 * y / wall.rows;
+            c *= 1 - s.wall_gradient * (0.5 * y / wall.rows + 0.5 * x / wall.cols);
             if (y > s.pivot_px.y + 4)
                 c = cv::Vec3d(95, 100, 105) * (1 + 0.05 * fbm(x / 8.0, y / 2.0, seed + 9, 2));
             wall.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<unsigned char>(c[0]),
@@ -532,7 +562,8 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
         }
     const double ppm = s.px_per_mm;
     const double L = s.plate_length_mm * ppm, T = s.plate_thickness_mm * ppm;
-    const double Lc = s.cart_length_mm * ppm, Hc = s.cart_height_mm * ppm, feet = 1.5 * ppm;
+    const double Lc = s.cart_length_mm * ppm, Hc = s.cart_height_mm * ppm;
+    const double feet = s.textured_cart ? 1.5 * ppm : 0.0; // a plain box stands on its base
     for (int i = 0; i < n; ++i) {
         const double th = (s.theta0_deg + rate * i) * deg;
         out.truth.theta_deg.push_back(s.theta0_deg + rate * i);
@@ -554,21 +585,27 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
                     // plate (dark side face)
                     const double kp = cover(0, L, a) * cover(0, T, b);
                     if (kp > 0)
-                        c = lerp(
-                            c, cv::Vec3d(38, 36, 34) * (1 + 0.05 * fbm(a / 6, b / 2, seed + 3, 2)),
-                            kp);
+                        c = lerp(c,
+                                 cv::Vec3d(s.plate_bgr[0], s.plate_bgr[1], s.plate_bgr[2]) *
+                                     (1 + 0.05 * fbm(a / 6, b / 2, seed + 3, 2)),
+                                 kp);
                     // cart body with a printed pattern, and its grain feet
                     const double ca = a - sc;
                     const double kc = cover(-Lc / 2, Lc / 2, ca) * cover(T + feet, T + Hc, b);
                     if (kc > 0) {
                         const double q = (ca + Lc / 2) / Lc, h = (b - T - feet) / (Hc - feet);
-                        cv::Vec3d body(40, 70, 200);
-                        if (std::fmod(q * 9 + 0.3 * std::floor(h * 3), 1.0) < 0.35)
-                            body = {220, 220, 230};
-                        if (std::hypot(q - 0.5, (h - 0.5) * Hc / Lc) < 0.14) body = {30, 160, 60};
+                        cv::Vec3d body(s.cart_bgr[0], s.cart_bgr[1], s.cart_bgr[2]);
+                        if (s.textured_cart) {
+                            if (std::fmod(q * 9 + 0.3 * std::floor(h * 3), 1.0) < 0.35)
+                                body = {220, 220, 230};
+                            if (std::hypot(q - 0.5, (h - 0.5) * Hc / Lc) < 0.14)
+                                body = {30, 160, 60};
+                        } else {
+                            body *= 1 + 0.04 * (h - 0.5); // soft top light, no pattern
+                        }
                         c = lerp(c, body, kc);
                     }
-                    for (int k = 0; k < 4; ++k) {
+                    for (int k = 0; k < (s.textured_cart ? 4 : 0); ++k) {
                         const double fa = (-0.4 + 0.8 * k / 3.0) * Lc;
                         const double kf =
                             cover(fa - 1.5 * ppm, fa + 1.5 * ppm, ca) * cover(T, T + feet + 0.5, b);
@@ -580,10 +617,100 @@ SynthTilt make_tilt_video(const TiltScene& s, std::mt19937_64& rng) {
                 }
             }
         });
-        finish(f, s.blur_px, s.noise, 0, rng);
+        if (s.hinge_right) cv::flip(f, f, 1);
+        finish(f, s.blur_px, s.noise, s.jpeg_quality, rng);
         out.frames.push_back(f);
     }
     return out;
+}
+
+PileScene lab_pile_scene(LabPile c, int i, bool full) {
+    auto frac = [](double x) { return x - std::floor(x); };
+    const double u1 = frac(0.37 * i + 0.13), u2 = frac(0.61 * i + 0.41), u3 = frac(0.83 * i + 0.7);
+    PileScene s;
+    s.px_per_mm = full ? 12 + 8 * u1 : 5.0;
+    const double field_w = full ? 300 : 240, field_h = full ? 220 : 180;
+    s.image_size =
+        cv::Size(static_cast<int>(field_w * s.px_per_mm), static_cast<int>(field_h * s.px_per_mm));
+    s.R_mean_mm = full ? 64 + 12 * u2 : 52 + 8 * u2;
+    s.lobes = 0.03 + 0.05 * u3;
+    s.deposit_offset_mm = {4 * std::cos(2.1 * i), 4 * std::sin(2.1 * i)};
+    s.grain_mm = 1.6 + 0.8 * frac(0.29 * i);
+    s.stray_grains = 40 + (i % 4) * 20;
+    s.background = Background::card;
+    const cv::Scalar papers[] = {
+        {238, 240, 241}, {226, 236, 242}, {214, 218, 220}, {205, 228, 238}, {232, 232, 226}};
+    s.card_bgr = papers[i % 5];
+    switch (c) {
+    case LabPile::glass_on_white:
+        s.grain = Grain::glass, s.clear_glass = true, s.card_bgr = papers[i % 2];
+        break;
+    case LabPile::mixture_on_light:
+        s.grain = Grain::mixture, s.clear_glass = i % 3 != 2;
+        break;
+    case LabPile::sand_on_light:
+        s.grain = Grain::sand;
+        break;
+    case LabPile::cut_by_frame:
+        s.grain = i % 2 ? Grain::sand : Grain::mixture, s.clear_glass = true;
+        break;
+    }
+    s.light_azimuth_deg = 360 * frac(0.17 * i);
+    s.light_gradient = 0.05 + 0.4 * frac(0.53 * i);
+    s.shadow = 0.1 + 0.3 * frac(0.71 * i);
+    s.shadow_length_mm = 5 + 10 * frac(0.43 * i);
+    s.extra_shadow = i % 4 == 1 ? 0.3 : 0.0;
+    // straight above, scale and axis given (--px-per-mm, --center), as in the issue
+    s.target = Target::none;
+    s.tilt_deg = 0;
+    s.roll_deg = -6 + 12 * frac(0.67 * i);
+    s.blur_px = (0.6 + 1.0 * frac(0.19 * i)) * (full ? 1.6 : 1.0);
+    s.noise = 2 + 4 * frac(0.47 * i);
+    s.jpeg_quality = 75 + static_cast<int>(20 * frac(0.59 * i));
+    if (c == LabPile::cut_by_frame) {
+        // the axis near an edge or a corner: the pile runs out of the frame on one or two sides
+        const double R = s.R_mean_mm * s.px_per_mm;
+        const double ax = i % 2 ? 0.5 * s.image_size.width - 0.75 * R : 0;
+        const double ay = i % 2 == 0 || i % 4 == 3 ? 0.5 * s.image_size.height - 0.75 * R : 0;
+        s.axis_offset_px = {ax, ay};
+    }
+    return s;
+}
+
+TiltScene lab_tilt_scene(int i, bool full_hd) {
+    auto frac = [](double x) { return x - std::floor(x); };
+    const double u1 = frac(0.37 * i + 0.11), u2 = frac(0.61 * i + 0.29), u3 = frac(0.83 * i + 0.5);
+    TiltScene s;
+    s.image_size = full_hd ? cv::Size(1920, 1080) : cv::Size(640, 360);
+    s.plate_length_mm = 300;
+    s.px_per_mm = 0.72 * s.image_size.width / s.plate_length_mm;
+    s.pivot_px = {0.12 * s.image_size.width, 0.8 * s.image_size.height};
+    s.fps = 30;
+    s.theta_s_deg = 2 + 13 * u1;
+    const double rate_deg_s = 1 + 1.5 * u2;
+    s.rate_deg_per_frame = rate_deg_s / s.fps;
+    s.theta0_deg = std::max(0.0, s.theta_s_deg - rate_deg_s * (1.6 + 0.8 * u3));
+    s.mu_k_ratio = 0.6 + 0.35 * frac(0.29 * i + 0.7);
+    s.textured_cart = false;
+    const cv::Scalar carts[] = {{40, 40, 200}, {200, 90, 30},  {40, 200, 230},  {235, 235, 235},
+                                {60, 160, 50}, {30, 120, 240}, {150, 150, 150}, {70, 60, 55}};
+    const cv::Scalar plates[] = {{38, 36, 34}, {20, 20, 22}, {70, 40, 30}, {30, 45, 60}};
+    const cv::Scalar walls[] = {
+        {170, 185, 195}, {200, 215, 225}, {235, 235, 232}, {210, 190, 160}, {140, 140, 140}};
+    s.cart_bgr = carts[i % 8];
+    s.plate_bgr = plates[(i / 2) % 4];
+    s.wall_bgr = walls[(i / 3) % 5];
+    s.wall_gradient = 0.3 * frac(0.47 * i);
+    s.cart_length_mm = 40 + 20 * frac(0.53 * i);
+    s.cart_height_mm = 15 + 15 * frac(0.71 * i);
+    s.cart_position_mm = 180 + 60 * frac(0.19 * i);
+    s.hinge_right = i % 2 == 1;
+    s.cart_stops = i % 3 != 2;               // every third one slides off and out of the picture
+    s.frames_after = s.cart_stops ? 25 : 75; // long enough to leave the picture
+    s.blur_px = 0.5 + frac(0.23 * i);
+    s.noise = 1 + 3 * frac(0.41 * i);
+    s.jpeg_quality = i % 4 == 3 ? 85 : 0;
+    return s;
 }
 
 void write_mjpg(const std::vector<cv::Mat>& frames, const std::string& path, double fps) {

@@ -31,6 +31,9 @@ struct PileScene {
     double R_i_mm = 23;            ///< tube radius (mm), for the before photo
     Grain grain = Grain::sand;
     double grain_mm = 2.0; ///< mean grain diameter (mm)
+    /// glass grains are clear beads: the table shows through them (most at the outline, where
+    /// they lie in one layer), with dark refraction rims and highlights
+    bool clear_glass = false;
     int stray_grains = 60; ///< grains scattered around the pile
     Background background = Background::paper;
     cv::Scalar card_bgr{150, 95, 45}; ///< colour of Background::card (BGR, 0..255)
@@ -62,6 +65,14 @@ struct PileScene {
     int board_cols = 7, board_rows = 5; ///< checkerboard inner corners
     double square_mm = 10;
 };
+
+/// The conditions of issue 15 (a lab's top-view photos at 12-20 px/mm).
+enum class LabPile { glass_on_white, mixture_on_light, sand_on_light, cut_by_frame };
+/// Case `i` of condition `c`: lighting gradient, noise, blur, JPEG quality, paper colour,
+/// shadows, roll and scale varied with i; straight above without a target (the scale and the
+/// axis are given, as in the issue). `full`: 12-20 px/mm on a photo 300 x 220 mm
+/// wide (up to 26 MP); otherwise 5 px/mm on a 240 x 180 mm field (fast tests).
+PileScene lab_pile_scene(LabPile c, int i, bool full);
 
 struct PileTruth {
     std::array<double, 8> radii_mm{}; ///< from the tube axis along the eight directions (mm)
@@ -96,6 +107,14 @@ struct TiltScene {
     int frames_after = 20;         ///< frames drawn after the onset
     double blur_px = 0.7;
     double noise = 2.0;
+    bool textured_cart = true;          ///< printed pattern; false: one uniform colour
+    cv::Scalar cart_bgr{40, 70, 200};   ///< body colour (BGR)
+    cv::Scalar plate_bgr{38, 36, 34};   ///< the plate's side face
+    cv::Scalar wall_bgr{170, 185, 195}; ///< the wall behind
+    double wall_gradient = 0.15;        ///< relative brightness change across the frame
+    bool hinge_right = false;           ///< mirror the scene: the hinge at the lower right
+    bool cart_stops = true;             ///< a stop at the lower end; false: it slides away
+    int jpeg_quality = 0;               ///< JPEG round trip of every frame (0 = none)
 };
 
 struct TiltTruth {
@@ -111,6 +130,13 @@ struct SynthTilt {
 };
 
 SynthTilt make_tilt_video(const TiltScene& scene, std::mt19937_64& rng);
+
+/// Case `i` of a varied set of lab-like tilt scenes (issue 15): a plain box cart of one of
+/// several colours, plates and walls of several colours, theta_s 2-15 deg, raised at 1-2.5
+/// deg/s at 30 fps, the hinge left or right, carts that slide off the plate and out of the
+/// picture, wall gradients, noise, blur and JPEG. `full_hd`: 1920x1080 frames at ~4.5 px/mm;
+/// otherwise 640x360 (for fast tests).
+TiltScene lab_tilt_scene(int i, bool full_hd);
 
 /// Writes frames as an MJPG AVI (OpenCV VideoWriter); throws std::runtime_error on failure.
 void write_mjpg(const std::vector<cv::Mat>& frames, const std::string& path, double fps);
