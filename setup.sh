@@ -37,6 +37,9 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 [ "${1:-}" = "--no-build" ] && exit 0
 
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPILELAB_WERROR=ON >/dev/null
+# ccache, if the machine has it, makes rebuilds of unchanged files free (not installed by this script)
+LAUNCHER=()
+command -v ccache >/dev/null 2>&1 && LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPILELAB_WERROR=ON "${LAUNCHER[@]}" >/dev/null
 cmake --build build -j"$(nproc)"
 echo "setup.sh: built build/bin/pilelab"

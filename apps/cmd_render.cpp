@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: MIT
 // pilelab render: pictures and time lapses of run files (render/README.md).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
 #include <sstream>
+#include <unistd.h>
 
 #include "apps/commands.h"
 #include "render/render_job.h"
@@ -137,9 +139,16 @@ void run_render(const RenderArgs& a) {
 
     rd::JobReport rep;
     try {
-        rep = rd::render_run_file(a.run, sel, out, s, [](std::size_t done, std::size_t total) {
-            if (total > 1) std::fprintf(stderr, "\rrendering frame %zu/%zu", done, total);
-            if (total > 1 && done == total) std::fprintf(stderr, "\n");
+        // on a terminal one line redrawn; in a log a plain line every 10 % of the frames
+        const bool tty = ::isatty(2) != 0;
+        rep = rd::render_run_file(a.run, sel, out, s, [tty](std::size_t done, std::size_t total) {
+            if (total <= 1) return;
+            if (tty) {
+                std::fprintf(stderr, "\rrendering frame %zu/%zu", done, total);
+                if (done == total) std::fprintf(stderr, "\n");
+            } else if (done == total || done % std::max<std::size_t>(1, total / 10) == 0) {
+                std::fprintf(stderr, "rendering frame %zu/%zu\n", done, total);
+            }
         });
     } catch (const rd::InputError& e) {
         throw InputError(e.what());

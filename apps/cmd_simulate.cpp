@@ -46,7 +46,11 @@ std::string num(const char* f, double v) {
 
 void print_result(const sim::RunResult& r, const std::string& out) {
     std::ostringstream s;
-    s << "pilelab: collapse " << (r.halted ? "halted" : "reached t_end")
+    // "halted": the mean kinetic energy per grain fell below time.halt_ke_fraction of its peak
+    // (the pile as a whole is at rest; single grains may still roll or slide)
+    s << "pilelab: collapse "
+      << (r.halted ? "halted (mean kinetic energy below time.halt_ke_fraction of its peak)"
+                   : "reached t_end")
       << " at t = " << num("%.3f", r.t_end) << " s after " << r.steps
       << " steps (dt = " << num("%.3g", r.dt) << " s) in " << num("%.1f", r.wall_s) << " s wall on "
       << r.threads << " threads ("

@@ -88,7 +88,8 @@ void Progress::run(const sim::RunProgress& p) {
     s << "collapse [";
     for (int k = 0; k < width; ++k) s << (k < full ? '#' : '-');
     s << "] " << fmt("%3.0f", 100 * p.fraction) << "%  t=" << fmt("%.3f", p.t) << " s  ETA "
-      << format_duration(p.eta_s) << "  E=" << fmt("%.2e", p.ke_mean)
+      << (p.eta_to_end ? "<= " : "") << format_duration(p.eta_s)
+      << (p.eta_to_end ? " (t_end)" : " (to rest)") << "  E=" << fmt("%.2e", p.ke_mean)
       << " J/grain  r_f=" << fmt("%.1f", 1000 * p.r_front) << " mm"
       << (p.halting ? "  (halted, finishing)" : "");
     emit(s.str(), false);

@@ -139,6 +139,33 @@ RunResult run_column(const Settings& s, const Packing* given, const RunControl& 
     return r;
 }
 
+double expected_end_time(const RunState& st, const Settings& s, double t, bool halted) {
+    const double t_end = s.time.t_end_s;
+    if (halted) return std::min(st.t_f + s.time.halt_extra_s, t_end);
+    const auto& se = st.series;
+    if (se.size() < 8 || st.e_max <= 0 || se.back().t <= st.t_max ||
+        se.back().ke_mean >= 0.5 * st.e_max)
+        return t_end;
+    double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (std::size_t k = se.size(); k-- > 0;) {
+        const Observation& o = se[k];
+        if (o.t <= st.t_max || o.t < se.back().t - 0.05 || o.ke_mean <= 0) break;
+        const double y = std::log(o.ke_mean);
+        n += 1;
+        sx += o.t;
+        sy += y;
+        sxx += o.t * o.t;
+        sxy += o.t * y;
+    }
+    const double den = n * sxx - sx * sx;
+    if (n < 4 || den <= 0) return t_end;
+    const double slope = (n * sxy - sx * sy) / den; // 1/s
+    if (!(slope < 0)) return t_end;
+    const double y_now = (sy + slope * (n * t - sx)) / n; // the trend line at t
+    const double t_halt = t + (std::log(s.time.halt_ke_fraction * st.e_max) - y_now) / slope;
+    return std::clamp(t_halt + s.time.halt_extra_s, t, t_end);
+}
+
 double front_halt_time(const std::vector<Observation>& series, double tol) {
     if (series.empty()) return std::numeric_limits<double>::quiet_NaN();
     const double fin = series.back().r_front;
@@ -320,9 +347,8 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
                 pr.t = w.time();
                 pr.t_end = s.time.t_end_s;
                 pr.wall_s = wall_before + (now - wall0);
-                const double t_goal = halting()
-                                          ? std::min(st.t_f + s.time.halt_extra_s, s.time.t_end_s)
-                                          : s.time.t_end_s;
+                const double t_goal = expected_end_time(st, s, w.time(), halting());
+                pr.eta_to_end = t_goal >= s.time.t_end_s;
                 const double rate = (w.time() - t0) / std::max(now - wall0, 1e-9);
                 pr.eta_s = rate > 0 ? std::max(t_goal - w.time(), 0.0) / rate : 0.0;
                 pr.fraction = std::clamp(w.time() / t_goal, 0.0, 1.0);

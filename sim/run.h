@@ -143,6 +143,9 @@ struct RunProgress {
     double r_front = 0;      ///< (m)
     double fraction = 0;     ///< progress 0..1
     bool halting = false;    ///< the flow has stopped; finishing the extra time
+    /// eta_s counts to t_end (the energy does not fall yet): an upper bound of the time left;
+    /// otherwise to the halt the kinetic energy's trend predicts (sim/README, "Halting")
+    bool eta_to_end = true;
 };
 
 struct RunControl {
@@ -171,6 +174,13 @@ RunState begin_run(const World& w, const Scenario& sc);
 /// filling; a stop during the collapse returns with RunStatus::interrupted in `status`.
 RunResult run_column(const Settings& s, const Packing* given = nullptr, const RunControl& ctl = {},
                      RunSink* sink = nullptr, RunStatus* status = nullptr);
+
+/// Simulated time at which a run is expected to end (the progress ETA): t_f + halt_extra_s once
+/// halted; after the peak, when the mean kinetic energy has fallen below half its maximum, where
+/// its recent exponential trend (a least-squares line through ln E of the samples of the last
+/// 0.05 s after t_max) reaches time.halt_ke_fraction E_max, plus halt_extra_s; t_end before that
+/// or when the trend does not fall (never beyond t_end, never before t).
+double expected_end_time(const RunState& st, const Settings& s, double t, bool halted);
 
 /// Front halt time: first sample after which r_front stays within tol of its final value.
 double front_halt_time(const std::vector<Observation>& series, double tol);

@@ -7,6 +7,7 @@
 
 #include "sim/observables.h"
 #include "sim/random.h"
+#include "sim/run.h"
 
 #include "fixtures.h"
 
@@ -125,4 +126,46 @@ TEST_CASE("the pair list holds every pair within the cutoff", "[sim][neighbors]"
         }
     p.x[0] += Vec3(0.6 * (skin - gap), 0, 0);
     CHECK(nl.needs_rebuild(p));
+}
+
+TEST_CASE("the expected end of a run follows an exponential energy decay to the halt",
+          "[sim][progress]") {
+    sim::Settings s;
+    s.time.t_end_s = 2.0;
+    s.time.halt_ke_fraction = 1e-3;
+    s.time.halt_extra_s = 0.05;
+    sim::RunState st;
+    const double E0 = 1e-6, t0 = 0.1, tau = 0.04; // peak at t0, then E0 exp(-(t - t0)/tau)
+    auto sample = [&](double t) {
+        sim::Observation o;
+        o.t = t;
+        o.ke_mean = t <= t0 ? E0 * t / t0 : E0 * std::exp(-(t - t0) / tau);
+        st.series.push_back(o);
+    };
+    st.e_max = E0;
+    st.t_max = t0;
+    for (double t = 0.002; t <= t0 + 1e-12; t += 0.002) sample(t);
+    // at the peak and while E > E_max / 2 the end is not predictable: t_end
+    CHECK(sim::expected_end_time(st, s, t0, false) == s.time.t_end_s);
+    for (double t = t0 + 0.002; t <= 0.2 + 1e-12; t += 0.002) sample(t);
+    // E = 1e-3 E_max at t0 + tau ln(1000): exact for an exponential, + halt_extra_s
+    const double t_halt = t0 + tau * std::log(1000.0);
+    CHECK(sim::expected_end_time(st, s, st.series.back().t, false) ==
+          Approx(t_halt + s.time.halt_extra_s).epsilon(1e-9));
+    // never beyond t_end; once halted, t_f + halt_extra_s
+    s.time.t_end_s = 0.25;
+    CHECK(sim::expected_end_time(st, s, st.series.back().t, false) == 0.25);
+    st.t_f = 0.21;
+    CHECK(sim::expected_end_time(st, s, 0.22, true) == 0.25);
+    s.time.t_end_s = 2.0;
+    CHECK(sim::expected_end_time(st, s, 0.22, true) == Approx(0.26).epsilon(1e-12));
+    // an energy that rises again: no prediction
+    s.time.t_end_s = 2.0;
+    for (double t = 0.202; t <= 0.26; t += 0.002) {
+        sim::Observation o;
+        o.t = t;
+        o.ke_mean = 1e-8 * (1 + 100 * (t - 0.2));
+        st.series.push_back(o);
+    }
+    CHECK(sim::expected_end_time(st, s, 0.26, false) == s.time.t_end_s);
 }
