@@ -376,28 +376,17 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
     const double phi0 = map.image_x_angle_at(m.center_px);
     const cv::Point2d c = v.to_view(*axis_mm);
     std::vector<int> cut_photo, cut_radius;
-    for (int k = 0; k < 8; ++k) {
-        const auto kk = static_cast<std::size_t>(k);
-        const double phi = phi0 + k * pi / 4;
-        const cv::Point2d d(std::cos(phi), -std::sin(phi)); // plane Y points down on screen
-        double first_exit = -1;
-        const double t = farthest_on_ray(mask, c, d, &first_exit);
-        if (t < 0)
-            throw VisionError(photo.name + ": no pile along direction " + std::to_string(45 * k) +
-                              " deg from the axis");
-        const double r = t / res;
-        m.radii_mm[kk] = r;
-        m.ray_end_px[kk] = map.to_image(*axis_mm + r * d);
+    cv::Mat photo_dist, opened;
+    cv::distanceTransform(~photo_zone, photo_dist, cv::DIST_L2, 3);
+    {
+        const int ks = 2 * static_cast<int>(std::lround(0.75 * grain_px)) + 1;
+        cv::morphologyEx(mask, opened, cv::MORPH_OPEN,
+                         cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(ks, ks)));
+    }
+    // confidence of an edge at t along d: the classifier's contrast across it (in class sd),
+    // and how far the farthest pile point lies beyond the first exit (a ragged or bridged edge)
+    auto edge_confidence = [&](double t, cv::Point2d d, double first_exit, double* contrast) {
         const cv::Point2d e = c + t * d;
-        const cv::Point ei(std::clamp(static_cast<int>(std::lround(e.x)), 0, mask.cols - 1),
-                           std::clamp(static_cast<int>(std::lround(e.y)), 0, mask.rows - 1));
-        if (photo_zone.at<unsigned char>(ei)) {
-            cut_photo.push_back(k);
-        } else if (radius_zone.at<unsigned char>(ei)) {
-            cut_radius.push_back(k);
-        }
-        // confidence: the classifier's contrast across the edge (in class sd), and how far
-        // the farthest pile point lies beyond the first exit (a ragged or bridged edge)
         double in = 0, out = 0;
         int ni = 0, no = 0;
         for (double u = 0.5 * grain_px; u <= 2.5 * grain_px; u += 0.5) {
@@ -407,11 +396,68 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
             if (po.x >= 0 && po.y >= 0 && po.x <= mask.cols - 1 && po.y <= mask.rows - 1)
                 out += sample_bilinear(seg.score, po.x, po.y), ++no;
         }
-        const double contrast = ni > 0 && no > 0 ? in / ni - out / no : 0.0;
+        *contrast = ni > 0 && no > 0 ? in / ni - out / no : 0.0;
         const double ragged = first_exit >= 0 ? (t - first_exit) / std::max(1.0, grain_px) : 0.0;
+        return std::clamp((*contrast - 1.0) / 3.0, 0.0, 1.0) *
+               std::clamp(1.0 - (ragged - 1.0) / 4.0, 0.0, 1.0);
+    };
+    for (int k = 0; k < 8; ++k) {
+        const auto kk = static_cast<std::size_t>(k);
+        const double phi = phi0 + k * pi / 4;
+        const cv::Point2d d(std::cos(phi), -std::sin(phi)); // plane Y points down on screen
+        double first_exit = -1;
+        double t = farthest_on_ray(mask, c, d, &first_exit);
+        if (t < 0)
+            throw VisionError(photo.name + ": no pile along direction " + std::to_string(45 * k) +
+                              " deg from the axis");
+        std::optional<std::pair<double, double>> retracted_from; // (t, first exit)
+        {
+            // an end on a spur narrower than 1.5 grains whose pixels the classifier itself puts
+            // on the table's side (a shadow or a bridge the closing made): the spur is not pile
+            double unused = -1;
+            const double t_open = farthest_on_ray(opened, c, d, &unused);
+            if (t_open >= 0 && t - t_open > 0.5 * grain_px) {
+                double sum = 0;
+                int n = 0;
+                for (double u = t_open + 0.25 * grain_px; u <= t; u += 0.5) {
+                    const cv::Point2d p = c + u * d;
+                    sum += sample_bilinear(seg.score, p.x, p.y), ++n;
+                }
+                if (n > 0 && sum / n < 0) {
+                    m.warnings.push_back(
+                        "r" + std::to_string(k) + " (" + std::to_string(45 * k) + " deg): a " +
+                        fmt("%.1f", (t - t_open) / res) +
+                        " mm spur the classifier puts on the table's side (a shadow or a "
+                        "bridge) is left out");
+                    retracted_from = std::pair(t, first_exit);
+                    t = t_open;
+                    first_exit = std::min(first_exit, t_open);
+                }
+            }
+        }
+        const double r = t / res;
+        m.radii_mm[kk] = r;
+        m.ray_end_px[kk] = map.to_image(*axis_mm + r * d);
+        const cv::Point2d e = c + t * d;
+        const cv::Point ei(std::clamp(static_cast<int>(std::lround(e.x)), 0, mask.cols - 1),
+                           std::clamp(static_cast<int>(std::lround(e.y)), 0, mask.rows - 1));
+        // within a grain of the zone the grain-sized feature filters reach the photo's edge
+        if (photo_dist.at<float>(ei) < grain_px) {
+            cut_photo.push_back(k);
+        } else if (radius_zone.at<unsigned char>(ei)) {
+            cut_radius.push_back(k);
+        }
+        double contrast = 0;
+        double conf = edge_confidence(t, d, first_exit, &contrast);
+        if (retracted_from) {
+            // never more confident than the edge it replaces
+            double c0 = 0;
+            const double conf0 =
+                edge_confidence(retracted_from->first, d, retracted_from->second, &c0);
+            if (conf0 < conf) conf = conf0, contrast = c0;
+        }
         m.edge_contrast[kk] = contrast;
-        m.confidence[kk] = std::clamp((contrast - 1.0) / 3.0, 0.0, 1.0) *
-                           std::clamp(1.0 - (ragged - 1.0) / 4.0, 0.0, 1.0);
+        m.confidence[kk] = conf;
     }
     auto dirs = [](const std::vector<int>& ks) {
         std::string out;
