@@ -344,6 +344,15 @@ int lab_piles(int argc, char** argv) {
                         ? ""
                         : (" (" + std::to_string(m.cut_directions.size()) + " directions cut)")
                               .c_str());
+                if (!good)
+                    for (const auto& w : m.warnings) std::printf("    warning: %s\n", w.c_str());
+                if (!good)
+                    for (std::size_t k = 0; k < 8; ++k)
+                        std::printf(
+                            "    r%zu %7.2f truth %7.2f err %+6.2f conf %.2f contrast %.1f\n", k,
+                            m.radii_mm[k], sp.truth.radii_mm[k],
+                            m.radii_mm[k] - sp.truth.radii_mm[k], m.confidence[k],
+                            m.edge_contrast[k]);
                 if (!save.empty())
                     cv::imwrite(save + "/" + names[ci] + std::to_string(i) + ".png",
                                 pv::annotate(ph, m));
