@@ -5,6 +5,9 @@
 // come from synth::lab_tilt_scene / lab_pile_scene at reduced size (the full-size table is
 // bench_vision lab-tilt / lab-piles, vision/README.md); the bounds are those of the issue:
 // theta_s within 0.3 deg, R_inf within 1 %, every r_k within 1.5 mm, else a clear refusal.
+#include <algorithm>
+#include <cmath>
+
 #include <catch2/catch.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -196,6 +199,37 @@ TEST_CASE("a pile cut by the frame: refused, or measured where whole", "[vision]
     CHECK_THROWS_WITH(measure_pile(make_photo(wp.photo, "near"), near),
                       Catch::Contains("farther than --max-radius 45 mm") &&
                           !Catch::Contains("image border"));
+}
+
+TEST_CASE("an edge within the filters' reach of the photo's edge counts as cut",
+          "[vision][pile][lab][cut]") {
+    // the grain-sized feature filters see the black beyond the photo within about a grain of
+    // its edge: a direction whose edge lies there is cut, one a few grains away is measured
+    const synth::PileScene sc = synth::lab_pile_scene(synth::LabPile::sand_on_light, 0, false);
+    std::mt19937_64 rng(3200);
+    const synth::SynthPile sp = synth::make_pile_photo(sc, rng);
+    PileSettings s = lab_settings(sc, sp);
+    s.allow_cut = true;
+    const PileMeasurement whole = measure_pile(make_photo(sp.photo, "whole"), s);
+    REQUIRE(whole.cut_directions.empty());
+    const double edge_x = whole.ray_end_px[0].x; // r0 runs along the photo's +x
+    for (const double gap_mm : {4.5, 12.0}) {
+        const int w = static_cast<int>(std::lround(edge_x + gap_mm * sc.px_per_mm));
+        REQUIRE(w < sp.photo.cols);
+        const cv::Mat cropped = sp.photo(cv::Rect(0, 0, w, sp.photo.rows)).clone();
+        const PileMeasurement m = measure_pile(make_photo(cropped, "cropped"), s);
+        const bool r0_cut = std::find(m.cut_directions.begin(), m.cut_directions.end(), 0) !=
+                            m.cut_directions.end();
+        INFO("gap " << gap_mm << " mm, r0 " << m.radii_mm[0] << " mm, truth "
+                    << sp.truth.radii_mm[0]);
+        if (gap_mm < 5) {
+            CHECK(r0_cut);
+            CHECK(std::isnan(m.radii_mm[0]));
+        } else {
+            CHECK_FALSE(r0_cut);
+            CHECK(std::abs(m.radii_mm[0] - sp.truth.radii_mm[0]) <= 1.5);
+        }
+    }
 }
 
 TEST_CASE("measure-pile: the overlay of a failure, --allow-cut in the JSON",
