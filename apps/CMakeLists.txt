@@ -2,6 +2,7 @@
 # pilelab_apps: configuration reading and terminal helpers, shared by the command and its tests.
 add_library(pilelab_apps STATIC
   config.cpp
+  toml_reader.cpp
   terminal.cpp
 )
 target_include_directories(pilelab_apps PUBLIC ${PROJECT_SOURCE_DIR})

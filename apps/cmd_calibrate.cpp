@@ -35,138 +35,8 @@ std::string num(double v, const char* f = "%.6g") {
     return b;
 }
 
-// ---------------------------------------------------------------- strict TOML reading
-
-/// One table of the calibration file; every key read is remembered so that leftovers (typos)
-/// are reported by finish().
-class Keys {
-public:
-    Keys(const toml::table* t, std::string prefix, std::string origin)
-        : t_(t), prefix_(std::move(prefix)), origin_(std::move(origin)) {}
-
-    const toml::node* get(const std::string& k) {
-        used_.insert(k);
-        return t_ ? t_->get(k) : nullptr;
-    }
-    bool has(const std::string& k) const { return t_ && t_->contains(k); }
-    [[noreturn]] void fail(const toml::node* n, const std::string& k, const std::string& what) {
-        std::string where = origin_;
-        if (n && n->source().begin.line) where += ":" + std::to_string(n->source().begin.line);
-        throw ConfigError(where + ": " + prefix_ + k + ": " + what);
-    }
-    double number(const std::string& k, double def) {
-        const toml::node* n = get(k);
-        if (!n) return def;
-        if (auto v = n->as_floating_point()) {
-            if (!std::isfinite(v->get())) fail(n, k, "must be finite");
-            return v->get();
-        }
-        if (auto i = n->as_integer()) return static_cast<double>(i->get());
-        fail(n, k, "expected a number, got " + type_name(*n));
-    }
-    /// A number or one of the given words (returned as NaN with `word` set).
-    double number_or(const std::string& k, double def, const std::string& keyword, bool& is_word) {
-        is_word = false;
-        const toml::node* n = get(k);
-        if (!n) return def;
-        if (auto s = n->as_string()) {
-            if (s->get() == keyword) {
-                is_word = true;
-                return nan_v;
-            }
-            fail(n, k, "expected a number or \"" + keyword + "\", got \"" + s->get() + "\"");
-        }
-        return number(k, def);
-    }
-    int integer(const std::string& k, int def, int lo, int hi) {
-        const toml::node* n = get(k);
-        if (!n) return def;
-        auto i = n->as_integer();
-        if (!i) fail(n, k, "expected an integer, got " + type_name(*n));
-        if (i->get() < lo || i->get() > hi)
-            fail(n, k,
-                 "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                     std::to_string(i->get()));
-        return static_cast<int>(i->get());
-    }
-    bool boolean(const std::string& k, bool def) {
-        const toml::node* n = get(k);
-        if (!n) return def;
-        auto b = n->as_boolean();
-        if (!b) fail(n, k, "expected true or false, got " + type_name(*n));
-        return b->get();
-    }
-    std::string string(const std::string& k, const std::string& def) {
-        const toml::node* n = get(k);
-        if (!n) return def;
-        auto s = n->as_string();
-        if (!s) fail(n, k, "expected a string, got " + type_name(*n));
-        return s->get();
-    }
-    std::string choice(const std::string& k, const std::string& def,
-                       std::initializer_list<const char*> options) {
-        const std::string v = string(k, def);
-        std::string list;
-        for (const char* o : options) {
-            if (v == o) return v;
-            list += (list.empty() ? "" : ", ") + std::string(o);
-        }
-        fail(get(k), k, "expected one of " + list + ", got \"" + v + "\"");
-    }
-    std::vector<double> numbers(const std::string& k, const std::vector<double>& def) {
-        const toml::node* n = get(k);
-        if (!n) return def;
-        auto a = n->as_array();
-        if (!a) fail(n, k, "expected an array of numbers, got " + type_name(*n));
-        std::vector<double> v;
-        for (const auto& e : *a) {
-            if (auto f = e.as_floating_point())
-                v.push_back(f->get());
-            else if (auto i = e.as_integer())
-                v.push_back(static_cast<double>(i->get()));
-            else
-                fail(n, k, "expected an array of numbers");
-        }
-        return v;
-    }
-    std::vector<std::string> strings(const std::string& k) {
-        const toml::node* n = get(k);
-        if (!n) return {};
-        auto a = n->as_array();
-        if (!a) fail(n, k, "expected an array of strings, got " + type_name(*n));
-        std::vector<std::string> v;
-        for (const auto& e : *a) {
-            auto s = e.as_string();
-            if (!s) fail(n, k, "expected an array of strings");
-            v.push_back(s->get());
-        }
-        return v;
-    }
-    const toml::table* table(const std::string& k) {
-        const toml::node* n = get(k);
-        if (!n) return nullptr;
-        if (!n->is_table()) fail(n, k, "must be a table, got " + type_name(*n));
-        return n->as_table();
-    }
-    void finish() {
-        if (!t_) return;
-        for (const auto& [k, v] : *t_) {
-            const std::string key(k.str());
-            if (used_.count(key)) continue;
-            std::string known;
-            for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
-            std::string where = origin_;
-            if (v.source().begin.line) where += ":" + std::to_string(v.source().begin.line);
-            throw ConfigError(where + ": unknown key " + prefix_ + key +
-                              (known.empty() ? "" : " (known here: " + known + ")"));
-        }
-    }
-
-private:
-    const toml::table* t_;
-    std::string prefix_, origin_;
-    std::set<std::string> used_;
-};
+// strict TOML reading: TomlKeys (apps/toml_reader.h)
+using Keys = TomlKeys;
 
 std::string resolve(const std::string& file, const std::string& rel) {
     if (rel.empty() || fs::path(rel).is_absolute()) return rel;
@@ -224,19 +94,7 @@ pc::ParameterSpec prior_from_tilt(pc::ParameterSpec p, const CalibJob& job) {
 CalibJob load_calib_file(const std::string& path, const std::vector<std::string>& overrides) {
     CalibJob job;
     job.path = path;
-    toml::table t;
-    {
-        std::ifstream in(path);
-        if (!in) throw ConfigError(path + ": cannot read the calibration file");
-        std::stringstream ss;
-        ss << in.rdbuf();
-        try {
-            t = toml::parse(ss.str(), path);
-        } catch (const toml::parse_error& e) {
-            throw ConfigError(path + ":" + std::to_string(e.source().begin.line) + ": " +
-                              std::string(e.description()));
-        }
-    }
+    toml::table t = parse_toml(read_input_file(path, "calibration file"), path);
     for (const auto& o : overrides) apply_override(t, o);
     Keys top(&t, "", path);
     auto& S = job.settings;
@@ -285,16 +143,10 @@ CalibJob load_calib_file(const std::string& path, const std::vector<std::string>
         job.base_table = *inline_base;
         job.base_origin = path + " [model.base]";
     } else {
-        std::ifstream in(cfg);
-        if (!in)
-            throw ConfigError(path + ": model.config: cannot read the base configuration " + cfg);
-        std::stringstream ss;
-        ss << in.rdbuf();
         try {
-            job.base_table = toml::parse(ss.str(), cfg);
-        } catch (const toml::parse_error& e) {
-            throw ConfigError(cfg + ":" + std::to_string(e.source().begin.line) + ": " +
-                              std::string(e.description()));
+            job.base_table = parse_toml(read_input_file(cfg, "base configuration"), cfg);
+        } catch (const ConfigError& e) {
+            throw ConfigError(path + ": model.config: " + e.what());
         }
         job.base_origin = cfg;
     }

@@ -5,6 +5,7 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <unistd.h>
 
@@ -175,7 +176,7 @@ int finish_run(sim::RunStatus st, const sim::RunResult& r, const std::string& ou
                      "pilelab: interrupted; checkpoint written to %s\n"
                      "         continue with: pilelab simulate --resume %s\n",
                      data::checkpoint_path(out).c_str(), out.c_str());
-        return 130;
+        return exit_codes::exit_interrupted;
     }
     print_result(r, out);
     return 0;
@@ -189,7 +190,12 @@ sim::RunControl control_for(const sim::Settings& s, Progress& prog) {
     return rc;
 }
 
-int simulate(const Config& cfg, const std::string& out, const Globals& g, bool quiet) {
+int simulate(const Config& cfg, const std::string& out, const Globals& g, bool quiet, bool force,
+             const std::string& origin) {
+    // everything that can be refused is refused before the column is filled
+    check_output_file(out);
+    const sim::WorkEstimate work = check_work(cfg.settings, origin, force);
+    if (!quiet) std::fprintf(stderr, "pilelab: %s\n", describe_work(work).c_str());
     install_stop_handlers();
     Progress prog(quiet);
     Prepared P;
@@ -199,7 +205,7 @@ int simulate(const Config& cfg, const std::string& out, const Globals& g, bool q
         prog.done();
         std::fprintf(stderr, "pilelab: interrupted while filling the column (filling is not "
                              "checkpointed; nothing was written)\n");
-        return 130;
+        return exit_codes::exit_interrupted;
     }
     const auto& sc = P.sc;
     if (!quiet && sc.dt_multiplicity > 1) // [poly]
@@ -232,7 +238,14 @@ int resume(const std::string& out, const Globals& g, bool quiet) {
     install_stop_handlers();
     const std::string ck = data::checkpoint_path(out);
     if (!fs::exists(ck)) {
-        if (fs::exists(out)) throw InputError(out + " has finished; there is nothing to resume");
+        if (fs::exists(out)) {
+            // "finished" only for what is a finished pilelab run; anything else says what it is
+            data::RunFileReader done(out); // throws naming a foreign or damaged file
+            if (done.status() == "complete")
+                throw InputError(out + " has finished; there is nothing to resume");
+            throw InputError(out + ": an unfinished run (status " + done.status() + ") without " +
+                             ck + ": nothing to resume from; start it again");
+        }
         throw InputError(ck + " not found: the run stopped before its first checkpoint "
                               "(or never started); start it again");
     }
@@ -265,8 +278,27 @@ int info(const std::string& path, bool json) {
     }
     data::RunFileReader r(file);
     const std::string status = r.status();
-    const auto prov = r.provenance();
-    const auto scn = r.scenario_numbers();
+    // a damaged file names what is missing (never "map::at")
+    auto need = [&](const auto& m, const std::string& k, const char* group) {
+        auto it = m.find(k);
+        if (it == m.end())
+            throw data::H5Error(file + ":" + group + ": attribute " + k +
+                                " missing (a damaged "
+                                "or foreign file)");
+        return it->second;
+    };
+    auto prov_map = r.provenance();
+    auto scn_map = r.scenario_numbers();
+    std::map<std::string, std::string> prov;
+    for (const char* k :
+         {"pilelab_version", "git_revision", "host", "started_utc", "seed", "threads"})
+        prov[k] = need(prov_map, k, "/provenance");
+    std::map<std::string, double> scn;
+    for (const char* k : {"R_i_m", "dt_s", "kn_N_m"}) scn[k] = need(scn_map, k, "/scenario");
+    if (status != "complete" && status != "running" && status != "checkpoint")
+        throw data::H5Error(file + ": status \"" + status +
+                            "\" is not one of complete, running, "
+                            "checkpoint (a damaged file)");
     if (json) {
         Json j;
         j.str("file", file);
@@ -283,10 +315,10 @@ int info(const std::string& path, bool json) {
             j.num("R_i", scn.at("R_i_m"));
             j.num("dt", scn.at("dt_s"));
         }
-        j.num("seed", std::stod(prov.at("seed")));
+        j.num("seed", std::strtod(prov.at("seed").c_str(), nullptr));
         j.str("pilelab_version", prov.at("pilelab_version"));
         j.str("git_revision", prov.at("git_revision"));
-        j.num("provenance_threads", std::stod(prov.at("threads")));
+        j.num("provenance_threads", std::strtod(prov.at("threads").c_str(), nullptr));
         std::cout << j.text() << "\n";
         return 0;
     }
@@ -335,7 +367,7 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
     struct SimOpts {
         std::string config, out, resume;
         std::vector<std::string> sets;
-        bool quiet = false;
+        bool quiet = false, force = false;
     };
     auto so = std::make_shared<SimOpts>();
     sim_cmd->add_option("config", so->config, "configuration file (TOML)");
@@ -346,6 +378,8 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
         ->take_all();
     sim_cmd->add_option("--resume", so->resume, "continue the interrupted run RUN.h5");
     sim_cmd->add_flag("-q,--quiet", so->quiet, "no progress output");
+    sim_cmd->add_flag("--force", so->force,
+                      "run even above the work limits (2e7 grains, 1e9 steps, the free memory)");
     sim_cmd->callback([&g, so] {
         apply_threads(g);
         if (!so->resume.empty()) {
@@ -360,7 +394,7 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
                              "pilelab simulate --help");
         const Config cfg = load_config_file(so->config, so->sets);
         const std::string out = so->out.empty() ? default_output(so->config) : so->out;
-        g.exit_code = simulate(cfg, out, g, so->quiet);
+        g.exit_code = simulate(cfg, out, g, so->quiet, so->force, so->config);
     });
 
     // ---- demo
@@ -373,7 +407,7 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
         std::string out = "demo.h5";
         std::string shape = "sphere";
         std::vector<std::string> sets;
-        bool print = false, quiet = false;
+        bool print = false, quiet = false, force = false;
     };
     auto dopt = std::make_shared<DemoOpts>();
     demo->add_option("-o,--output", dopt->out, "run file to write")->capture_default_str();
@@ -385,15 +419,16 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
         ->check(CLI::IsMember({"sphere", "voronoi"}));
     demo->add_flag("--print-config", dopt->print, "print the demo configuration and exit");
     demo->add_flag("-q,--quiet", dopt->quiet, "no progress output");
+    demo->add_flag("--force", dopt->force, "run even above the work limits");
     demo->callback([&g, dopt] {
         apply_threads(g);
         const char* text = dopt->shape == "voronoi" ? demo_voronoi_config : demo_config;
         if (dopt->print) {
-            std::cout << text;
+            std::cout << text << key_reference();
             return;
         }
         const Config cfg = load_config_text(text, "demo", dopt->sets);
-        g.exit_code = simulate(cfg, dopt->out, g, dopt->quiet);
+        g.exit_code = simulate(cfg, dopt->out, g, dopt->quiet, dopt->force, "demo");
     });
 
     // ---- info

@@ -180,11 +180,6 @@ void flatten_keys(const toml::table& t, const std::string& prefix,
     }
 }
 
-std::string where_of(const std::string& origin, const toml::node& n) {
-    const auto& s = n.source();
-    return s.begin.line ? origin + ":" + std::to_string(s.begin.line) : origin;
-}
-
 /// One grid dimension: its values, each a list of assignments (linked keys share a value).
 struct Dimension {
     std::string name;
@@ -196,23 +191,22 @@ Dimension dimension(const std::string& key, const toml::node& n, const std::stri
     d.name = key;
     const auto* arr = n.as_array();
     if (!arr || arr->empty())
-        throw InputError(where_of(origin, n) + ": grid." + key +
+        throw InputError(where(origin, n) + ": grid." + key +
                          ": expected a non-empty array of values, e.g. " + key + " = [1, 2, 4]");
     for (const auto& e : *arr) {
         std::vector<Assignment> v;
         if (auto tab = e.as_table()) { // linked keys: {mu_11 = 0.1, mu_22 = 0.8}
             std::vector<std::pair<std::string, const toml::node*>> kv;
             flatten_keys(*tab, "", kv);
-            if (kv.empty())
-                throw InputError(where_of(origin, n) + ": grid." + key + ": empty table");
+            if (kv.empty()) throw InputError(where(origin, n) + ": grid." + key + ": empty table");
             for (const auto& [k, node] : kv) {
                 if (node->is_array() || node->is_table())
-                    throw InputError(where_of(origin, n) + ": grid." + key + "." + k +
+                    throw InputError(where(origin, n) + ": grid." + key + "." + k +
                                      ": expected a single value");
                 v.emplace_back(k, value_text(*node));
             }
         } else if (e.is_array()) {
-            throw InputError(where_of(origin, n) + ": grid." + key +
+            throw InputError(where(origin, n) + ": grid." + key +
                              ": nested arrays are not values; use {key = value, ...} to vary "
                              "keys together");
         } else {
@@ -223,26 +217,16 @@ Dimension dimension(const std::string& key, const toml::node& n, const std::stri
     return d;
 }
 
-toml::table parse_toml(const std::string& text, const std::string& origin) {
-    try {
-        return toml::parse(text, origin);
-    } catch (const toml::parse_error& e) {
-        throw InputError(origin + ":" + std::to_string(e.source().begin.line) + ": " +
-                         std::string(e.description()));
-    }
+std::string read_text(const std::string& path, const std::string& what) {
+    return read_input_file(path, what);
 }
 
-std::string read_text(const std::string& path, const std::string& what) {
-    std::ifstream in(path);
-    if (!in) throw InputError(path + ": cannot read the " + what);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
+/// Cases a sweep may have unless --force (each case is a run file and a row of the table).
+constexpr std::size_t max_sweep_cases = 100000;
 
 calib::SweepCase make_case(const toml::table& base, const std::vector<Assignment>& as,
                            const std::string& explicit_id, const std::string& origin,
-                           const std::string& what) {
+                           const std::string& what, bool force) {
     toml::table t = base;
     for (const auto& [k, v] : as) {
         try {
@@ -256,6 +240,7 @@ calib::SweepCase make_case(const toml::table& base, const std::vector<Assignment
         const Config cfg = load_config_text(text_of(t), origin + " (" + what + ")");
         c.settings = cfg.settings;
         c.input = cfg.echo;
+        check_work(c.settings, origin + " (" + what + ")", force);
     } catch (const ConfigError& e) {
         std::string keys;
         for (const auto& a : as) keys += (keys.empty() ? "" : ", ") + a.first + " = " + a.second;
@@ -275,38 +260,19 @@ calib::SweepCase make_case(const toml::table& base, const std::vector<Assignment
 }
 
 /// Reads a sweep file (or the resolved DIR/sweep.toml) into its cases.
-SweepFile load_sweep(const std::string& text, const std::string& origin,
-                     const std::string& folder) {
+SweepFile load_sweep(const std::string& text, const std::string& origin, const std::string& folder,
+                     bool force) {
     SweepFile f;
     f.origin = origin;
     toml::table t = parse_toml(text, origin);
-    for (const auto& [k, v] : t) {
-        const std::string key(k.str());
-        if (key != "sweep" && key != "base" && key != "grid" && key != "case")
-            throw InputError(where_of(origin, v) + ": unknown key " + key +
-                             " (a sweep file has [sweep], [base], [grid] and [[case]]; "
-                             "configuration keys go into [base])");
-    }
-    std::string base_file;
-    if (const toml::node* n = t.get("sweep")) {
-        const auto* s = n->as_table();
-        if (!s) throw InputError(where_of(origin, *n) + ": [sweep] must be a table");
-        for (const auto& [k, v] : *s) {
-            const std::string key(k.str());
-            auto str = v.as_string();
-            if (key == "output" && str)
-                f.default_dir = str->get();
-            else if (key == "base_file" && str)
-                base_file = str->get();
-            else if (key == "name" && str)
-                continue;
-            else if (key == "output" || key == "base_file" || key == "name")
-                throw InputError(where_of(origin, v) + ": sweep." + key + ": expected a string");
-            else
-                throw InputError(where_of(origin, v) + ": unknown key sweep." + key +
-                                 " (known: name, output, base_file)");
-        }
-    }
+    // a sweep file has [sweep], [base], [grid] and [[case]]; configuration keys go into [base]
+    TomlKeys top(&t, "", origin);
+    top.finish({"sweep", "base", "grid", "case"});
+    TomlKeys sw(top.table("sweep"), "sweep.", origin);
+    f.default_dir = sw.string("output", "");
+    const std::string base_file = sw.string("base_file", "");
+    sw.string("name", "");
+    sw.finish();
     toml::table base;
     if (!base_file.empty()) {
         if (t.contains("base"))
@@ -316,7 +282,7 @@ SweepFile load_sweep(const std::string& text, const std::string& origin,
         base =
             parse_toml(read_text(p.string(), "base configuration (sweep.base_file)"), p.string());
     } else if (const toml::node* n = t.get("base")) {
-        if (!n->as_table()) throw InputError(where_of(origin, *n) + ": [base] must be a table");
+        if (!n->as_table()) throw InputError(where(origin, *n) + ": [base] must be a table");
         base = *n->as_table();
     } else {
         throw InputError(origin + ": missing [base] (a normal pilelab configuration) or "
@@ -331,7 +297,7 @@ SweepFile load_sweep(const std::string& text, const std::string& origin,
     std::vector<Dimension> dims;
     if (const toml::node* n = t.get("grid")) {
         const auto* g = n->as_table();
-        if (!g) throw InputError(where_of(origin, *n) + ": [grid] must be a table");
+        if (!g) throw InputError(where(origin, *n) + ": [grid] must be a table");
         std::vector<std::pair<std::string, const toml::node*>> kv;
         for (const auto& [k, v] : *g) {
             const std::string key(k.str());
@@ -345,8 +311,14 @@ SweepFile load_sweep(const std::string& text, const std::string& origin,
         }
         for (const auto& [k, v] : kv) dims.push_back(dimension(k, *v, origin));
     }
+    // counted before anything is expanded (a grid of 10^6 cases would take minutes and GB)
     std::size_t n_grid = dims.empty() ? 0 : 1;
-    for (const auto& d : dims) n_grid *= d.values.size();
+    for (const auto& d : dims) {
+        if (!force && n_grid > max_sweep_cases / d.values.size())
+            throw InputError(origin + ": [grid] has more than " + std::to_string(max_sweep_cases) +
+                             " cases (the product of its list lengths); --force runs it anyway");
+        n_grid *= d.values.size();
+    }
     for (std::size_t idx = 0; idx < n_grid; ++idx) {
         std::vector<Assignment> as;
         std::size_t rest = idx;
@@ -357,12 +329,13 @@ SweepFile load_sweep(const std::string& text, const std::string& origin,
         }
         for (std::size_t d = 0; d < dims.size(); ++d)
             for (const auto& a : dims[d].values[pick[d]]) as.push_back(a);
-        f.cases.push_back(make_case(base, as, "", origin, "grid case " + std::to_string(idx + 1)));
+        f.cases.push_back(
+            make_case(base, as, "", origin, "grid case " + std::to_string(idx + 1), force));
     }
     if (const toml::node* n = t.get("case")) {
         const auto* arr = n->as_array();
         if (!arr || !arr->is_array_of_tables())
-            throw InputError(where_of(origin, *n) + ": cases must be [[case]] tables");
+            throw InputError(where(origin, *n) + ": cases must be [[case]] tables");
         for (std::size_t i = 0; i < arr->size(); ++i) {
             const auto* ct = (*arr)[i].as_table();
             std::vector<std::pair<std::string, const toml::node*>> kv;
@@ -373,19 +346,19 @@ SweepFile load_sweep(const std::string& text, const std::string& origin,
                 if (k == "id") {
                     auto s = v->as_string();
                     if (!s || s->get().empty() || safe_id(s->get()) != s->get())
-                        throw InputError(where_of(origin, *v) + ": case[" + std::to_string(i + 1) +
+                        throw InputError(where(origin, *v) + ": case[" + std::to_string(i + 1) +
                                          "].id: expected a non-empty string of letters, digits "
                                          "and . _ - = +");
                     id = s->get();
                     continue;
                 }
                 if (v->is_array() || v->is_table())
-                    throw InputError(where_of(origin, *v) + ": case[" + std::to_string(i + 1) +
-                                     "]." + k + ": expected a single value (lists go in [grid])");
+                    throw InputError(where(origin, *v) + ": case[" + std::to_string(i + 1) + "]." +
+                                     k + ": expected a single value (lists go in [grid])");
                 as.emplace_back(k, value_text(*v));
             }
             f.cases.push_back(
-                make_case(base, as, id, origin, "case[" + std::to_string(i + 1) + "]"));
+                make_case(base, as, id, origin, "case[" + std::to_string(i + 1) + "]", force));
         }
     }
     if (f.cases.empty())
@@ -410,7 +383,7 @@ SweepFile load_sweep_dir(const std::string& dir) {
                          ": not a sweep folder (no sweep.toml; start one with pilelab "
                          "sweep SWEEP.toml -o " +
                          dir + ")");
-    return load_sweep(read_text(p, "sweep file"), p, dir);
+    return load_sweep(read_text(p, "sweep file"), p, dir, true); // accepted when it started
 }
 
 void write_manifest(const SweepFile& f, const std::string& dir) {
@@ -433,7 +406,7 @@ void write_manifest(const SweepFile& f, const std::string& dir) {
 struct SweepOpts {
     std::string file, out, status, collect, shard;
     int parallel = 0, threads_per_case = 1;
-    bool quiet = false, list = false;
+    bool quiet = false, list = false, force = false;
 };
 
 void parse_shard(const std::string& s, int& i, int& n) {
@@ -497,7 +470,7 @@ int sweep_main(const SweepOpts& so, const Globals& g) {
         throw InputError("sweep: give a sweep file (or --status DIR / --collect DIR); see "
                          "pilelab sweep --help");
     SweepFile f = load_sweep(read_text(so.file, "sweep file"), so.file,
-                             fs::path(so.file).parent_path().string());
+                             fs::path(so.file).parent_path().string(), so.force);
     std::string dir = so.out.empty() ? f.default_dir : so.out;
     if (dir.empty()) dir = fs::path(so.file).stem().string();
     if (so.list) {
@@ -585,7 +558,7 @@ int sweep_main(const SweepOpts& so, const Globals& g) {
                      "pilelab sweep: shard %s done; when every shard has finished: "
                      "pilelab sweep --collect %s\n",
                      so.shard.c_str(), dir.c_str());
-    return sum.failed > 0 ? 1 : 0;
+    return sum.failed > 0 ? exit_codes::exit_run_failed : exit_codes::exit_ok;
 }
 
 } // namespace
@@ -625,6 +598,9 @@ void add_sweep_command(CLI::App& app, Globals& g) {
                     "cases are missing)");
     cmd->add_flag("--list", so->list, "print the case ids and exit");
     cmd->add_flag("-q,--quiet", so->quiet, "no progress output");
+    cmd->add_flag("--force", so->force,
+                  "run even above the work limits (100,000 cases; per case 2e7 grains, 1e9 "
+                  "steps, the free memory)");
     cmd->callback([&g, so] {
         if (!so->status.empty() + !so->collect.empty() + !so->file.empty() > 1)
             throw InputError("sweep: give one of a sweep file, --status DIR or --collect DIR");

@@ -350,7 +350,16 @@ void add_vision_commands(CLI::App& app, Globals& g) {
     mp->add_option("--manifest", o->manifest,
                    "CSV: photo, material, R_i_mm, H_i_mm [, id, base_material, marker, ...]");
     mp->add_option("--px-per-mm", o->px_per_mm,
-                   "resolution of a photo taken straight from above (px/mm)");
+                   "resolution of a photo taken straight from above (px/mm)")
+        ->check(CLI::Validator(
+            [](std::string& v) {
+                char* end = nullptr;
+                const double x = std::strtod(v.c_str(), &end);
+                if (end == v.c_str() || *end != '\0' || !std::isfinite(x) || !(x > 0))
+                    return "the resolution must be a positive number of px per mm, got " + v;
+                return std::string();
+            },
+            "PX_PER_MM"));
     mp->add_option("--marker", o->marker,
                    "ID:SIZE_MM of a printed DICT_4X4_50 marker on the table");
     mp->add_option("--checkerboard", o->checkerboard,

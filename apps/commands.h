@@ -10,6 +10,14 @@
 
 namespace pilelab::apps {
 
+/// The exit codes of every pilelab command.
+namespace exit_codes {
+inline constexpr int exit_ok = 0;
+inline constexpr int exit_bad_input = 2;     ///< a file, option or value is wrong; nothing ran
+inline constexpr int exit_run_failed = 3;    ///< the input was accepted but the work failed
+inline constexpr int exit_interrupted = 130; ///< SIGINT/SIGTERM (a checkpoint was written)
+} // namespace exit_codes
+
 /// Bad input from the user (file, option, value): printed as is, exit code 2.
 class InputError : public std::runtime_error {
 public:

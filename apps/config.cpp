@@ -2,122 +2,19 @@
 #include "apps/config.h"
 
 #include <cmath>
+#include <deque>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
+#include <span>
 #include <sstream>
+#include <unistd.h>
+
+#include "sim/settings_table.h"
 
 namespace pilelab::apps {
 namespace {
-
-std::string where(const std::string& origin, const toml::node& n) {
-    const auto& s = n.source();
-    return s.begin.line ? origin + ":" + std::to_string(s.begin.line) : origin;
-}
-
-/// Reads the keys of one table, remembering which were used, so leftovers are reported.
-class Section {
-public:
-    Section(const toml::table* t, std::string prefix, std::string origin)
-        : t_(t), prefix_(std::move(prefix)), origin_(std::move(origin)) {}
-
-    const toml::node* get(const std::string& key) {
-        used_.insert(key);
-        return t_ ? t_->get(key) : nullptr;
-    }
-    [[noreturn]] void fail(const toml::node& n, const std::string& key, const std::string& what) {
-        throw ConfigError(where(origin_, n) + ": " + prefix_ + key + ": " + what);
-    }
-    void number(const std::string& key, double& out, bool allow_auto = false) {
-        const toml::node* n = get(key);
-        if (!n) return;
-        if (auto v = n->as_floating_point()) {
-            out = v->get();
-        } else if (auto i = n->as_integer()) {
-            out = static_cast<double>(i->get());
-        } else if (auto s = n->as_string(); s && allow_auto && s->get() == "auto") {
-            out = sim::unset;
-        } else {
-            fail(*n, key,
-                 std::string("expected a number") + (allow_auto ? " or \"auto\"" : "") + ", got " +
-                     type_name(*n));
-        }
-        if (!std::isnan(out) && !std::isfinite(out)) fail(*n, key, "must be finite");
-    }
-    void integer(const std::string& key, int& out) {
-        const toml::node* n = get(key);
-        if (!n) return;
-        auto i = n->as_integer();
-        if (!i) fail(*n, key, "expected an integer, got " + type_name(*n));
-        out = static_cast<int>(i->get());
-    }
-    void u64(const std::string& key, std::uint64_t& out) {
-        const toml::node* n = get(key);
-        if (!n) return;
-        auto i = n->as_integer();
-        if (!i || i->get() < 0) fail(*n, key, "expected a non-negative integer");
-        out = static_cast<std::uint64_t>(i->get());
-    }
-    void boolean(const std::string& key, bool& out) {
-        const toml::node* n = get(key);
-        if (!n) return;
-        auto b = n->as_boolean();
-        if (!b) fail(*n, key, "expected true or false, got " + type_name(*n));
-        out = b->get();
-    }
-    void string(const std::string& key, std::string& out) {
-        const toml::node* n = get(key);
-        if (!n) return;
-        auto s = n->as_string();
-        if (!s) fail(*n, key, "expected a string, got " + type_name(*n));
-        out = s->get();
-    }
-    template <class E>
-    void choice(const std::string& key, E& out,
-                std::initializer_list<std::pair<const char*, E>> options) {
-        const toml::node* n = get(key);
-        if (!n) return;
-        auto s = n->as_string();
-        std::string list;
-        for (const auto& o : options) list += std::string(list.empty() ? "" : ", ") + o.first;
-        if (!s) fail(*n, key, "expected one of " + list + ", got " + type_name(*n));
-        for (const auto& o : options)
-            if (s->get() == o.first) {
-                out = o.second;
-                return;
-            }
-        fail(*n, key, "expected one of " + list + ", got \"" + s->get() + "\"");
-    }
-    void int_list(const std::string& key, std::vector<int>& out) {
-        const toml::node* n = get(key);
-        if (!n) return;
-        auto a = n->as_array();
-        if (!a) fail(*n, key, "expected an array of integers");
-        out.clear();
-        for (const auto& e : *a) {
-            auto i = e.as_integer();
-            if (!i) fail(*n, key, "expected an array of integers");
-            out.push_back(static_cast<int>(i->get()));
-        }
-    }
-    /// Every key not read is an error (a typo would otherwise be ignored silently).
-    void finish(const std::set<std::string>& extra = {}) {
-        if (!t_) return;
-        for (const auto& [k, v] : *t_) {
-            const std::string key(k.str());
-            if (used_.count(key) || extra.count(key)) continue;
-            std::string known;
-            for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
-            throw ConfigError(where(origin_, v) + ": unknown key " + prefix_ + key +
-                              (known.empty() ? "" : " (known here: " + known + ")"));
-        }
-    }
-    bool has(const std::string& key) const { return t_ && t_->contains(key); }
-
-private:
-    const toml::table* t_;
-    std::string prefix_, origin_;
-    std::set<std::string> used_;
-};
 
 const toml::table* subtable(const toml::table& t, const std::string& key,
                             const std::string& origin) {
@@ -152,173 +49,152 @@ void flatten(const toml::table& t, const std::string& prefix,
 
 } // namespace
 
+namespace {
+
+/// Reads one key of the settings table from its section into `o`.
+template <class Owner>
+void read_key(TomlKeys& sec, const std::string& key, const sim::Key<Owner>& k, Owner& o) {
+    using sim::KeyKind;
+    constexpr std::int64_t big = std::numeric_limits<int>::max();
+    switch (k.kind) {
+    case KeyKind::number:
+        k.num(o) = sec.number(key, k.num(o), k.unset && k.unset_is_toml ? k.unset : nullptr);
+        break;
+    case KeyKind::integer:
+        k.integer(o) = static_cast<int>(sec.integer(key, k.integer(o), -big - 1, big));
+        break;
+    case KeyKind::u64:
+        k.u64(o) = static_cast<std::uint64_t>(sec.integer(
+            key, static_cast<std::int64_t>(k.u64(o)), 0, std::numeric_limits<std::int64_t>::max()));
+        break;
+    case KeyKind::boolean:
+        k.boolean(o) = sec.boolean(key, k.boolean(o));
+        break;
+    case KeyKind::string:
+        k.string(o) = sec.string(key, k.string(o));
+        break;
+    case KeyKind::choice:
+        k.set_choice(o, sec.choice_index(key, k.get_choice(o), k.options));
+        break;
+    case KeyKind::int_list: {
+        std::vector<std::int64_t> def(k.int_list(o).begin(), k.int_list(o).end());
+        const auto v = sec.integers(key, def, static_cast<std::int64_t>(k.bounds.lo),
+                                    static_cast<std::int64_t>(k.bounds.hi));
+        k.int_list(o).assign(v.begin(), v.end());
+        break;
+    }
+    case KeyKind::species:
+    case KeyKind::pairs:
+    case KeyKind::alias:
+        break; // read by settings_from_toml itself
+    }
+}
+
+void read_species(const toml::table& t, const std::string& origin, sim::Settings& s) {
+    const toml::node* n = t.get("species");
+    if (!n) return;
+    auto arr = n->as_array();
+    if (!arr || !arr->is_array_of_tables())
+        throw ConfigError(where(origin, *n) + ": species must be given as [[species]] tables");
+    if (arr->size() > sim::max_species)
+        throw ConfigError(where(origin, *n) + ": species: at most " +
+                          std::to_string(sim::max_species) + " [[species]] tables, got " +
+                          std::to_string(arr->size()));
+    s.grains.species.clear();
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+        sim::SpeciesSettings sp;
+        sp.name = "species" + std::to_string(i + 1);
+        TomlKeys ss((*arr)[i].as_table(), "species[" + std::to_string(i + 1) + "].", origin);
+        for (const auto& k : sim::species_keys()) read_key(ss, k.name, k, sp);
+        ss.finish();
+        s.grains.species.push_back(sp);
+    }
+}
+
+/// friction.mu_ab (1-based species numbers); returns the keys read.
+std::set<std::string> read_pairs(const toml::table* ft, TomlKeys& fs, const std::string& origin,
+                                 sim::Settings& s) {
+    std::set<std::string> pair_keys;
+    if (!ft) return pair_keys;
+    for (const auto& [k, v] : *ft) {
+        const std::string key(k.str());
+        if (key.rfind("mu_", 0) != 0) continue;
+        const std::string digits = key.substr(3);
+        if (digits.size() != 2 || !std::isdigit(static_cast<unsigned char>(digits[0])) ||
+            !std::isdigit(static_cast<unsigned char>(digits[1])))
+            throw ConfigError(where(origin, v) + ": friction." + key +
+                              ": expected mu_ab with two species numbers, e.g. mu_12");
+        sim::FrictionPair p;
+        p.a = digits[0] - '1';
+        p.b = digits[1] - '1';
+        p.mu = fs.number(key, p.mu);
+        pair_keys.insert(key);
+        s.grains.friction_pairs.push_back(p);
+    }
+    return pair_keys;
+}
+
+} // namespace
+
 sim::Settings settings_from_toml(const toml::table& t, const std::string& origin) {
     using namespace sim;
     Settings s;
-    Section top(&t, "", origin);
-    top.u64("seed", s.seed);
-
-    // grains
-    Section g(subtable(t, "grains", origin), "grains.", origin);
-    g.choice("shape", s.grains.shape,
-             {{"sphere", GrainShape::sphere}, {"voronoi", GrainShape::voronoi}});
-    g.number("diameter_m", s.grains.diameter_m);
-    g.number("polydispersity", s.grains.polydispersity);
-    g.number("sphero_radius_over_d", s.grains.sphero_radius_over_d);
-    g.finish();
-
-    // species
-    if (const toml::node* n = t.get("species")) {
-        auto arr = n->as_array();
-        if (!arr || !arr->is_array_of_tables())
-            throw ConfigError(where(origin, *n) + ": species must be given as [[species]] tables");
-        s.grains.species.clear();
-        for (std::size_t i = 0; i < arr->size(); ++i) {
-            SpeciesSettings sp;
-            sp.name = "species" + std::to_string(i + 1);
-            Section ss((*arr)[i].as_table(), "species[" + std::to_string(i + 1) + "].", origin);
-            ss.string("name", sp.name);
-            ss.number("number_fraction", sp.number_fraction);
-            ss.number("density_kg_m3", sp.density_kg_m3);
-            ss.number("mu", sp.mu);
-            ss.number("mu_base", sp.mu_base);
-            ss.finish();
-            s.grains.species.push_back(sp);
+    // one TomlKeys per [section] of the table, in the order the table first names them
+    std::deque<std::pair<std::string, TomlKeys>> sections; // stable references
+    sections.emplace_back("", TomlKeys(&t, "", origin));
+    auto section_of = [&](const std::string& name) -> TomlKeys& {
+        for (auto& [n, sec] : sections)
+            if (n == name) return sec;
+        sections.emplace_back(name, TomlKeys(subtable(t, name, origin), name + ".", origin));
+        return sections.back().second;
+    };
+    std::set<std::string> pair_keys;
+    for (const SettingKey& k : setting_keys()) {
+        const std::string full = k.name;
+        const auto dot = full.find('.');
+        const std::string sec_name = dot == std::string::npos ? "" : full.substr(0, dot);
+        const std::string key = dot == std::string::npos ? full : full.substr(dot + 1);
+        if (k.kind == KeyKind::species) {
+            read_species(t, origin, s);
+            continue;
+        }
+        TomlKeys& sec = section_of(sec_name);
+        if (k.kind == KeyKind::pairs) {
+            pair_keys = read_pairs(subtable(t, sec_name, origin), sec, origin, s);
+        } else if (k.kind == KeyKind::alias) { // column.aspect_ratio
+            const double alpha = sec.number(key, sim::unset);
+            if (!std::isnan(alpha)) {
+                if (sec.has("height_m"))
+                    throw ConfigError(origin +
+                                      ": column: give either height_m or aspect_ratio, not both");
+                if (!k.bounds.contains(alpha))
+                    throw ConfigError(origin + ": column.aspect_ratio: must be in " +
+                                      to_string(k.bounds) + ", got " + sec.text(key));
+                s.column.height_m = alpha * s.column.radius_m;
+            }
+        } else {
+            read_key(sec, key, k, s);
+        }
+        // [poly] Voronoi grains always stand on the flat base plane (physics.md 2.4)
+        if (full == "base.kind") {
+            if (s.grains.shape == GrainShape::voronoi && sec.has("kind") &&
+                s.base.kind != BaseKind::flat)
+                throw ConfigError(origin + ": base.kind: Voronoi grains (grains.shape = "
+                                           "\"voronoi\") run on the flat base plane; use \"flat\" "
+                                           "or leave it out");
+            if (s.grains.shape == GrainShape::voronoi) s.base.kind = BaseKind::flat; // as it runs
         }
     }
-    // friction: rule and explicit mu_ab (1-based species numbers)
-    if (const toml::table* ft = subtable(t, "friction", origin)) {
-        Section fs(ft, "friction.", origin);
-        fs.choice("rule", s.grains.friction_rule,
-                  {{"harmonic", FrictionRule::harmonic},
-                   {"arithmetic", FrictionRule::arithmetic},
-                   {"min", FrictionRule::min},
-                   {"max", FrictionRule::max}});
-        std::set<std::string> pair_keys;
-        for (const auto& [k, v] : *ft) {
-            const std::string key(k.str());
-            if (key.rfind("mu_", 0) != 0) continue;
-            const std::string digits = key.substr(3);
-            if (digits.size() != 2 || !std::isdigit(static_cast<unsigned char>(digits[0])) ||
-                !std::isdigit(static_cast<unsigned char>(digits[1])))
-                throw ConfigError(where(origin, v) + ": friction." + key +
-                                  ": expected mu_ab with two species numbers, e.g. mu_12");
-            FrictionPair p;
-            p.a = digits[0] - '1';
-            p.b = digits[1] - '1';
-            fs.number(key, p.mu);
-            pair_keys.insert(key);
-            s.grains.friction_pairs.push_back(p);
-        }
-        fs.finish(pair_keys);
-    }
-
-    // contact
-    Section c(subtable(t, "contact", origin), "contact.", origin);
-    c.number("kn_N_m", s.contact.kn_N_m, true);
-    c.number("kt_over_kn", s.contact.kt_over_kn, true);
-    c.number("restitution", s.contact.restitution);
-    c.choice("damping", s.contact.damping,
-             {{"restitution", DampingModel::restitution}, {"gamma", DampingModel::gamma}});
-    c.number("gamma_n_per_s", s.contact.gamma_n_per_s);
-    c.number("gamma_t_per_s", s.contact.gamma_t_per_s);
-    c.number("wall_gamma_n_per_s", s.contact.wall_gamma_n_per_s);
-    c.number("wall_gamma_t_per_s", s.contact.wall_gamma_t_per_s);
-    std::string lever;
-    c.string("lever_arm", lever);
-    if (!lever.empty()) {
-        if (lever != "contact_point" && lever != "radius")
-            throw ConfigError(origin +
-                              ": contact.lever_arm: expected \"contact_point\" or "
-                              "\"radius\", got \"" +
-                              lever + "\"");
-        s.contact.lever_arm_full_radius = lever == "radius";
-    }
-    c.choice("rolling", s.contact.rolling,
-             {{"none", RollingModel::none}, {"epsd", RollingModel::epsd}});
-    c.number("mu_roll", s.contact.mu_roll);
-    c.finish();
-
-    // column
-    Section col(subtable(t, "column", origin), "column.", origin);
-    col.number("radius_m", s.column.radius_m);
-    col.number("height_m", s.column.height_m);
-    double alpha = sim::unset;
-    col.number("aspect_ratio", alpha);
-    if (!std::isnan(alpha)) {
-        if (col.has("height_m"))
-            throw ConfigError(origin + ": column: give either height_m or aspect_ratio, not both");
-        if (!(alpha > 0)) throw ConfigError(origin + ": column.aspect_ratio: must be positive");
-        s.column.height_m = alpha * s.column.radius_m;
-    }
-    col.choice("packing", s.column.packing,
-               {{"pour", PackingSource::pour},
-                {"file", PackingSource::file},
-                {"voronoi", PackingSource::voronoi}});
-    col.string("file", s.column.file);
-    col.string("file_units", s.column.file_units);
-    col.int_list("file_fixed_types", s.column.file_fixed_types);
-    col.number("solid_fraction", s.column.solid_fraction);
-    col.number("settle_speed_m_s", s.column.settle_speed_m_s);
-    col.number("pour_mu", s.column.pour_mu);
-    col.finish();
-
-    Section b(subtable(t, "base", origin), "base.", origin);
-    b.choice("kind", s.base.kind, {{"rough", BaseKind::rough}, {"flat", BaseKind::flat}});
-    // [poly] Voronoi grains always stand on the flat base plane (physics.md 2.4)
-    if (s.grains.shape == GrainShape::voronoi && b.has("kind") && s.base.kind != BaseKind::flat)
-        throw ConfigError(origin + ": base.kind: Voronoi grains (grains.shape = \"voronoi\") "
-                                   "run on the flat base plane; use \"flat\" or leave it out");
-    if (s.grains.shape == GrainShape::voronoi) s.base.kind = BaseKind::flat; // as it runs
-    b.number("coverage", s.base.coverage);
-    b.number("half_width_m", s.base.half_width_m, true);
-    b.finish();
-
-    Section tu(subtable(t, "tube", origin), "tube.", origin);
-    tu.number("lift_speed_m_s", s.tube.lift_speed_m_s);
-    tu.number("mu", s.tube.mu);
-    tu.finish();
-
-    Section ti(subtable(t, "time", origin), "time.", origin);
-    ti.number("dt_s", s.time.dt_s, true);
-    ti.number("t_end_s", s.time.t_end_s);
-    ti.boolean("stop_when_halted", s.time.stop_when_halted);
-    ti.number("halt_ke_fraction", s.time.halt_ke_fraction);
-    ti.number("halt_extra_s", s.time.halt_extra_s);
-    ti.number("dt_multiplicity", s.time.dt_multiplicity, true); // [poly]
-    ti.finish();
-
-    Section o(subtable(t, "output", origin), "output.", origin);
-    o.number("observe_interval_s", s.output.observe_interval_s);
-    o.number("snapshot_interval_s", s.output.snapshot_interval_s);
-    o.number("checkpoint_interval_wall_s", s.output.checkpoint_interval_wall_s);
-    o.finish();
-
-    Section nb(subtable(t, "neighbor", origin), "neighbor.", origin);
-    nb.number("skin_over_d", s.neighbor.skin_over_d);
-    nb.integer("sort_every", s.neighbor.sort_every);
-    nb.number("feature_skin_over_d", s.neighbor.feature_skin_over_d); // [poly]
-    nb.number("refresh_fraction", s.neighbor.refresh_fraction);
-    nb.finish();
-
-    // [poly] the Voronoi column builder (sim/poly/README.md)
-    Section vo(subtable(t, "voronoi", origin), "voronoi.", origin);
-    vo.number("jitter_q", s.voronoi.jitter_q);
-    vo.choice("removal", s.voronoi.removal,
-              {{"target_volume", VoronoiRemoval::target_volume},
-               {"bernoulli", VoronoiRemoval::bernoulli}});
-    vo.choice("carve", s.voronoi.carve,
-              {{"auto", VoronoiCarve::automatic},
-               {"centroid", VoronoiCarve::centroid},
-               {"inside", VoronoiCarve::inside}});
-    vo.choice("mass_model", s.voronoi.mass_model,
-              {{"exact", VoronoiMass::exact}, {"cell", VoronoiMass::cell}});
-    vo.finish();
     if (subtable(t, "voronoi", origin) && s.grains.shape != GrainShape::voronoi)
         throw ConfigError(origin + ": [voronoi] applies to grains.shape = \"voronoi\" only");
-
-    top.finish({"grains", "species", "friction", "contact", "column", "base", "tube", "time",
-                "output", "neighbor", "voronoi"});
+    std::set<std::string> names;
+    for (std::size_t i = 1; i < sections.size(); ++i) {
+        sections[i].second.finish(sections[i].first == "friction" ? pair_keys
+                                                                  : std::set<std::string>{});
+        names.insert(sections[i].first);
+    }
+    names.insert("species");
+    sections[0].second.finish(names);
     try {
         s.validate();
     } catch (const SettingsError& e) {
@@ -354,15 +230,34 @@ void apply_override(toml::table& t, const std::string& assignment) {
         const auto br = part.find('[');
         if (br != std::string::npos) { // species[2]
             const std::string name = part.substr(0, br);
-            const int idx = std::atoi(part.c_str() + br + 1);
-            toml::array* arr = cur->get_as<toml::array>(name);
-            if (!arr) {
-                cur->insert_or_assign(name, toml::array{});
-                arr = cur->get_as<toml::array>(name);
-            }
+            const std::string num = part.substr(br + 1);
+            // digits and ']' only, and no more than the species table can hold: checked before
+            // anything is allocated
+            if (num.size() < 2 || num.back() != ']' ||
+                num.find_first_not_of("0123456789") != num.size() - 1 || num.size() > 4)
+                throw ConfigError("--set " + assignment + ": expected " + name +
+                                  "[N] with N a number from 1 to " +
+                                  std::to_string(sim::max_species));
+            const int idx = std::stoi(num.substr(0, num.size() - 1));
             if (idx < 1)
                 throw ConfigError("--set " + assignment + ": array entries are numbered from 1");
-            while (arr->size() < static_cast<std::size_t>(idx)) arr->push_back(toml::table{});
+            if (idx > static_cast<int>(sim::max_species))
+                throw ConfigError("--set " + assignment + ": " + name + "[" + std::to_string(idx) +
+                                  "]: at most " + std::to_string(sim::max_species) +
+                                  " species are supported");
+            toml::array* arr = cur->get_as<toml::array>(name);
+            if (!arr && cur->contains(name))
+                throw ConfigError("--set " + assignment + ": " + name + " is not a table array");
+            const std::size_t have = arr ? arr->size() : 0;
+            if (static_cast<std::size_t>(idx) > std::max<std::size_t>(have, 1))
+                throw ConfigError("--set " + assignment + ": " + name + "[" + std::to_string(idx) +
+                                  "] does not exist: the configuration has " +
+                                  std::to_string(have) + " [[" + name +
+                                  "]] tables (add the table to the configuration)");
+            if (!arr) {
+                cur->insert_or_assign(name, toml::array{toml::table{}});
+                arr = cur->get_as<toml::array>(name);
+            }
             cur = (*arr)[static_cast<std::size_t>(idx - 1)].as_table();
             if (!cur)
                 throw ConfigError("--set " + assignment + ": " + name + " is not a table array");
@@ -382,13 +277,7 @@ void apply_override(toml::table& t, const std::string& assignment) {
 
 Config load_config_text(const std::string& text, const std::string& origin,
                         const std::vector<std::string>& overrides) {
-    toml::table t;
-    try {
-        t = toml::parse(text, origin);
-    } catch (const toml::parse_error& e) {
-        throw ConfigError(origin + ":" + std::to_string(e.source().begin.line) + ": " +
-                          std::string(e.description()));
-    }
+    toml::table t = parse_toml(text, origin);
     for (const auto& o : overrides) apply_override(t, o);
     Config c;
     c.settings = settings_from_toml(t, origin);
@@ -399,12 +288,138 @@ Config load_config_text(const std::string& text, const std::string& origin,
     return c;
 }
 
-Config load_config_file(const std::string& path, const std::vector<std::string>& overrides) {
+std::string read_input_file(const std::string& path, const std::string& what) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const auto st = fs::status(path, ec);
+    if (!fs::exists(st)) throw ConfigError(path + ": no such " + what);
+    if (fs::is_directory(st)) throw ConfigError(path + ": is a folder, not a " + what);
+    if (!fs::is_regular_file(st)) throw ConfigError(path + ": not a regular file (" + what + ")");
     std::ifstream in(path);
-    if (!in) throw ConfigError(path + ": cannot read the configuration file");
+    if (!in) throw ConfigError(path + ": cannot read the " + what);
     std::stringstream ss;
     ss << in.rdbuf();
-    return load_config_text(ss.str(), path, overrides);
+    std::string text = ss.str();
+    if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+        throw ConfigError(path + ": the " + what + " is empty");
+    return text;
+}
+
+void check_output_file(const std::string& out) {
+    namespace fs = std::filesystem;
+    if (out.empty()) throw ConfigError("-o: the output file name is empty");
+    for (const std::string& p : {out, data::part_path(out), data::checkpoint_path(out)})
+        if (fs::is_directory(p))
+            throw ConfigError(p + ": is a folder; the run file needs a file name (e.g. -o " +
+                              (fs::path(out) / "run.h5").string() + ")");
+    fs::path dir = fs::path(out).parent_path();
+    if (dir.empty()) dir = ".";
+    std::error_code ec;
+    if (!fs::exists(dir, ec))
+        throw ConfigError(out + ": the output folder " + dir.string() + " does not exist");
+    if (!fs::is_directory(dir, ec))
+        throw ConfigError(out + ": " + dir.string() + " is not a folder");
+    // the one honest test of "writable": create a file there (as root, access() says yes to /proc)
+    const fs::path probe = dir / (".pilelab-probe-" + std::to_string(::getpid()));
+    {
+        std::ofstream o(probe);
+        if (!o || !(o << "x") || !o.flush()) {
+            fs::remove(probe, ec);
+            throw ConfigError(out + ": cannot write in the output folder " + dir.string());
+        }
+    }
+    fs::remove(probe, ec);
+}
+
+namespace {
+
+/// MemAvailable of /proc/meminfo (B); 0 if unknown.
+double available_memory() {
+    std::ifstream in("/proc/meminfo");
+    std::string key;
+    double kb = 0;
+    std::string unit;
+    while (in >> key >> kb >> unit)
+        if (key == "MemAvailable:") return kb * 1024.0;
+    return 0;
+}
+
+std::string count(double v) {
+    char b[32];
+    if (v < 1e6)
+        std::snprintf(b, sizeof b, "%.0f", v);
+    else
+        std::snprintf(b, sizeof b, "%.3g", v);
+    return b;
+}
+
+} // namespace
+
+std::string describe_work(const sim::WorkEstimate& e) {
+    if (!e.known) return "work estimate: from the packing file";
+    char mem[32];
+    std::snprintf(mem, sizeof mem, "%.3g GB", e.bytes / 1e9);
+    return "work estimate: ~" + count(e.grains) + " grains (+" + count(e.fixed) + " fixed), ~" +
+           mem + " of memory, up to " + count(e.steps) + " collapse steps";
+}
+
+sim::WorkEstimate check_work(const sim::Settings& s, const std::string& origin, bool force) {
+    sim::WorkEstimate e;
+    try {
+        e = sim::estimate_work(s);
+    } catch (const sim::SettingsError& x) {
+        throw ConfigError(origin + ": " + x.what());
+    }
+    if (force || !e.known) return e;
+    const double mem = available_memory();
+    std::string why;
+    if (!(e.grains + e.fixed <= max_grains))
+        why = "more than " + count(max_grains) + " grains";
+    else if (!(e.steps <= max_steps))
+        why = "more than " + count(max_steps) + " steps (time.t_end_s / time.dt_s)";
+    else if (mem > 0 && !(e.bytes <= mem))
+        why = "more memory than is free (" + count(mem / 1e9) + " GB)";
+    if (!why.empty())
+        throw ConfigError(origin + ": refusing a run of " + why + ": " + describe_work(e) +
+                          " (column.radius_m, column.height_m, grains.diameter_m; --force runs "
+                          "it anyway)");
+    return e;
+}
+
+Config load_config_file(const std::string& path, const std::vector<std::string>& overrides) {
+    return load_config_text(read_input_file(path, "configuration file"), path, overrides);
+}
+
+std::string key_reference() {
+    std::ostringstream o;
+    o << "\n# ---- every key (default, unit, meaning); README.md, \"Configuration\" ----\n";
+    auto line = [&](const std::string& key, const std::string& def, const std::string& unit,
+                    const std::string& doc) {
+        o << "# " << key << " = " << def << (unit.empty() ? "" : "  (" + unit + ")") << "  " << doc
+          << "\n";
+    };
+    for (const auto& k : sim::setting_keys()) {
+        if (k.kind == sim::KeyKind::species) {
+            for (const auto& sk : sim::species_keys()) {
+                static const sim::SpeciesSettings d;
+                std::string def;
+                if (sk.kind == sim::KeyKind::number) {
+                    std::ostringstream v;
+                    v << sk.num(const_cast<sim::SpeciesSettings&>(d));
+                    def = v.str();
+                } else {
+                    def = "\"" + sk.string(const_cast<sim::SpeciesSettings&>(d)) + "\"";
+                }
+                line(std::string("[[species]] ") + sk.name, def, sk.unit, sk.doc);
+            }
+            continue;
+        }
+        std::string doc = k.doc;
+        if (k.kind == sim::KeyKind::number || k.kind == sim::KeyKind::alias)
+            doc += "; in " + sim::to_string(k.bounds);
+        line(k.name, sim::default_text(k), k.unit, doc);
+    }
+    return o.str();
 }
 
 const char* const demo_config =
@@ -493,24 +508,5 @@ t_end_s = 1.0               # at most; the run stops once the flow has halted
 [output]
 snapshot_interval_s = 0.01
 )";
-
-std::string type_name(const toml::node& n) {
-    switch (n.type()) {
-    case toml::node_type::string:
-        return "a string";
-    case toml::node_type::integer:
-        return "an integer";
-    case toml::node_type::floating_point:
-        return "a number";
-    case toml::node_type::boolean:
-        return "a boolean";
-    case toml::node_type::array:
-        return "an array";
-    case toml::node_type::table:
-        return "a table";
-    default:
-        return "a date/time";
-    }
-}
 
 } // namespace pilelab::apps

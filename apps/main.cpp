@@ -14,6 +14,7 @@
 #include "sim/types.h"
 
 namespace pa = pilelab::apps;
+using namespace pilelab::apps::exit_codes;
 
 namespace {
 
@@ -67,22 +68,30 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        // --help and --version exit 0; every parse error is bad input (CLI11's own codes vary)
+        return app.exit(e) == 0 ? exit_ok : exit_bad_input;
     } catch (const pa::ConfigError& e) {
         std::fprintf(stderr, "pilelab: configuration error: %s\n", e.what());
-        return 2;
+        return exit_bad_input;
     } catch (const pa::InputError& e) {
         std::fprintf(stderr, "pilelab: %s\n", e.what());
-        return 2;
+        return exit_bad_input;
     } catch (const pilelab::sim::SettingsError& e) {
         std::fprintf(stderr, "pilelab: configuration error: %s\n", e.what());
-        return 2;
+        return exit_bad_input;
     } catch (const pilelab::data::H5Error& e) {
         std::fprintf(stderr, "pilelab: file error: %s\n", e.what());
-        return 2;
+        return exit_bad_input;
+    } catch (const pilelab::sim::Interrupted&) {
+        std::fprintf(stderr, "pilelab: interrupted\n");
+        return exit_interrupted;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "pilelab: run failed: out of memory (see the work estimate; a "
+                             "smaller column or more memory)\n");
+        return exit_run_failed;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "pilelab: error: %s\n", e.what());
-        return 1;
+        std::fprintf(stderr, "pilelab: run failed: %s\n", e.what());
+        return exit_run_failed;
     }
     return g.exit_code;
 }

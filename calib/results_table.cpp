@@ -255,7 +255,18 @@ ResultsTable read_h5(const std::string& path) {
     t.source = path;
     t.columns = split(f.attr_string(g, "columns"));
     t.text_columns = split(f.attr_string(g, "text_columns"));
-    const auto n = static_cast<std::size_t>(f.attr_int(g, "rows"));
+    const auto rows = f.attr_int(g, "rows");
+    // every column has the rows the header says (checked before anything is allocated)
+    for (const auto& c : t.columns) {
+        if (!f.exists(g + "/" + c))
+            throw TableError(path + ":" + g + "/" + c + ": missing (a damaged results file)");
+        const auto d = f.dims(g + "/" + c);
+        if (rows < 0 || d.size() != 1 || d[0] != static_cast<hsize_t>(rows))
+            throw TableError(path + ":" + g + "/" + c + ": " +
+                             std::to_string(d.empty() ? 0 : d[0]) + " rows, the table says " +
+                             std::to_string(rows) + " (a damaged results file)");
+    }
+    const auto n = static_cast<std::size_t>(rows);
     t.rows.resize(n);
     for (const auto& c : t.columns) {
         const bool text =
@@ -277,8 +288,16 @@ ResultsTable read_h5(const std::string& path) {
             ts.time_s = f.read<double>(cg + "/time_s");
             ts.r_front_m = f.read<double>(cg + "/r_front_m");
             ts.ke_mean_J = f.read<double>(cg + "/ke_mean_J");
+            if (ts.r_front_m.size() != ts.time_s.size() || ts.ke_mean_J.size() != ts.time_s.size())
+                throw TableError(path + ":" + cg +
+                                 ": series of different lengths (a damaged "
+                                 "results file)");
             if (f.exists(cg + "/contact_fraction")) {
                 ts.contact_fraction = f.read<double>(cg + "/contact_fraction");
+                if (!ts.time_s.empty() && ts.contact_fraction.size() % ts.time_s.size() != 0)
+                    throw TableError(path + ":" + cg + "/contact_fraction: " +
+                                     std::to_string(ts.contact_fraction.size()) +
+                                     " values are no whole number of rows (a damaged file)");
                 ts.n_pairs = ts.time_s.empty() ? 0 : ts.contact_fraction.size() / ts.time_s.size();
             }
             t.series.emplace(id, std::move(ts));

@@ -55,6 +55,58 @@ std::vector<Quat> quats(const std::vector<double>& v) {
     return out;
 }
 
+/// A dataset that must hold exactly rows * cols values (a damaged or foreign file must never be
+/// read past its end); the error names the object and what the header says.
+template <class T>
+std::vector<T> read_exact(const H5File& f, const std::string& dset, std::size_t rows,
+                          std::size_t cols, const char* what) {
+    if (!f.exists(dset)) throw H5Error(f.path() + ":" + dset + ": missing");
+    std::vector<T> v = f.read<T>(dset);
+    if (v.size() != rows * cols)
+        throw H5Error(f.path() + ":" + dset + ": " + std::to_string(v.size()) +
+                      " values, expected " + std::to_string(rows * cols) + " (" +
+                      std::to_string(rows) + " " + what +
+                      (cols > 1 ? " x " + std::to_string(cols) : std::string()) + ")");
+    return v;
+}
+
+void require_finite(const H5File& f, const std::string& dset, const std::vector<double>& v) {
+    for (std::size_t k = 0; k < v.size(); ++k)
+        if (!std::isfinite(v[k]))
+            throw H5Error(f.path() + ":" + dset + ": value " + std::to_string(k) +
+                          " is not finite (a damaged file)");
+}
+
+void require_positive(const H5File& f, const std::string& dset, const std::vector<double>& v) {
+    for (std::size_t k = 0; k < v.size(); ++k)
+        if (!(std::isfinite(v[k]) && v[k] > 0))
+            throw H5Error(f.path() + ":" + dset + ": value " + std::to_string(k) +
+                          " is not a positive number (a damaged file)");
+}
+
+/// Number of [[species]] the run had (/static/species/names).
+std::size_t species_count(const H5File& f) {
+    if (!f.exists("/static/species/names")) return sim::max_species;
+    return f.read_strings("/static/species/names").size();
+}
+
+void require_species(const H5File& f, const std::string& dset, const std::vector<std::uint8_t>& v) {
+    const std::size_t ns = species_count(f);
+    for (std::size_t k = 0; k < v.size(); ++k)
+        if (v[k] >= ns)
+            throw H5Error(f.path() + ":" + dset + ": grain " + std::to_string(k) + " has species " +
+                          std::to_string(v[k]) + ", the run has " + std::to_string(ns));
+}
+
+/// Grains of a run file as its header says: mobile (/static/grains/id) and fixed.
+std::size_t header_grains(const H5File& f, const char* group) {
+    const std::string d = std::string(group) + "/id";
+    if (!f.exists(d)) throw H5Error(f.path() + ":" + d + ": missing (not a complete run file)");
+    const auto dims = f.dims(d);
+    if (dims.size() != 1) throw H5Error(f.path() + ":" + d + ": expected a list of ids");
+    return dims[0];
+}
+
 hsize_t hs(std::size_t n) {
     return static_cast<hsize_t>(n);
 }
@@ -131,6 +183,20 @@ std::shared_ptr<const sim::poly::ShapeTable> read_shapes(const H5File& f) {
         normals.size() != 3 * foff.back() || planes.size() != foff.back() ||
         verts.size() != 3 * std::size_t{voff.back()} || fv.size() != fvoff.back())
         throw H5Error(f.path() + ": /static/shapes: inconsistent sizes");
+    // offsets rise, and every face names vertices of its own shape
+    bool ok = voff.front() == 0 && foff.front() == 0 && fvoff.front() == 0;
+    for (std::size_t k = 0; ok && k < ns; ++k) {
+        ok = voff[k] <= voff[k + 1] && foff[k] <= foff[k + 1];
+        for (std::uint32_t fc = foff[k]; ok && fc < foff[k + 1]; ++fc) {
+            ok = fvoff[fc] <= fvoff[fc + 1];
+            for (std::uint32_t j = fvoff[fc]; ok && j < fvoff[fc + 1]; ++j)
+                ok = fv[j] < voff[k + 1] - voff[k];
+        }
+    }
+    require_finite(f, S + "vertices_m", verts);
+    require_positive(f, S + "volume_m3", vol);
+    require_positive(f, S + "inertia_per_density_m5", inertia);
+    if (!ok) throw H5Error(f.path() + ": /static/shapes: offsets or face vertices out of range");
     auto t = std::make_shared<sim::poly::ShapeTable>();
     for (std::size_t k = 0; k < ns; ++k) {
         std::vector<Vec3> v;
@@ -304,27 +370,38 @@ void write_series(H5File& f, const std::vector<sim::Observation>& s) {
 
 std::vector<sim::Observation> read_series(const H5File& f, std::size_t n) {
     const std::string T = "/timeseries/";
-    auto t = f.read<double>(T + "time_s");
-    if (t.size() < n) throw H5Error(f.path() + ": time series shorter than the checkpoint says");
-    auto ke = f.read<double>(T + "ke_mean_J");
-    auto ker = f.read<double>(T + "ke_rot_mean_J");
-    auto rf = f.read<double>(T + "r_front_m");
-    auto radii = f.read<double>(T + "radii_8_m");
-    auto r99 = f.read<double>(T + "r99_m");
-    auto rc = f.read<double>(T + "r_cluster_m");
-    auto h = f.read<double>(T + "h_axis_m");
-    auto mo = f.read<double>(T + "max_overlap_m");
-    auto mwo = f.read<double>(T + "max_wall_overlap_m");
-    auto ncl = f.read<std::uint64_t>(T + "n_cluster");
-    auto con = f.read<std::uint64_t>(T + "contacts");
-    std::vector<hsize_t> cd;
-    auto cf = f.read<double>(T + "contact_fraction", &cd);
+    if (!f.exists(T + "time_s")) throw H5Error(f.path() + ":" + T + "time_s: missing");
+    const std::size_t rows = f.dims(T + "time_s")[0];
+    if (rows < n) throw H5Error(f.path() + ": time series shorter than the checkpoint says");
+    // every column has the rows of time_s (a short one would be read past its end)
+    auto col = [&](const char* name, std::size_t cols = 1) {
+        return read_exact<double>(f, T + name, rows, cols, "time-series rows");
+    };
+    auto t = col("time_s");
+    auto ke = col("ke_mean_J");
+    auto ker = col("ke_rot_mean_J");
+    auto rf = col("r_front_m");
+    auto radii = col("radii_8_m", 8);
+    auto r99 = col("r99_m");
+    auto rc = col("r_cluster_m");
+    auto h = col("h_axis_m");
+    auto mo = col("max_overlap_m");
+    auto mwo = col("max_wall_overlap_m");
+    auto ucol = [&](const char* name) {
+        return read_exact<std::uint64_t>(f, T + name, rows, 1, "time-series rows");
+    };
+    auto ncl = ucol("n_cluster");
+    auto con = ucol("contacts");
+    if (!f.exists(T + "contact_fraction"))
+        throw H5Error(f.path() + ":" + T + "contact_fraction: missing");
+    const auto cd = f.dims(T + "contact_fraction");
     const std::size_t np = cd.size() == 2 ? cd[1] : 0;
+    auto cf = read_exact<double>(f, T + "contact_fraction", rows, np, "time-series rows");
     std::vector<std::uint64_t> spr(t.size(), 0), mspr(t.size(), 0), mwspr(t.size(), 0);
     if (f.exists(T + "springs")) { // [poly]
-        spr = f.read<std::uint64_t>(T + "springs");
-        mspr = f.read<std::uint64_t>(T + "max_springs");
-        mwspr = f.read<std::uint64_t>(T + "max_wall_springs");
+        spr = ucol("springs");
+        mspr = ucol("max_springs");
+        mwspr = ucol("max_wall_springs");
     }
     std::vector<sim::Observation> s(n);
     for (std::size_t k = 0; k < n; ++k) {
@@ -494,7 +571,9 @@ sim::RunState read_state(const H5File& f) {
     st.H_i = f.attr_double(C, "H_i_m");
     st.phi_i = f.attr_double(C, "phi_i");
     const auto n_series = static_cast<std::size_t>(f.attr_int(C, "n_series"));
-    w.mobile = f.read<std::uint8_t>(C + "/mobile");
+    // every per-grain array has the grains of the header (mobile + fixed)
+    const std::size_t n = header_grains(f, "/static/grains") + header_grains(f, "/static/fixed");
+    w.mobile = read_exact<std::uint8_t>(f, C + "/mobile", n, 1, "grains");
     const std::pair<const char*, std::vector<Vec3>*> v3[] = {{"/x_m", &w.x},
                                                              {"/v_m_s", &w.v},
                                                              {"/w_rad_s", &w.w},
@@ -505,39 +584,94 @@ sim::RunState read_state(const H5File& f) {
                                                              {"/xi_tube_m", &w.xi_tube},
                                                              {"/mr_base_Nm", &w.mr_base},
                                                              {"/mr_tube_Nm", &w.mr_tube}};
-    for (const auto& [name, a] : v3) *a = vec3s(f.read<double>(C + name));
-    w.q = quats(f.read<double>(C + "/q_wxyz"));
-    w.r = f.read<double>(C + "/r_m");
-    w.m = f.read<double>(C + "/m_kg");
-    w.fn_base = f.read<double>(C + "/fn_base_N");
-    w.fn_tube = f.read<double>(C + "/fn_tube_N");
-    w.species = f.read<std::uint8_t>(C + "/species");
-    w.shape = f.read<std::int32_t>(C + "/shape");
-    const auto ids = f.read<std::uint32_t>(C + "/pair_ids");
-    const auto xi = vec3s(f.read<double>(C + "/pair_xi_m"));
-    const auto mr = vec3s(f.read<double>(C + "/pair_mr_Nm"));
-    const auto pfn = f.read<double>(C + "/pair_fn_N");
-    w.pairs.resize(xi.size());
-    for (std::size_t k = 0; k < xi.size(); ++k)
+    for (const auto& [name, a] : v3) {
+        const auto v = read_exact<double>(f, C + name, n, 3, "grains");
+        require_finite(f, C + name, v);
+        *a = vec3s(v);
+    }
+    const auto q = read_exact<double>(f, C + "/q_wxyz", n, 4, "grains");
+    require_finite(f, C + "/q_wxyz", q);
+    w.q = quats(q);
+    w.r = read_exact<double>(f, C + "/r_m", n, 1, "grains");
+    require_positive(f, C + "/r_m", w.r);
+    w.m = read_exact<double>(f, C + "/m_kg", n, 1, "grains");
+    require_positive(f, C + "/m_kg", w.m);
+    for (std::size_t k = 0; k < n; ++k)
+        if (w.mobile[k] && !(w.inertia[k].minCoeff() > 0))
+            throw H5Error(f.path() + ":" + C + "/inertia_kg_m2: grain " + std::to_string(k) +
+                          " has no positive moment of inertia (a damaged file)");
+    w.fn_base = read_exact<double>(f, C + "/fn_base_N", n, 1, "grains");
+    w.fn_tube = read_exact<double>(f, C + "/fn_tube_N", n, 1, "grains");
+    require_finite(f, C + "/fn_base_N", w.fn_base);
+    require_finite(f, C + "/fn_tube_N", w.fn_tube);
+    w.species = read_exact<std::uint8_t>(f, C + "/species", n, 1, "grains");
+    require_species(f, C + "/species", w.species);
+    w.shape = read_exact<std::int32_t>(f, C + "/shape", n, 1, "grains");
+    if (!f.exists(C + "/pair_fn_N")) throw H5Error(f.path() + ":" + C + "/pair_fn_N: missing");
+    const std::size_t np = f.dims(C + "/pair_fn_N")[0];
+    const auto ids = read_exact<std::uint32_t>(f, C + "/pair_ids", np, 2, "pairs");
+    const auto xi_raw = read_exact<double>(f, C + "/pair_xi_m", np, 3, "pairs");
+    const auto mr_raw = read_exact<double>(f, C + "/pair_mr_Nm", np, 3, "pairs");
+    const auto pfn = read_exact<double>(f, C + "/pair_fn_N", np, 1, "pairs");
+    require_finite(f, C + "/pair_xi_m", xi_raw);
+    require_finite(f, C + "/pair_mr_Nm", mr_raw);
+    require_finite(f, C + "/pair_fn_N", pfn);
+    for (std::size_t k = 0; k < ids.size(); ++k)
+        if (ids[k] >= n)
+            throw H5Error(f.path() + ":" + C + "/pair_ids: grain id " + std::to_string(ids[k]) +
+                          " out of range (" + std::to_string(n) + " grains)");
+    const auto xi = vec3s(xi_raw);
+    const auto mr = vec3s(mr_raw);
+    w.pairs.resize(np);
+    for (std::size_t k = 0; k < np; ++k)
         w.pairs[k] = {ids[2 * k], ids[2 * k + 1], xi[k], mr[k], pfn[k]};
     w.shapes = read_shapes(f); // [poly]
+    if (!w.shapes)
+        for (std::size_t k = 0; k < n; ++k)
+            if (w.shape[k] != -1)
+                throw H5Error(f.path() + ":" + C + "/shape: grain " + std::to_string(k) +
+                              " is not a sphere, but the file has no /static/shapes");
     if (w.shapes) {
         if (!f.exists(C + "/poly_pair_key"))
             throw H5Error(f.path() + ": the checkpoint of a polyhedra run has no poly history");
-        const auto pid = f.read<std::uint32_t>(C + "/poly_pair_ids");
-        const auto key = f.read<std::uint32_t>(C + "/poly_pair_key");
-        const auto pxi = vec3s(f.read<double>(C + "/poly_pair_xi_m"));
-        const auto pfn2 = f.read<double>(C + "/poly_pair_fn_N");
-        w.poly.pairs.resize(key.size());
-        for (std::size_t k = 0; k < key.size(); ++k)
+        const std::size_t ns = w.shapes->size();
+        for (std::size_t k = 0; k < n; ++k)
+            if (w.shape[k] < -1 || w.shape[k] >= static_cast<std::int32_t>(ns))
+                throw H5Error(f.path() + ":" + C + "/shape: grain " + std::to_string(k) +
+                              " has shape " + std::to_string(w.shape[k]) + ", the file has " +
+                              std::to_string(ns));
+        const std::size_t npp = f.dims(C + "/poly_pair_key")[0];
+        const auto pid = read_exact<std::uint32_t>(f, C + "/poly_pair_ids", npp, 2, "pairs");
+        const auto key = read_exact<std::uint32_t>(f, C + "/poly_pair_key", npp, 1, "pairs");
+        const auto pxi_raw = read_exact<double>(f, C + "/poly_pair_xi_m", npp, 3, "pairs");
+        const auto pfn2 = read_exact<double>(f, C + "/poly_pair_fn_N", npp, 1, "pairs");
+        require_finite(f, C + "/poly_pair_xi_m", pxi_raw);
+        for (auto id : pid)
+            if (id >= n)
+                throw H5Error(f.path() + ":" + C + "/poly_pair_ids: grain id " +
+                              std::to_string(id) + " out of range");
+        const auto pxi = vec3s(pxi_raw);
+        w.poly.pairs.resize(npp);
+        for (std::size_t k = 0; k < npp; ++k)
             w.poly.pairs[k] = {pid[2 * k], pid[2 * k + 1], key[k], pxi[k], pfn2[k]};
-        const auto wid = f.read<std::uint32_t>(C + "/poly_wall_id");
-        const auto wkind = f.read<std::uint8_t>(C + "/poly_wall_kind");
-        const auto wvx = f.read<std::uint32_t>(C + "/poly_wall_vertex");
-        const auto wxi = vec3s(f.read<double>(C + "/poly_wall_xi_m"));
-        const auto wfn = f.read<double>(C + "/poly_wall_fn_N");
-        w.poly.walls.resize(wid.size());
-        for (std::size_t k = 0; k < wid.size(); ++k)
+        if (!f.exists(C + "/poly_wall_id"))
+            throw H5Error(f.path() + ":" + C + "/poly_wall_id: missing");
+        const std::size_t nw = f.dims(C + "/poly_wall_id")[0];
+        const auto wid = read_exact<std::uint32_t>(f, C + "/poly_wall_id", nw, 1, "wall springs");
+        const auto wkind =
+            read_exact<std::uint8_t>(f, C + "/poly_wall_kind", nw, 1, "wall springs");
+        const auto wvx =
+            read_exact<std::uint32_t>(f, C + "/poly_wall_vertex", nw, 1, "wall springs");
+        const auto wxi_raw = read_exact<double>(f, C + "/poly_wall_xi_m", nw, 3, "wall springs");
+        const auto wfn = read_exact<double>(f, C + "/poly_wall_fn_N", nw, 1, "wall springs");
+        require_finite(f, C + "/poly_wall_xi_m", wxi_raw);
+        for (auto id : wid)
+            if (id >= n)
+                throw H5Error(f.path() + ":" + C + "/poly_wall_id: grain id " + std::to_string(id) +
+                              " out of range");
+        const auto wxi = vec3s(wxi_raw);
+        w.poly.walls.resize(nw);
+        for (std::size_t k = 0; k < nw; ++k)
             w.poly.walls[k] = {wid[k], wkind[k], static_cast<std::uint16_t>(wvx[k]), wxi[k],
                                wfn[k]};
         w.feature_skin = f.attr_double(C, "feature_skin_m");
@@ -732,11 +866,20 @@ std::map<std::string, double> RunFileReader::results() const {
                    ? static_cast<double>(f_.attr_int("/results", n))
                    : f_.attr_double("/results", n);
     }
+    for (const std::string& k : result_keys())
+        if (!m.count(k))
+            throw H5Error(f_.path() + ":/results: attribute " + k + " missing (a damaged file)");
+    if (!m.count("halted"))
+        throw H5Error(f_.path() + ":/results: attribute halted missing (a damaged file)");
     return m;
 }
 
 std::vector<double> RunFileReader::radii_8() const {
-    return f_.attr_doubles("/results", "radii_8");
+    auto v = f_.attr_doubles("/results", "radii_8");
+    if (v.size() != 8)
+        throw H5Error(f_.path() + ":/results: radii_8 has " + std::to_string(v.size()) +
+                      " values, expected 8");
+    return v;
 }
 
 std::map<std::string, std::string> RunFileReader::provenance() const {
@@ -772,6 +915,11 @@ sim::GrainStats RunFileReader::grain_stats() const {
     g.height = f_.attr_double("/scenario", "height_m");
     g.z_ref = f_.attr_double("/scenario", "z_ref_m");
     if (f_.has_attr("/scenario", "m_min_kg")) g.m_min = f_.attr_double("/scenario", "m_min_kg");
+    for (double v : {g.d_mean, g.d_min, g.d_max, g.height})
+        if (!(std::isfinite(v) && v > 0))
+            throw H5Error(f_.path() + ":/scenario: grain statistics (d_mean_m, d_min_m, d_max_m, "
+                                      "height_m) must be positive numbers (a damaged file)");
+    if (!std::isfinite(g.z_ref)) throw H5Error(f_.path() + ":/scenario: z_ref_m is not finite");
     return g;
 }
 
@@ -784,39 +932,75 @@ std::vector<double> RunFileReader::snapshot_times() const {
 }
 
 std::vector<Vec3> RunFileReader::snapshot_positions(std::size_t k) const {
-    if (k >= snapshot_count())
-        throw H5Error(f_.path() + ": snapshot " + std::to_string(k) + " out of range (file has " +
-                      std::to_string(snapshot_count()) + ")");
-    return vec3s(f_.read_rows<double>("/snapshots/position_m", k, 1));
+    return vec3s(snapshot_row("/snapshots/position_m", k, 3));
 }
 
 std::vector<Quat> RunFileReader::snapshot_orientations(std::size_t k) const {
+    return quats(snapshot_row("/snapshots/orientation_wxyz", k, 4));
+}
+
+std::vector<double> RunFileReader::snapshot_row(const std::string& dset, std::size_t k,
+                                                std::size_t cols) const {
     if (k >= snapshot_count())
-        throw H5Error(f_.path() + ": snapshot " + std::to_string(k) + " out of range");
-    return quats(f_.read_rows<double>("/snapshots/orientation_wxyz", k, 1));
+        throw H5Error(f_.path() + ": snapshot " + std::to_string(k) + " out of range (file has " +
+                      std::to_string(snapshot_count()) + ")");
+    const std::size_t n = header_grains(f_, "/static/grains");
+    if (!f_.exists(dset)) throw H5Error(f_.path() + ":" + dset + ": missing");
+    const auto d = f_.dims(dset);
+    if (d.size() != 3 || d[0] <= k || d[1] != n || d[2] != cols)
+        throw H5Error(f_.path() + ":" + dset + ": shape does not match " + std::to_string(n) +
+                      " grains x " + std::to_string(cols) + " for snapshot " + std::to_string(k));
+    auto v = f_.read_rows<double>(dset, k, 1);
+    require_finite(f_, dset, v);
+    return v;
 }
 
 std::shared_ptr<const sim::poly::ShapeTable> RunFileReader::shapes() const {
     return read_shapes(f_);
 }
 std::vector<std::int32_t> RunFileReader::grain_shapes() const {
-    return f_.read<std::int32_t>("/static/grains/shape");
+    const std::size_t n = header_grains(f_, "/static/grains");
+    auto v = read_exact<std::int32_t>(f_, "/static/grains/shape", n, 1, "grains");
+    const auto sh = read_shapes(f_);
+    const auto ns = static_cast<std::int32_t>(sh ? sh->size() : 0);
+    for (std::size_t k = 0; k < n; ++k)
+        if (v[k] < -1 || v[k] >= ns)
+            throw H5Error(f_.path() + ":/static/grains/shape: grain " + std::to_string(k) +
+                          " has shape " + std::to_string(v[k]) + ", the file has " +
+                          std::to_string(ns));
+    return v;
 }
 
 std::vector<double> RunFileReader::grain_radii() const {
-    return f_.read<double>("/static/grains/radius_m");
+    const std::size_t n = header_grains(f_, "/static/grains");
+    auto v = read_exact<double>(f_, "/static/grains/radius_m", n, 1, "grains");
+    require_positive(f_, "/static/grains/radius_m", v);
+    return v;
 }
 std::vector<std::uint8_t> RunFileReader::grain_species() const {
-    return f_.read<std::uint8_t>("/static/grains/species");
+    const std::size_t n = header_grains(f_, "/static/grains");
+    auto v = read_exact<std::uint8_t>(f_, "/static/grains/species", n, 1, "grains");
+    require_species(f_, "/static/grains/species", v);
+    return v;
 }
 std::vector<Vec3> RunFileReader::fixed_positions() const {
-    return vec3s(f_.read<double>("/static/fixed/position_m"));
+    const std::size_t n = header_grains(f_, "/static/fixed");
+    auto v = read_exact<double>(f_, "/static/fixed/position_m", n, 3, "fixed grains");
+    require_finite(f_, "/static/fixed/position_m", v);
+    return vec3s(v);
 }
 std::vector<double> RunFileReader::fixed_radii() const {
-    return f_.read<double>("/static/fixed/radius_m");
+    const std::size_t n = header_grains(f_, "/static/fixed");
+    auto v = read_exact<double>(f_, "/static/fixed/radius_m", n, 1, "fixed grains");
+    require_positive(f_, "/static/fixed/radius_m", v);
+    return v;
 }
 std::vector<std::string> RunFileReader::species_names() const {
-    return f_.read_strings("/static/species/names");
+    auto v = f_.read_strings("/static/species/names");
+    if (v.empty() || v.size() > sim::max_species)
+        throw H5Error(f_.path() + ":/static/species/names: " + std::to_string(v.size()) +
+                      " species (1 to " + std::to_string(sim::max_species) + " expected)");
+    return v;
 }
 std::vector<double> RunFileReader::series(const std::string& name) const {
     return f_.read<double>("/timeseries/" + name);

@@ -104,7 +104,9 @@ inline std::string checkpoint_path(const std::string& out) {
 }
 std::string xdmf_path(const std::string& out);
 
-/// Reading run files.
+/// Reads a run file. Every read checks sizes and shapes against the file's own header
+/// (/static grain counts, species, shapes) and throws H5Error naming the object: a damaged or
+/// foreign file is refused, never read past a buffer.
 class RunFileReader {
 public:
     explicit RunFileReader(const std::string& path);
@@ -139,6 +141,9 @@ public:
     sim::RunState checkpoint() const;
 
 private:
+    /// Row k of a snapshot dataset, its shape checked against the header's grains.
+    std::vector<double> snapshot_row(const std::string& dset, std::size_t k,
+                                     std::size_t cols) const;
     mutable H5File f_;
 };
 

@@ -15,6 +15,7 @@ add_library(pilelab_sim STATIC
   run.cpp
   scenario.cpp
   settings.cpp
+  settings_table.cpp
   world.cpp
 )
 add_library(pilelab::sim ALIAS pilelab_sim)

@@ -61,6 +61,22 @@ WorldState save_state(const World& w) {
 
 World restore_world(const WorldState& s, const Scenario& sc) {
     const std::size_t n = s.x.size();
+    // a state from a file: every array of n grains, indices in range (data/ checks the file too)
+    const std::size_t sizes[] = {
+        s.mobile.size(),  s.v.size(),       s.w.size(),       s.f.size(),       s.tq.size(),
+        s.inertia.size(), s.xi_base.size(), s.xi_tube.size(), s.mr_base.size(), s.mr_tube.size(),
+        s.q.size(),       s.r.size(),       s.m.size(),       s.fn_base.size(), s.fn_tube.size(),
+        s.species.size(), s.shape.size()};
+    for (std::size_t k : sizes)
+        if (k != n) throw SettingsError("checkpoint", "per-grain arrays of different lengths");
+    const std::size_t n_species = sc.settings.grains.species.size();
+    for (std::size_t i = 0; i < n; ++i)
+        if (s.species[i] >= n_species || (s.shape[i] >= 0 && !s.shapes))
+            throw SettingsError("checkpoint",
+                                "grain " + std::to_string(i) + ": species or shape out of range");
+    for (const auto& h : s.pairs)
+        if (h.id_a >= n || h.id_b >= n)
+            throw SettingsError("checkpoint", "a contact names a grain id out of range");
     Particles p;
     p.resize(n);
     std::size_t out = 0;

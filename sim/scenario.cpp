@@ -110,6 +110,37 @@ Scenario resolve_scenario(const Settings& s, const GrainStats& g) {
     return sc;
 }
 
+WorkEstimate estimate_work(const Settings& s) {
+    s.validate();
+    WorkEstimate e;
+    const double R = s.column.radius_m, H = s.column.height_m, d = s.grains.diameter_m;
+    const double p = s.grains.polydispersity;
+    const bool poly = s.grains.shape == GrainShape::voronoi;
+    if (s.column.packing == PackingSource::file) {
+        e.known = false;
+        return e;
+    }
+    if (poly) { // one cell per d^3 in the carved cylinder, phi of them kept
+        e.grains = pi * R * R * H / (d * d * d) * s.column.solid_fraction;
+    } else { // as build_sphere_column inserts: ~1.12 H at a solid fraction of 0.6
+        const double v_mean = pi / 6.0 * d * d * d * (1 + p * p);
+        e.grains = 1.12 * 0.6 * pi * R * R * H / v_mean;
+        if (s.base.kind == BaseKind::rough) {
+            const double L = std::isnan(s.base.half_width_m) ? default_base_half_width(R, H)
+                                                             : s.base.half_width_m;
+            e.fixed = s.base.coverage * 4 * L * L / (pi * 0.25 * d * d);
+        }
+    }
+    // the time step of the resolved scenario (Voronoi: a sphere of the cell size as the
+    // lightest grain, which the builder's smallest cells undercut: an estimate)
+    GrainStats g = pour_stats(s);
+    const Scenario sc = resolve_scenario(s, g);
+    e.steps = s.time.t_end_s / sc.contact.dt;
+    e.bytes =
+        bytes_program + (e.grains + e.fixed) * (poly ? bytes_per_polyhedron : bytes_per_sphere);
+    return e;
+}
+
 Packing make_rough_base(double half_width, double coverage, double d_min, double d_max,
                         double plane_z, std::uint64_t seed) {
     Rng rng(seed);
@@ -191,8 +222,13 @@ void settle(World& w, double target, double t_min, std::uint64_t min_steps, doub
             const std::string& stage, const PrepControl& ctl, FillReport* rep) {
     const double t0 = w.time();
     std::uint64_t steps = 0;
+    const bool can_stop = static_cast<bool>(ctl.stop_requested);
     for (;;) {
-        for (int k = 0; k < 500; ++k) w.step();
+        for (int k = 0; k < 500; ++k) {
+            w.step();
+            // every step: a step of a column of millions of grains takes seconds
+            if (can_stop && ctl.stop_requested()) throw Interrupted();
+        }
         steps += 500;
         const double v = rms_speed(w);
         if (ctl.progress) ctl.progress({stage, w.time() - t0, v, target, w.particles().n_mobile});
@@ -265,6 +301,10 @@ World build_sphere_column(const Scenario& sc, const PrepControl& ctl, FillReport
             z_top_base = std::max(z_top_base, pk.x[k].z() + pk.r[k]);
     }
     const double z_ref = sc.z_ref;
+    auto stop = [&] {
+        if (ctl.stop_requested && ctl.stop_requested()) throw Interrupted();
+    };
+    stop();
     // lattice insertion inside the tube, enough grains for ~1.12 H at a solid fraction of 0.6
     Rng rng(mix_seed(s.seed, 0xf111ULL));
     const double v_mean = pi / 6.0 * d * d * d * (1 + p * p);
@@ -287,9 +327,12 @@ World build_sphere_column(const Scenario& sc, const PrepControl& ctl, FillReport
                 ++inserted;
             }
         if (iz > 100000) throw SettingsError("column.radius_m", "no lattice site fits the tube");
+        if (iz % 64 == 0) stop();
     }
     pk.source = "pour: lattice insertion and settling in the tube";
+    stop();
     World w = make_world(sc, pk);
+    stop();
     const FrictionTable collapse_friction = w.contact().friction;
     if (!std::isnan(s.column.pour_mu)) {
         FrictionTable f = collapse_friction;
@@ -298,6 +341,7 @@ World build_sphere_column(const Scenario& sc, const PrepControl& ctl, FillReport
         w.set_friction(f);
     }
     w.prime();
+    stop();
     FillReport rep;
     rep.inserted = inserted;
     double z_top = z_top_base;

@@ -71,6 +71,23 @@ double auto_kn_poly(double density, double height, double d);
 /// [poly] Default N of time.dt_multiplicity (see sim/README.md, "time step").
 inline constexpr double default_dt_multiplicity = 4.0;
 
+/// The work a run will do, estimated from the settings before anything is allocated.
+struct WorkEstimate {
+    double grains = 0; ///< mobile grains at the peak (pour: inserted before the trim)
+    double fixed = 0;  ///< fixed base grains
+    double steps = 0;  ///< collapse steps up to time.t_end_s
+    double bytes = 0;  ///< peak memory (B)
+    bool known = true; ///< false for column.packing = "file" (the file says)
+};
+/// Resident memory per grain (B) and of the program itself, measured (max RSS, 1 thread):
+/// pilelab demo, 7,328 spheres with the base: 140 MB against 130 MB for 20 grains (1.3 kB per
+/// grain); Voronoi, 1,088 against 136 grains: 168 against 133 MB (37 kB per grain).
+inline constexpr double bytes_per_sphere = 1500.0;
+inline constexpr double bytes_per_polyhedron = 40000.0;
+inline constexpr double bytes_program = 130e6;
+/// Throws SettingsError for invalid settings (as resolve_scenario).
+WorkEstimate estimate_work(const Settings& s);
+
 /// Progress of a long preparation stage (column filling).
 struct PrepProgress {
     std::string stage;   ///< "settling", "trimming", ...

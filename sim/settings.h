@@ -149,6 +149,9 @@ struct NeighborSettings {
     double refresh_fraction = 0.5;
 };
 
+/// Species a run can have (the friction table is 16 x 16).
+inline constexpr std::size_t max_species = 16;
+
 struct Settings {
     GrainSettings grains;
     ContactSettings contact;
@@ -166,8 +169,9 @@ struct Settings {
 };
 
 /// Every setting as `key = value` lines in a fixed order with full precision: two settings are
-/// the same run exactly when their canonical strings are equal (used as a cache key). A new
-/// field of Settings must be added here.
+/// the same run exactly when their canonical strings are equal (used as a cache key). Made from
+/// the settings table (sim/settings_table.h, CacheKey): a key of the table is in it unless the
+/// table says why not.
 std::string canonical(const Settings& s);
 
 const char* to_string(GrainShape);

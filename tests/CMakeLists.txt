@@ -21,7 +21,13 @@ function(pilelab_add_tests name)
     PILELAB_EXE="$<TARGET_FILE:pilelab>"
     PILELAB_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
-  catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+  # the sanitizer build (-DPILELAB_SANITIZE=ON, CI's second job) registers only the fast tests:
+  # a test tagged [slow] runs in the normal build only
+  set(spec "")
+  if(PILELAB_SANITIZE)
+    set(spec "~[slow]")
+  endif()
+  catch_discover_tests(${name} TEST_SPEC ${spec} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
                        PROPERTIES TIMEOUT 900 COST ${A_COST}
                                   ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive")
 endfunction()

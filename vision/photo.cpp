@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -55,6 +56,21 @@ Photo load_photo(const std::string& path) {
     if (!fs::exists(path, ec)) throw VisionError(path + ": no such file");
     if (fs::is_directory(path, ec)) throw VisionError(path + ": is a folder, not a photo");
     if (fs::file_size(path, ec) == 0) throw VisionError(path + ": empty file");
+    { // a JPEG cut short decodes without an error (grey rows): its end-of-image marker is missing
+        std::ifstream in(path, std::ios::binary);
+        unsigned char head[2] = {0, 0};
+        in.read(reinterpret_cast<char*>(head), 2);
+        if (head[0] == 0xFF && head[1] == 0xD8) {
+            const auto size = static_cast<std::streamoff>(fs::file_size(path, ec));
+            const std::streamoff tail = std::min<std::streamoff>(size, 1024);
+            std::string end(static_cast<std::size_t>(tail), '\0');
+            in.seekg(size - tail);
+            in.read(end.data(), tail);
+            if (end.find("\xFF\xD9") == std::string::npos)
+                throw VisionError(path + ": a truncated JPEG (no end-of-image marker): the file "
+                                         "was cut short");
+        }
+    }
     cv::Mat m;
     try {
         m = cv::imread(path, cv::IMREAD_COLOR);

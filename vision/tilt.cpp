@@ -541,9 +541,10 @@ std::vector<TiltTrial> read_protractor_readings(const std::string& path, const T
     if (t.rows.empty()) throw VisionError(path + ": no readings");
     auto is_number = [](const std::string& c) {
         try {
-            std::size_t used = 0;
-            std::stod(c, &used);
-            return used > 0;
+            std::size_t used = 0; // the whole cell: "45abc" is not an angle
+            const double v = std::stod(c, &used);
+            return used > 0 && std::isfinite(v) &&
+                   c.find_first_not_of(" \t\r", used) == std::string::npos;
         } catch (const std::logic_error&) {
             return false;
         }
@@ -580,6 +581,7 @@ std::vector<TiltTrial> read_protractor_readings(const std::string& path, const T
         tr.mu = std::tan(tr.theta_s_deg * pi / 180);
         out.push_back(tr);
     }
+    if (out.empty()) throw VisionError(path + ": no readings (only a header line)");
     return out;
 }
 

@@ -1,6 +1,6 @@
 pilelab_add_tests(test_apps
-  SOURCES test_cli.cpp test_config.cpp test_lab_view.cpp
-  LIBS pilelab_apps)
+  SOURCES test_bad_input.cpp test_cli.cpp test_config.cpp test_lab_view.cpp
+  LIBS pilelab_apps pilelab_vision)
 add_dependencies(test_apps pilelab)
 pilelab_add_tests(test_sweep SOURCES test_sweep.cpp LIBS pilelab_calib)
 add_dependencies(test_sweep pilelab)

@@ -1,9 +1,15 @@
 // SPDX-License-Identifier: MIT
 // Configuration reading: every mistake is an error that names the key (and line), values are
 // checked for physical sense, overrides apply, and the echoed configuration reproduces the run.
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
 #include <catch2/catch.hpp>
 
 #include "apps/config.h"
+#include "sim/settings_table.h"
 
 using namespace pilelab;
 using apps::ConfigError;
@@ -135,4 +141,115 @@ TEST_CASE("the Voronoi example and demo are valid Voronoi configurations", "[app
     fails_with("[grains]\nshape = \"voronoi\"\n[column]\npacking = \"voronoi\"\n[time]\n"
                "dt_multiplicity = 0.5\n",
                "time.dt_multiplicity");
+}
+
+namespace {
+
+/// The rows of README.md's configuration table: each key with its documented default ("" when
+/// a row gives one default for several keys).
+std::map<std::string, std::string> readme_keys() {
+    std::ifstream in(std::string(PILELAB_SOURCE_DIR) + "/README.md");
+    std::string line;
+    bool in_table = false;
+    std::map<std::string, std::string> out;
+    auto split = [](const std::string& s, const std::string& sep) {
+        std::vector<std::string> v;
+        std::size_t a = 0;
+        for (std::size_t b; (b = s.find(sep, a)) != std::string::npos; a = b + sep.size())
+            v.push_back(s.substr(a, b - a));
+        v.push_back(s.substr(a));
+        return v;
+    };
+    auto trim = [](std::string s) {
+        while (!s.empty() && (s.front() == ' ' || s.front() == '`')) s.erase(s.begin());
+        while (!s.empty() && (s.back() == ' ' || s.back() == '`')) s.pop_back();
+        return s;
+    };
+    while (std::getline(in, line)) {
+        if (line.rfind("| key | default | meaning |", 0) == 0) {
+            in_table = true;
+            continue;
+        }
+        if (!in_table) continue;
+        if (line.empty() || line[0] != '|') break;
+        if (line.rfind("|---", 0) == 0) continue;
+        const auto cells = split(line.substr(1), " | ");
+        REQUIRE(cells.size() >= 3);
+        std::vector<std::string> keys;
+        std::string section;
+        std::size_t a = 0;
+        while ((a = cells[0].find('`', a)) != std::string::npos) {
+            const std::size_t b = cells[0].find('`', a + 1);
+            std::string tok = cells[0].substr(a + 1, b - a - 1);
+            a = b + 1;
+            if (tok.rfind("[[species]] ", 0) == 0) {
+                for (const auto& k : split(tok.substr(12), ", ")) keys.push_back("species." + k);
+                continue;
+            }
+            if (tok.find('.') != std::string::npos)
+                section = tok.substr(0, tok.find('.') + 1);
+            else if (!section.empty())
+                tok = section + tok;
+            keys.push_back(tok);
+        }
+        const auto defaults = split(cells[1], ", ");
+        for (std::size_t k = 0; k < keys.size(); ++k)
+            out[keys[k]] = defaults.size() == keys.size() ? trim(defaults[k]) : "";
+    }
+    return out;
+}
+
+bool numeric(const std::string& s, double& v) {
+    std::istringstream in(s);
+    return static_cast<bool>(in >> v) && in.eof();
+}
+
+} // namespace
+
+TEST_CASE("README's key table and the settings table agree", "[apps][config][readme]") {
+    const auto readme = readme_keys();
+    REQUIRE(readme.size() > 40);
+    std::set<std::string> table;
+    auto same_default = [&](const std::string& key, const std::string& documented,
+                            const std::string& actual) {
+        INFO(key << ": README says " << documented << ", the settings table " << actual);
+        double a = 0, b = 0;
+        if (numeric(documented, a) && numeric(actual, b))
+            CHECK(a == Approx(b).epsilon(1e-12));
+        else if (!documented.empty() && documented.front() == '"')
+            CHECK(documented == actual);
+    };
+    for (const auto& k : sim::setting_keys()) {
+        if (k.kind == sim::KeyKind::species) {
+            static const sim::SpeciesSettings d;
+            for (const auto& sk : sim::species_keys()) {
+                const std::string name = std::string("species.") + sk.name;
+                table.insert(name);
+                INFO(name);
+                REQUIRE(readme.count(name));
+                if (sk.kind == sim::KeyKind::number) {
+                    std::ostringstream v;
+                    v << sk.num(const_cast<sim::SpeciesSettings&>(d));
+                    same_default(name, readme.at(name), v.str());
+                }
+            }
+            continue;
+        }
+        table.insert(k.name);
+        INFO(k.name << " is in the settings table but not in README.md");
+        REQUIRE(readme.count(k.name));
+        same_default(k.name, readme.at(k.name), sim::default_text(k));
+    }
+    for (const auto& [key, def] : readme) {
+        INFO(key << " is in README.md but not in the settings table");
+        CHECK(table.count(key));
+    }
+}
+
+TEST_CASE("--print-config lists every key, and the listing is valid TOML", "[apps][config]") {
+    const std::string ref = apps::key_reference();
+    for (const auto& k : sim::setting_keys())
+        if (k.kind != sim::KeyKind::species) CHECK(ref.find(k.name) != std::string::npos);
+    const apps::Config c = load_config_text(std::string(apps::demo_config) + ref, "demo");
+    CHECK(c.settings.column.radius_m == 0.015);
 }

@@ -47,7 +47,7 @@ snapshot_interval_s = 0
 } // namespace
 
 TEST_CASE("a lab-view render of a simulated pile measures the simulation's R_inf",
-          "[apps][vision][render]") {
+          "[apps][vision][render][slow]") {
     std::ofstream(dir() + "/pile.toml") << pile;
     fs::remove(dir() + "/pile.h5");
     const Out sim = run("simulate pile.toml -o pile.h5 --quiet --threads 2");

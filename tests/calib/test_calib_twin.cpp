@@ -161,7 +161,7 @@ plot = false
 
 TEST_CASE("twin experiment: DEM-made lab data calibrated back from another start, a killed "
           "calibration resumes exactly, a rerun comes from the cache",
-          "[calib][twin][cli]") {
+          "[calib][twin][cli][slow]") {
     const int budget = 6; // a linear response surface (3 terms) from 6 evaluations
     // 1. killed half-way, then run again
     const std::string kdir = test::calib_tmp("twin_kill");
@@ -281,7 +281,8 @@ snapshot_interval_s = 0
 
 } // namespace
 
-TEST_CASE("twin experiment at R_i/d = 10 recovers a low glass friction", "[calib][twin][cli]") {
+TEST_CASE("twin experiment at R_i/d = 10 recovers a low glass friction",
+          "[calib][twin][cli][slow]") {
     // The identical twin (the lab's piles are the model's seeds 1 and 2): lab data from
     // --twin at mu_11 = 0.1, calibrated back from mu_11 = 0.45 over [0.02, 0.6] with 8 DEM
     // evaluations (2 columns each: 2 seeds of one glass pile). The estimate is the minimum of

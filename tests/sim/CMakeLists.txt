@@ -14,5 +14,6 @@ pilelab_add_tests(test_sim
     test_poly_voronoi.cpp
     test_rest.cpp
     test_rolling_tube.cpp
+    test_settings_table.cpp
     test_tangential.cpp
   LIBS pilelab_sim)

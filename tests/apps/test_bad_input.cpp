@@ -1,0 +1,316 @@
+// SPDX-License-Identifier: MIT
+// Bad input, as a careless user gives it: one table of (command line -> exit code, a fragment of
+// the message). Every case is refused with exit 2 naming the input, before any work (no file
+// under the output name), and damaged or foreign run files are refused by every reader. The run
+// files are damaged (with data/h5.h) copies of a real tiny run; the intact file is the control.
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "data/h5.h"
+
+#include "tests/apps/cli.h"
+
+namespace fs = std::filesystem;
+using pilelab::test::Out;
+
+namespace {
+
+std::string dir() {
+    return pilelab::test::tmp_dir("bad_input");
+}
+
+Out run(const std::string& args) {
+    return pilelab::test::run_pilelab_in(dir(), args);
+}
+
+void write(const std::string& name, const std::string& text) {
+    std::ofstream(dir() + "/" + name) << text;
+}
+
+struct Case {
+    const char* args;     ///< pilelab command line (in dir())
+    int code;             ///< expected exit code
+    const char* fragment; ///< expected in the message
+};
+
+void check_cases(const std::vector<Case>& cases) {
+    for (const auto& c : cases) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const Out o = run(c.args);
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        INFO("pilelab " << c.args << "\n-> exit " << o.code << " after " << s << " s:\n" << o.text);
+        CHECK(o.code == c.code);
+        CHECK(o.text.find(c.fragment) != std::string::npos);
+        CHECK(o.text.find("Sanitizer") == std::string::npos); // no ASan/UBSan report
+        CHECK(o.text.find("runtime error") == std::string::npos);
+    }
+}
+
+/// A tiny column (R_i = 4 mm, ~20 grains) that finishes in a few seconds and writes a
+/// checkpoint at every observation, so its run file holds a /checkpoint group.
+const char* tiny = R"(seed = 3
+[column]
+radius_m = 0.004
+aspect_ratio = 1.0
+[base]
+kind = "flat"
+[time]
+t_end_s = 0.05
+stop_when_halted = false
+[output]
+snapshot_interval_s = 0.02
+checkpoint_interval_wall_s = 1e-6
+)";
+
+using pilelab::data::H5File;
+
+/// Opens the copy `to` of `from` (in dir()) for writing.
+H5File copy_for_damage(const std::string& from, const std::string& to) {
+    fs::copy_file(dir() + "/" + from, dir() + "/" + to, fs::copy_options::overwrite_existing);
+    H5File f(dir() + "/" + to, H5File::Mode::read_write);
+    if (to.size() > 5 && to.substr(to.size() - 5) == ".ckpt") // as a checkpoint is written
+        f.attr("/", "status", std::string("checkpoint"));
+    return f;
+}
+
+/// Rewrites a dataset with `edit` applied to its values and dims.
+template <class T, class F>
+void edit(H5File& f, const std::string& dset, F edit) {
+    std::vector<hsize_t> dims;
+    std::vector<T> v = f.read<T>(dset, &dims);
+    edit(v, dims);
+    f.remove(dset);
+    f.write(dset, v, dims);
+}
+
+/// Keeps the first `keep` rows of a dataset.
+template <class T>
+void cut(H5File& f, const std::string& dset, std::size_t keep) {
+    edit<T>(f, dset, [&](std::vector<T>& v, std::vector<hsize_t>& d) {
+        std::size_t row = 1;
+        for (std::size_t k = 1; k < d.size(); ++k) row *= d[k];
+        v.resize(keep * row);
+        d[0] = keep;
+    });
+}
+
+template <class T>
+void set_first(H5File& f, const std::string& dset, T value) {
+    edit<T>(f, dset, [&](std::vector<T>& v, std::vector<hsize_t>&) { v.at(0) = value; });
+}
+
+void delete_attr(H5File& f, const std::string& obj, const std::string& name) {
+    REQUIRE(H5Adelete_by_name(f.id(), obj.c_str(), name.c_str(), H5P_DEFAULT) >= 0);
+}
+
+std::size_t rows(const std::string& file, const std::string& dset) {
+    return H5File(dir() + "/" + file, H5File::Mode::read).dims(dset)[0];
+}
+
+} // namespace
+
+TEST_CASE("bad settings, options and paths exit with 2 before any work", "[apps][bad_input]") {
+    write("nan_alpha.toml", "[column]\naspect_ratio = nan\n");
+    write("nan_dt.toml", "[time]\ndt_s = nan\n");
+    write("inf_t.toml", "[time]\nt_end_s = inf\n");
+    write("huge_alpha.toml", "[column]\naspect_ratio = 1e308\n");
+    write("huge_density.toml", "[[species]]\ndensity_kg_m3 = 1e308\n");
+    write("huge_t_end.toml", "[time]\nt_end_s = 1e308\n");
+    write("tiny_grains.toml", "[grains]\ndiameter_m = 1e-6\n");
+    write("big_tube.toml", "[column]\nradius_m = 2.0\nheight_m = 2.0\n");
+    write("sort.toml", "[neighbor]\nsort_every = 99999999999\n");
+    write("empty.toml", "");
+    write("blank.toml", "  \n\n");
+    fs::create_directories(dir() + "/adir.toml");
+    fs::create_directories(dir() + "/outdir");
+    write("grid.toml", "[base]\n[grid]\nseed = [1,2,3,4,5,6,7,8,9,10]\n"
+                       "alpha = [1,2,3,4,5,6,7,8,9,10]\nmu_11 = [0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,"
+                       "0.9,1.0]\nmu_w = [0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8,0.9,1.0]\n"
+                       "d = [0.002,0.003,0.004,0.005,0.006,0.007,0.008,0.009,0.01,0.011]\n"
+                       "R_i = [0.02,0.03,0.04,0.05,0.06,0.07,0.08,0.09,0.1,0.11]\n");
+    write("grid_species.toml", "[base]\n[grid]\n\"species[3].mu\" = [0.2, 0.3]\n");
+    write("grid_big_case.toml", "[base]\n[grid]\nd = [1e-5]\n");
+    check_cases({
+        {"simulate nan_alpha.toml", 2, "column.aspect_ratio: must be a finite number"},
+        {"simulate nan_dt.toml", 2, "time.dt_s: must be a finite number"},
+        {"simulate inf_t.toml", 2, "time.t_end_s: must be a finite number"},
+        {"simulate huge_alpha.toml", 2, "column.aspect_ratio: must be in (0, 10000]"},
+        {"simulate huge_density.toml", 2, "species[1].density_kg_m3: must be in"},
+        {"simulate huge_t_end.toml", 2, "time.t_end_s: must be in"},
+        {"simulate sort.toml", 2, "neighbor.sort_every: integer out of range"},
+        {"simulate tiny_grains.toml -o t.h5", 2, "refusing a run of more than"},
+        {"simulate big_tube.toml -o t.h5", 2, "work estimate: ~"},
+        {"demo --set 'species[99999999999].mu=0.3' -o t.h5", 2, "species[N] with N a number"},
+        {"demo --set 'species[17].mu=0.3' -o t.h5", 2, "at most 16 species"},
+        {"demo --set 'species[9].mu=0.3' -o t.h5", 2,
+         "species[9] does not exist: the configuration has 2 [[species]]"},
+        {"demo --set 'species[0].mu=0.3' -o t.h5", 2, "numbered from 1"},
+        {"demo --set time.dt_s=nan -o t.h5", 2, "time.dt_s: must be a finite number"},
+        {"sweep grid.toml -o g --list", 2, "more than 100000 cases"},
+        {"sweep grid_species.toml -o g --list", 2, "species[3] does not exist"},
+        {"sweep grid_big_case.toml -o g --list", 2, "refusing a run of more than"},
+        {"simulate empty.toml", 2, "empty.toml: the configuration file is empty"},
+        {"simulate blank.toml", 2, "blank.toml: the configuration file is empty"},
+        {"simulate adir.toml", 2, "adir.toml: is a folder, not a configuration file"},
+        {"simulate missing.toml", 2, "missing.toml: no such configuration file"},
+        {"sweep empty.toml -o g", 2, "empty.toml: the sweep file is empty"},
+        {"demo -o nodir/x.h5", 2, "the output folder nodir does not exist"},
+        {"demo -o /proc/x.h5", 2, "cannot write in the output folder /proc"},
+        {"demo -o empty.toml/x.h5", 2, "empty.toml is not a folder"},
+        {"demo -o outdir", 2, "outdir: is a folder"},
+        {"simulate --nonsense", 2, "nonsense"},
+        {"demo --threads abc", 2, "abc"},
+        {"bench --grains x", 2, "x"},
+        {"demo --shape cube", 2, "cube"},
+    });
+    // nothing was written under any output name, and no .part/.ckpt was left
+    for (const char* f : {"t.h5", "t.h5.part", "t.h5.ckpt", "outdir.part", "outdir.ckpt", "g"})
+        CHECK_FALSE(fs::exists(dir() + "/" + f));
+}
+
+TEST_CASE("damaged and foreign run files are refused by every reader", "[apps][bad_input]") {
+    write("tiny.toml", tiny);
+    for (const auto& e : fs::directory_iterator(dir()))
+        if (e.path().extension() == ".h5" || e.path().extension() == ".ckpt" ||
+            e.path().extension() == ".part")
+            fs::remove(e.path());
+    const Out ok = run("simulate tiny.toml -o good.h5 --quiet --threads 1");
+    if (ok.code != 0) FAIL(ok.text);
+    // a checkpoint: the finished file holds the last /checkpoint; as NAME.h5.ckpt it resumes
+    copy_for_damage("good.h5", "ck.h5.ckpt"); // intact
+    write("zero.h5", "");
+    write("random.h5", std::string(4096, 'x'));
+    std::ofstream(dir() + "/zero_ck.h5.ckpt").close();
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    copy_for_damage("good.h5", "foreign.h5").attr("/", "format", std::string("netcdf"));
+    {
+        auto f = copy_for_damage("good.h5", "noattr.h5");
+        delete_attr(f, "/provenance", "host");
+    }
+    {
+        auto f = copy_for_damage("good.h5", "nores.h5");
+        delete_attr(f, "/results", "R_inf");
+    }
+    {
+        auto f = copy_for_damage("good.h5", "nanr.h5");
+        set_first<double>(f, "/static/grains/radius_m", nan);
+    }
+    {
+        auto f = copy_for_damage("good.h5", "sp255.h5");
+        set_first<std::uint8_t>(f, "/static/grains/species", 255);
+    }
+    {
+        auto f = copy_for_damage("good.h5", "shortr.h5");
+        cut<double>(f, "/static/grains/radius_m", 3);
+    }
+    {
+        auto f = copy_for_damage("good.h5", "snapshape.h5");
+        edit<double>(f, "/snapshots/position_m", [](std::vector<double>& v, auto& d) {
+            d[1] = 2; // two grains per snapshot instead of all
+            v.resize(d[0] * d[1] * d[2]);
+        });
+    }
+    const std::size_t n = rows("good.h5", "/checkpoint/m_kg");
+    const std::size_t np = rows("good.h5", "/checkpoint/pair_fn_N");
+    REQUIRE(n > 5);
+    REQUIRE(np > 0);
+    {
+        auto f = copy_for_damage("good.h5", "ck_ke.h5.ckpt");
+        cut<double>(f, "/timeseries/ke_mean_J", 1);
+    }
+    {
+        auto f = copy_for_damage("good.h5", "ck_mass.h5.ckpt");
+        cut<double>(f, "/checkpoint/m_kg", 2);
+    }
+    {
+        auto f = copy_for_damage("good.h5", "ck_r.h5.ckpt");
+        cut<double>(f, "/checkpoint/r_m", n - 1);
+    }
+    {
+        auto f = copy_for_damage("good.h5", "ck_pairs.h5.ckpt");
+        edit<double>(f, "/checkpoint/pair_xi_m", [](std::vector<double>& v, auto& d) {
+            d[0] += 5; // more tangential springs than pairs
+            v.resize(d[0] * d[1]);
+        });
+    }
+    {
+        auto f = copy_for_damage("good.h5", "ck_pairid.h5.ckpt");
+        set_first<std::uint32_t>(f, "/checkpoint/pair_ids", 4000000);
+    }
+    {
+        auto f = copy_for_damage("good.h5", "ck_sp.h5.ckpt");
+        set_first<std::uint8_t>(f, "/checkpoint/species", 255);
+    }
+    {
+        auto f = copy_for_damage("good.h5", "ck_nan.h5.ckpt");
+        set_first<double>(f, "/checkpoint/x_m", nan);
+    }
+    {
+        auto f = copy_for_damage("good.h5", "ck_mobile.h5.ckpt");
+        cut<std::uint8_t>(f, "/checkpoint/mobile", n - 3);
+    }
+    check_cases({
+        {"info good.h5", 0, "complete"},       // the control: intact copies read fine
+        {"render good.h5 -o good.png", 0, ""}, // (render draws it)
+        {"info ck.h5", 0, "checkpoint at t"},
+        {"info ck.h5 --json", 0, "\"status\": \"checkpoint\""},
+        {"info zero.h5", 2, "zero.h5: not an HDF5 file"},
+        {"info random.h5", 2, "random.h5: not an HDF5 file"},
+        {"info foreign.h5", 2, "not a pilelab run file"},
+        {"info noattr.h5", 2, "/provenance: attribute host missing"},
+        {"info nores.h5", 2, "/results: attribute R_inf missing"},
+        {"info nores.h5 --json", 2, "/results: attribute R_inf missing"},
+        {"render nanr.h5 -o x.png", 2, "/static/grains/radius_m: value 0 is not a positive"},
+        {"render sp255.h5 -o x.png", 2, "/static/grains/species: grain 0 has species 255"},
+        {"render shortr.h5 -o x.png", 2, "/static/grains/radius_m: 3 values, expected"},
+        {"render snapshape.h5 -o x.png", 2, "/snapshots/position_m: shape does not match"},
+        {"simulate --resume zero.h5", 2, "zero.h5: not an HDF5 file"},
+        {"simulate --resume random.h5", 2, "not an HDF5 file"},
+        {"simulate --resume foreign.h5", 2, "not a pilelab run file"},
+        {"simulate --resume good.h5", 2, "good.h5 has finished; there is nothing to resume"},
+        {"simulate --resume zero_ck.h5", 2, "zero_ck.h5.ckpt: not an HDF5 file"},
+        {"info ck_ke.h5", 2, "/timeseries/ke_mean_J: 1 values, expected"},
+        {"simulate --resume ck_ke.h5", 2, "/timeseries/ke_mean_J: 1 values, expected"},
+        {"simulate --resume ck_mass.h5", 2, "/checkpoint/m_kg: 2 values, expected"},
+        {"simulate --resume ck_r.h5", 2, "/checkpoint/r_m:"},
+        {"simulate --resume ck_pairs.h5", 2, "/checkpoint/pair_xi_m:"},
+        {"simulate --resume ck_pairid.h5", 2, "/checkpoint/pair_ids: grain id 4000000 out"},
+        {"simulate --resume ck_sp.h5", 2, "/checkpoint/species: grain 0 has species 255"},
+        {"simulate --resume ck_nan.h5", 2, "/checkpoint/x_m: value 0 is not finite"},
+        {"simulate --resume ck_mobile.h5", 2, "/checkpoint/mobile:"},
+    });
+    for (const char* f : {"ck_mass.h5", "ck_nan.h5", "ck_sp.h5", "x.png"})
+        CHECK_FALSE(fs::exists(dir() + "/" + f)); // a refused resume writes nothing final
+}
+
+TEST_CASE("bad tilt readings, photos and scales exit with 2", "[apps][bad_input][vision]") {
+    write("header_only.csv", "trial,theta_s_deg\n");
+    write("suffix.csv", "trial,theta_s_deg\n1,45abc\n");
+    write("good_tilt.csv", "trial,theta_s_deg\n1,25\n2,26\n");
+    cv::Mat img(240, 320, CV_8UC3, cv::Scalar(40, 120, 200));
+    cv::circle(img, {160, 120}, 60, cv::Scalar(200, 200, 200), -1);
+    REQUIRE(cv::imwrite(dir() + "/pile.jpg", img));
+    const auto size = fs::file_size(dir() + "/pile.jpg");
+    fs::copy_file(dir() + "/pile.jpg", dir() + "/cut.jpg", fs::copy_options::overwrite_existing);
+    fs::resize_file(dir() + "/cut.jpg", size / 2);
+    check_cases({
+        {"tilt good_tilt.csv", 0, "theta_s"}, // the control
+        {"tilt header_only.csv", 2, "header_only.csv: no readings"},
+        {"tilt suffix.csv", 2, "not an angle in degrees"},
+        {"measure-pile cut.jpg --px-per-mm 4", 2, "cut.jpg: a truncated JPEG"},
+        {"measure-pile pile.jpg --px-per-mm abc", 2, "positive number of px per mm, got abc"},
+        {"measure-pile pile.jpg --px-per-mm -1", 2, "positive number of px per mm, got -1"},
+        {"measure-pile pile.jpg --px-per-mm 0", 2, "positive number of px per mm, got 0"},
+        {"measure-pile pile.jpg --px-per-mm nan", 2, "positive number of px per mm, got nan"},
+    });
+}
