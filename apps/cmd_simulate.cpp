@@ -94,7 +94,46 @@ struct Prepared {
     std::string source;
 };
 
-Prepared prepare(const Config& cfg, Progress& prog) {
+/// How often the fill is checkpointed (wall seconds): often, since a fill has no other record.
+constexpr double fill_checkpoint_interval_s = 5.0;
+
+std::vector<std::string> species_names(const sim::Settings& s) {
+    std::vector<std::string> v;
+    for (const auto& sp : s.grains.species) v.push_back(sp.name);
+    return v;
+}
+
+/// The fill (pour) of `out`: checkpointed to out.fill.ckpt while it settles and on a stop, and
+/// once more when settled (the packing is kept until the run has finished). `resume_from`
+/// continues a checkpointed fill.
+void pour(Prepared& P, const Config& cfg, const std::string& out, Progress& prog,
+          const data::FillCheckpoint* resume_from) {
+    const sim::Settings& s = cfg.settings;
+    sim::PrepControl ctl;
+    ctl.progress = [&](const sim::PrepProgress& p) { prog.fill(p); };
+    ctl.stop_requested = [] { return stop_requested(); };
+    const std::string fck = data::fill_checkpoint_path(out);
+    ctl.checkpoint = [&](const sim::World& w, const sim::FillState& st) {
+        data::write_fill_checkpoint(fck, cfg.echo.config_toml, species_names(s), sim::save_state(w),
+                                    st);
+    };
+    ctl.checkpoint_interval_wall_s =
+        std::min(fill_checkpoint_interval_s, s.output.checkpoint_interval_wall_s);
+    P.sc = sim::resolve_scenario(s, sim::pour_stats(s));
+    if (resume_from)
+        P.world = sim::resume_sphere_column(P.sc, sim::restore_world(resume_from->world, P.sc),
+                                            resume_from->fill, ctl, &P.fill);
+    else
+        P.world = sim::build_sphere_column(P.sc, ctl, &P.fill);
+    sim::FillState settled;
+    settled.stage = 2; // the settled packing
+    settled.report = P.fill;
+    ctl.checkpoint(P.world, settled);
+    prog.done();
+    P.source = "pour (lattice insertion, settling in the tube, trimmed to H_i)";
+}
+
+Prepared prepare(const Config& cfg, const std::string& out, Progress& prog) {
     const sim::Settings& s = cfg.settings;
     sim::PrepControl ctl;
     ctl.progress = [&](const sim::PrepProgress& p) { prog.fill(p); };
@@ -127,13 +166,9 @@ Prepared prepare(const Config& cfg, Progress& prog) {
                    std::to_string(info.timestep) + ")";
         break;
     }
-    case sim::PackingSource::pour: {
-        P.sc = sim::resolve_scenario(s, sim::pour_stats(s));
-        P.world = sim::build_sphere_column(P.sc, ctl, &P.fill);
-        prog.done();
-        P.source = "pour (lattice insertion, settling in the tube, trimmed to H_i)";
+    case sim::PackingSource::pour:
+        pour(P, cfg, out, prog, nullptr);
         break;
-    }
     case sim::PackingSource::voronoi: { // [poly]
         if (!prog.quiet())
             std::fprintf(stderr, "pilelab: building the Voronoi column (voro++, erosion)...\n");
@@ -178,6 +213,8 @@ int finish_run(sim::RunStatus st, const sim::RunResult& r, const std::string& ou
                      data::checkpoint_path(out).c_str(), out.c_str());
         return exit_codes::exit_interrupted;
     }
+    std::error_code ec;
+    fs::remove(data::fill_checkpoint_path(out), ec); // the settled packing is no longer needed
     print_result(r, out);
     return 0;
 }
@@ -190,23 +227,9 @@ sim::RunControl control_for(const sim::Settings& s, Progress& prog) {
     return rc;
 }
 
-int simulate(const Config& cfg, const std::string& out, const Globals& g, bool quiet, bool force,
-             const std::string& origin) {
-    // everything that can be refused is refused before the column is filled
-    check_output_file(out);
-    const sim::WorkEstimate work = check_work(cfg.settings, origin, force);
-    if (!quiet) std::fprintf(stderr, "pilelab: %s\n", describe_work(work).c_str());
-    install_stop_handlers();
-    Progress prog(quiet);
-    Prepared P;
-    try {
-        P = prepare(cfg, prog);
-    } catch (const sim::Interrupted&) {
-        prog.done();
-        std::fprintf(stderr, "pilelab: interrupted while filling the column (filling is not "
-                             "checkpointed; nothing was written)\n");
-        return exit_codes::exit_interrupted;
-    }
+/// The collapse of a prepared column (the pre-run line, the run file, the result).
+int collapse(const Config& cfg, Prepared& P, const std::string& out, const Globals& g, bool quiet,
+             Progress& prog) {
     const auto& sc = P.sc;
     if (!quiet && sc.dt_multiplicity > 1) // [poly]
         std::fprintf(stderr,
@@ -233,10 +256,65 @@ int simulate(const Config& cfg, const std::string& out, const Globals& g, bool q
     return finish_run(status, r, out, prog);
 }
 
+int interrupted_fill(const std::string& out, Progress& prog) {
+    prog.done();
+    if (fs::exists(data::fill_checkpoint_path(out)))
+        std::fprintf(stderr,
+                     "pilelab: interrupted while filling the column; fill checkpoint written to "
+                     "%s\n         continue with: pilelab simulate --resume %s\n",
+                     data::fill_checkpoint_path(out).c_str(), out.c_str());
+    else
+        std::fprintf(stderr, "pilelab: interrupted before the column was filled; nothing was "
+                             "written\n");
+    return exit_codes::exit_interrupted;
+}
+
+int simulate(const Config& cfg, const std::string& out, const Globals& g, bool quiet, bool force,
+             const std::string& origin) {
+    // everything that can be refused is refused before the column is filled
+    check_output_file(out);
+    const sim::WorkEstimate work = check_work(cfg.settings, origin, force);
+    if (!quiet) std::fprintf(stderr, "pilelab: %s\n", describe_work(work).c_str());
+    install_stop_handlers();
+    std::error_code ec;
+    fs::remove(data::fill_checkpoint_path(out), ec); // a new run: an old fill is not this one's
+    Progress prog(quiet);
+    Prepared P;
+    try {
+        P = prepare(cfg, out, prog);
+    } catch (const sim::Interrupted&) {
+        return interrupted_fill(out, prog);
+    }
+    return collapse(cfg, P, out, g, quiet, prog);
+}
+
+/// --resume of a run stopped while its column was filled (or before its first checkpoint).
+int resume_fill(const std::string& out, const Globals& g, bool quiet) {
+    const std::string fck = data::fill_checkpoint_path(out);
+    const data::FillCheckpoint c = data::read_fill_checkpoint(fck);
+    const Config cfg = load_config_text(c.config_toml, fck + ":/input/config_toml");
+    check_output_file(out);
+    if (!quiet)
+        std::fprintf(stderr, "pilelab: resuming the fill of %s (%s)\n", out.c_str(),
+                     c.fill.stage == 2 ? "settled: the packing is kept"
+                                       : ("settling stage " + std::to_string(c.fill.stage + 1) +
+                                          " of 2, step " + std::to_string(c.fill.stage_steps))
+                                             .c_str());
+    Progress prog(quiet);
+    Prepared P;
+    try {
+        pour(P, cfg, out, prog, &c);
+    } catch (const sim::Interrupted&) {
+        return interrupted_fill(out, prog);
+    }
+    return collapse(cfg, P, out, g, quiet, prog);
+}
+
 int resume(const std::string& out, const Globals& g, bool quiet) {
-    (void)g;
     install_stop_handlers();
     const std::string ck = data::checkpoint_path(out);
+    if (!fs::exists(ck) && fs::exists(data::fill_checkpoint_path(out)))
+        return resume_fill(out, g, quiet);
     if (!fs::exists(ck)) {
         if (fs::exists(out)) {
             // "finished" only for what is a finished pilelab run; anything else says what it is

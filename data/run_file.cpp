@@ -838,6 +838,59 @@ void RunFileWriter::finish(const sim::RunResult& r) {
     write_xdmf(path_, xdmf_path(path_));
 }
 
+void write_fill_checkpoint(const std::string& path, const std::string& config_toml,
+                           const std::vector<std::string>& species_names,
+                           const sim::WorldState& world, const sim::FillState& fill) {
+    const std::string tmp = path + ".tmp";
+    {
+        H5File f(tmp, H5File::Mode::create);
+        f.attr("/", "format", std::string("pilelab-fill"));
+        f.attr("/", "format_version", std::int64_t{1});
+        f.attr("/", "status", std::string("filling"));
+        f.write_string("/input/config_toml", config_toml);
+        // the header read_state checks the checkpoint against: grain ids and species
+        std::vector<std::uint32_t> gid, fid;
+        for (std::uint32_t id = 0; id < world.mobile.size(); ++id)
+            (world.mobile[id] ? gid : fid).push_back(id);
+        f.write("/static/grains/id", gid);
+        f.write("/static/fixed/id", fid);
+        f.write_strings("/static/species/names", species_names);
+        const std::string F = "/fill";
+        f.attr(F, "stage", static_cast<std::int64_t>(fill.stage));
+        f.attr(F, "stage_t0_s", fill.stage_t0);
+        f.attr(F, "stage_steps", static_cast<std::int64_t>(fill.stage_steps));
+        f.attr(F, "t_fall_s", fill.t_fall);
+        f.attr(F, "inserted", static_cast<std::int64_t>(fill.report.inserted));
+        f.attr(F, "sim_time_s", fill.report.sim_time);
+        f.attr(F, "steps", static_cast<std::int64_t>(fill.report.steps));
+        sim::RunState st;
+        st.world = world;
+        write_state(f, st);
+    }
+    atomic_rename(tmp, path);
+}
+
+FillCheckpoint read_fill_checkpoint(const std::string& path) {
+    H5File f(path, H5File::Mode::read);
+    if (!f.has_attr("/", "format") || f.attr_string("/", "format") != "pilelab-fill")
+        throw H5Error(path + ": not a pilelab fill checkpoint (no format = \"pilelab-fill\")");
+    FillCheckpoint c;
+    c.config_toml = f.read_string("/input/config_toml");
+    const std::string F = "/fill";
+    c.fill.stage = static_cast<int>(f.attr_int(F, "stage"));
+    c.fill.stage_t0 = f.attr_double(F, "stage_t0_s");
+    c.fill.stage_steps = static_cast<std::uint64_t>(f.attr_int(F, "stage_steps"));
+    c.fill.t_fall = f.attr_double(F, "t_fall_s");
+    c.fill.report.inserted = static_cast<std::size_t>(f.attr_int(F, "inserted"));
+    c.fill.report.sim_time = f.attr_double(F, "sim_time_s");
+    c.fill.report.steps = static_cast<std::uint64_t>(f.attr_int(F, "steps"));
+    if (c.fill.stage < 0 || c.fill.stage > 2 || !std::isfinite(c.fill.stage_t0) ||
+        !std::isfinite(c.fill.t_fall))
+        throw H5Error(path + ":/fill: stage, stage_t0_s or t_fall_s out of range");
+    c.world = read_state(f).world;
+    return c;
+}
+
 // ---------------------------------------------------------------- reader
 
 RunFileReader::RunFileReader(const std::string& path) : f_(path, H5File::Mode::read) {

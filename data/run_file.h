@@ -103,6 +103,23 @@ inline std::string checkpoint_path(const std::string& out) {
     return out + ".ckpt";
 }
 std::string xdmf_path(const std::string& out);
+/// The checkpoint of a fill that has not finished: run.h5.fill.ckpt.
+inline std::string fill_checkpoint_path(const std::string& out) {
+    return out + ".fill.ckpt";
+}
+
+/// A checkpoint of the fill (pour) of a run: the configuration, the settling world, the fill's
+/// state. Written to a temporary name and renamed, like the run's checkpoints.
+struct FillCheckpoint {
+    std::string config_toml;
+    sim::WorldState world;
+    sim::FillState fill;
+};
+void write_fill_checkpoint(const std::string& path, const std::string& config_toml,
+                           const std::vector<std::string>& species_names,
+                           const sim::WorldState& world, const sim::FillState& fill);
+/// Sizes and indices checked as for a run's checkpoint; H5Error naming what is wrong.
+FillCheckpoint read_fill_checkpoint(const std::string& path);
 
 /// Reads a run file. Every read checks sizes and shapes against the file's own header
 /// (/static grain counts, species, shapes) and throws H5Error naming the object: a damaged or

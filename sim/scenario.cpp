@@ -2,6 +2,7 @@
 #include "sim/scenario.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -217,34 +218,78 @@ double rms_speed(const World& w) {
     return p.n_mobile ? std::sqrt(s / static_cast<double>(p.n_mobile)) : 0.0;
 }
 
-/// Steps until the rms speed is below `target` (checked every 500 steps, after t_min).
+/// Steps until the rms speed is below `target` (checked every 500 steps of the stage, after
+/// t_min). Resumable at any step: the stage's start and step count live in `st`.
 void settle(World& w, double target, double t_min, std::uint64_t min_steps, double t_max,
-            const std::string& stage, const PrepControl& ctl, FillReport* rep) {
-    const double t0 = w.time();
-    std::uint64_t steps = 0;
+            const std::string& stage, const PrepControl& ctl, FillState& st) {
+    using clock = std::chrono::steady_clock;
+    auto last_ckpt = clock::now();
     const bool can_stop = static_cast<bool>(ctl.stop_requested);
+    if (ctl.checkpoint && st.stage_steps == 0) ctl.checkpoint(w, st); // the stage's start
     for (;;) {
-        for (int k = 0; k < 500; ++k) {
-            w.step();
-            // every step: a step of a column of millions of grains takes seconds
-            if (can_stop && ctl.stop_requested()) throw Interrupted();
+        w.step();
+        ++st.stage_steps;
+        // every step: a step of a column of millions of grains takes seconds
+        if (can_stop && ctl.stop_requested()) {
+            if (ctl.checkpoint) ctl.checkpoint(w, st);
+            throw Interrupted();
         }
-        steps += 500;
+        if (st.stage_steps % 500 != 0) continue;
         const double v = rms_speed(w);
-        if (ctl.progress) ctl.progress({stage, w.time() - t0, v, target, w.particles().n_mobile});
-        if (ctl.stop_requested && ctl.stop_requested()) throw Interrupted();
-        if (w.time() - t0 >= t_min && steps >= min_steps && v < target) break;
-        if (w.time() - t0 > t_max) {
+        const double t = w.time() - st.stage_t0;
+        if (ctl.progress) ctl.progress({stage, t, v, target, w.particles().n_mobile});
+        if (t >= t_min && st.stage_steps >= min_steps && v < target) break;
+        if (t > t_max) {
             std::ostringstream os;
             os << "the column did not settle: rms speed " << v << " m/s after " << t_max << " s of "
                << stage << " (target " << target << " m/s)";
             throw SettingsError("column.settle_speed_m_s", os.str());
         }
+        if (ctl.checkpoint && std::chrono::duration<double>(clock::now() - last_ckpt).count() >=
+                                  ctl.checkpoint_interval_wall_s) {
+            ctl.checkpoint(w, st);
+            last_ckpt = clock::now();
+        }
     }
-    if (rep) {
-        rep->sim_time += w.time() - t0;
-        rep->steps += steps;
+    st.report.sim_time += w.time() - st.stage_t0;
+    st.report.steps += st.stage_steps;
+}
+
+/// column.pour_mu, if set, for every contact while the column is poured and settled.
+void set_pour_friction(World& w, const Scenario& sc) {
+    const double mu = sc.settings.column.pour_mu;
+    if (std::isnan(mu)) return;
+    FrictionTable f = sc.contact.friction;
+    for (auto& row : f.mu) row.fill(mu);
+    f.mu_base.fill(mu);
+    w.set_friction(f);
+}
+
+/// The fill from `st` on: the settling stages, the trim, the report; friction as in the run.
+World settle_column(const Scenario& sc, World w, FillState st, const PrepControl& ctl,
+                    FillReport* report) {
+    const Settings& s = sc.settings;
+    const double R = s.column.radius_m, H = s.column.height_m;
+    const double target = s.column.settle_speed_m_s;
+    set_pour_friction(w, sc); // (again, after a restore)
+    if (st.stage == 0) {
+        settle(w, 2 * target, st.t_fall, 0, 10.0 + 5 * st.t_fall, "settling", ctl, st);
+        w.remove_mobile_if([&](std::size_t i) { return w.particles().x[i].z() > sc.z_ref + H; });
+        st.stage = 1;
+        st.stage_t0 = w.time();
+        st.stage_steps = 0;
     }
+    if (st.stage == 1) settle(w, target, 0.0, 2500, 10.0, "settling after trim", ctl, st);
+    FillReport rep = st.report; // stage 2: a settled packing, kept as it was
+    rep.grains = w.particles().n_mobile;
+    rep.fixed = w.particles().size() - w.particles().n_mobile;
+    rep.H_i = column_height(w, sc.z_ref);
+    rep.phi_i = solid_fraction(w, R, rep.H_i);
+    if (report) *report = rep;
+    if (!std::isnan(s.column.pour_mu)) w.set_friction(sc.contact.friction); // the collapse's
+    w.set_time(0.0);
+    w.set_step_count(0);
+    return w;
 }
 
 } // namespace
@@ -333,33 +378,21 @@ World build_sphere_column(const Scenario& sc, const PrepControl& ctl, FillReport
     stop();
     World w = make_world(sc, pk);
     stop();
-    const FrictionTable collapse_friction = w.contact().friction;
-    if (!std::isnan(s.column.pour_mu)) {
-        FrictionTable f = collapse_friction;
-        for (auto& row : f.mu) row.fill(s.column.pour_mu);
-        f.mu_base.fill(s.column.pour_mu);
-        w.set_friction(f);
-    }
+    set_pour_friction(w, sc);
     w.prime();
     stop();
-    FillReport rep;
-    rep.inserted = inserted;
+    FillState st;
+    st.report.inserted = inserted;
     double z_top = z_top_base;
     for (std::size_t k = 0; k < pk.x.size(); ++k) z_top = std::max(z_top, pk.x[k].z());
-    const double t_fall = std::sqrt(2.0 * (z_top - z_ref) / g_earth);
-    const double target = s.column.settle_speed_m_s;
-    settle(w, 2 * target, t_fall, 0, 10.0 + 5 * t_fall, "settling", ctl, &rep);
-    w.remove_mobile_if([&](std::size_t i) { return w.particles().x[i].z() > z_ref + H; });
-    settle(w, target, 0.0, 2500, 10.0, "settling after trim", ctl, &rep);
-    rep.grains = w.particles().n_mobile;
-    rep.fixed = w.particles().size() - w.particles().n_mobile;
-    rep.H_i = column_height(w, z_ref);
-    rep.phi_i = solid_fraction(w, R, rep.H_i);
-    if (report) *report = rep;
-    if (!std::isnan(s.column.pour_mu)) w.set_friction(collapse_friction);
-    w.set_time(0.0);
-    w.set_step_count(0);
-    return w;
+    st.t_fall = std::sqrt(2.0 * (z_top - z_ref) / g_earth);
+    st.stage_t0 = w.time();
+    return settle_column(sc, std::move(w), st, ctl, report);
+}
+
+World resume_sphere_column(const Scenario& sc, World w, const FillState& st, const PrepControl& ctl,
+                           FillReport* report) {
+    return settle_column(sc, std::move(w), st, ctl, report);
 }
 
 GrainStats pour_stats(const Settings& s) {

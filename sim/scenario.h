@@ -96,9 +96,17 @@ struct PrepProgress {
     double target = 0;   ///< speed at which the stage ends (m/s)
     std::size_t grains = 0;
 };
+struct FillState;
 struct PrepControl {
     std::function<void(const PrepProgress&)> progress;
-    std::function<bool()> stop_requested; ///< polled; true aborts with Interrupted
+    /// polled every step; true writes a fill checkpoint (if `checkpoint` is set) and aborts
+    /// with Interrupted
+    std::function<bool()> stop_requested;
+    /// Called while the column settles, every `checkpoint_interval_wall_s` of wall time and on a
+    /// stop, with the world and the fill's state: resume_sphere_column continues from them to
+    /// exactly the column of an uninterrupted fill (may be empty).
+    std::function<void(const World&, const FillState&)> checkpoint;
+    double checkpoint_interval_wall_s = 60.0;
 };
 /// Thrown when a stop was requested during preparation.
 struct Interrupted : std::runtime_error {
@@ -118,9 +126,22 @@ struct FillReport {
 Packing make_rough_base(double half_width, double coverage, double d_min, double d_max,
                         double plane_z, std::uint64_t seed);
 
+/// Where a fill (pour) stands; with the world (save_state) it is a checkpoint of the fill.
+struct FillState {
+    int stage = 0;       ///< 0: settling after the insertion, 1: after the trim, 2: settled
+    double stage_t0 = 0; ///< simulated time at which the stage began (s)
+    std::uint64_t stage_steps = 0; ///< steps done in the stage
+    double t_fall = 0;             ///< free-fall time of the inserted column (s)
+    FillReport report;             ///< the insertion's counts and the settling so far
+};
+
 /// Fills the tube with spheres, settles them, trims to H_i and settles again. Returns the world
 /// at t = 0 with the tube in place (call release_tube before the collapse).
 World build_sphere_column(const Scenario& sc, const PrepControl& ctl, FillReport* report);
+/// Continues a fill from a checkpoint: `w` is the checkpoint's world (restore_world), `st` its
+/// state. Ends with the column build_sphere_column would have built (bitwise).
+World resume_sphere_column(const Scenario& sc, World w, const FillState& st, const PrepControl& ctl,
+                           FillReport* report);
 
 /// World from a given packing (fixed grains included); species < 0 are assigned by fraction.
 World make_world(const Scenario& sc, const Packing& pk);

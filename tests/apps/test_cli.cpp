@@ -122,3 +122,86 @@ TEST_CASE("a killed run resumes to the same results", "[apps][cli][resume]") {
         CHECK(json_number(jk.text, k) == json_number(jf.text, k));
     CHECK(fs::exists(dir() + "/killed.xdmf"));
 }
+
+namespace {
+
+/// A column whose fill (pour and settling) takes a few seconds: R_i = 9 mm, ~400 grains.
+const char* slow_fill = R"(seed = 5
+[column]
+radius_m = 0.009
+aspect_ratio = 1.5
+settle_speed_m_s = 0.0005
+[base]
+half_width_m = 0.02
+[time]
+t_end_s = 0.15
+stop_when_halted = false
+[output]
+snapshot_interval_s = 0.05
+checkpoint_interval_wall_s = 0.2
+)";
+
+/// Starts `pilelab simulate fill.toml -o name`, waits until its fill checkpoint exists while
+/// the column is still being filled (no .part yet), then sends `sig`. True if it was caught so.
+bool stop_during_fill(const std::string& name, int sig, int* exit_status) {
+    const std::string out = dir() + "/" + name;
+    for (const std::string& f : {out, out + ".part", out + ".ckpt", out + ".fill.ckpt"})
+        fs::remove(f);
+    pid_t pid = fork();
+    if (pid == 0) {
+        if (chdir(dir().c_str()) != 0) _exit(99);
+        execl(PILELAB_EXE, PILELAB_EXE, "simulate", "fill.toml", "-o", name.c_str(), "--quiet",
+              "--threads", "1", static_cast<char*>(nullptr));
+        _exit(99);
+    }
+    bool during = false;
+    for (int k = 0; k < 6000; ++k) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        if (fs::exists(out + ".fill.ckpt")) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(300)); // into the settling
+            during = !fs::exists(out + ".part");
+            break;
+        }
+    }
+    kill(pid, sig);
+    waitpid(pid, exit_status, 0);
+    return during;
+}
+
+} // namespace
+
+TEST_CASE("a run stopped or killed while its column is filled resumes to the same results",
+          "[apps][cli][resume]") {
+    std::ofstream(dir() + "/fill.toml") << slow_fill;
+    fs::remove(dir() + "/fill_full.h5");
+    Out full = run("simulate fill.toml -o fill_full.h5 --quiet --threads 2");
+    INFO(full.text);
+    REQUIRE(full.code == 0);
+    CHECK_FALSE(fs::exists(dir() + "/fill_full.h5.fill.ckpt")); // removed when the run is done
+    Out jf = run("info fill_full.h5 --json");
+    REQUIRE(jf.code == 0);
+    for (int sig : {SIGTERM, SIGKILL}) {
+        const std::string name = sig == SIGTERM ? "fill_term.h5" : "fill_kill.h5";
+        int status = 0;
+        const bool during = stop_during_fill(name, sig, &status);
+        INFO(name);
+        REQUIRE(during); // stopped during the fill, with a fill checkpoint
+        if (sig == SIGTERM) {
+            REQUIRE(WIFEXITED(status));
+            CHECK(WEXITSTATUS(status) == 130);
+        } else {
+            CHECK(WIFSIGNALED(status));
+        }
+        CHECK_FALSE(fs::exists(dir() + "/" + name)); // nothing under the final name
+        REQUIRE(fs::exists(dir() + "/" + name + ".fill.ckpt"));
+        Out r = run("simulate --resume " + name + " --threads 2");
+        INFO(r.text);
+        REQUIRE(r.code == 0);
+        CHECK(r.text.find("resuming the fill") != std::string::npos);
+        Out jk = run("info " + name + " --json");
+        REQUIRE(jk.code == 0);
+        for (const char* k :
+             {"R_inf", "R99", "R_cluster", "H_inf", "t_max", "E_max", "steps", "n_grains", "phi_i"})
+            CHECK(json_number(jk.text, k) == json_number(jf.text, k));
+    }
+}

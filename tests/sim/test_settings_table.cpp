@@ -116,11 +116,19 @@ TEST_CASE("canonical changes with every key of a run", "[sim][settings]") {
     }
 }
 
+namespace {
+/// `text` with the line `from` replaced by `to` (the test fails if `from` is not there).
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+    const auto at = text.find(from + "\n");
+    REQUIRE(at != std::string::npos);
+    return text.replace(at, from.size() + 1, to + "\n");
+}
+} // namespace
+
 TEST_CASE("canonical keeps the format of older caches", "[sim][settings]") {
     // the exact text the hand-written canonical() gave before the settings table: cached DEM
     // columns and the case ids of data/reduced_study stay valid
-    Settings a;
-    CHECK(canonical(a) == std::string(R"(seed = 1
+    const std::string a = R"(seed = 1
 grains.shape = sphere
 grains.diameter_m = 0.002
 grains.polydispersity = 0.10000000000000001
@@ -160,7 +168,8 @@ output.observe_interval_s = 0.001
 output.snapshot_interval_s = 0.01
 neighbor.skin_over_d = 0.20000000000000001
 neighbor.sort_every = 20
-)"));
+)";
+    CHECK(canonical(Settings{}) == a);
     Settings b;
     b.grains.species.resize(2);
     b.grains.species[1].name = "sand";
@@ -174,51 +183,20 @@ neighbor.sort_every = 20
     b.column.file_fixed_types = {2, 3};
     b.time.stop_when_halted = false;
     b.seed = 7;
-    CHECK(canonical(b) == std::string(R"(seed = 7
-grains.shape = sphere
-grains.diameter_m = 0.002
-grains.polydispersity = 0.10000000000000001
-grains.sphero_radius_over_d = 0.050000000000000003
-species[1] = grain, 1, 2650, 0.40000000000000002, 0.40000000000000002
-species[2] = sand, 1, 2650, 0.59999999999999998, 0.40000000000000002
-friction.rule = harmonic
-friction.mu_12 = 0.45000000000000001
-contact.kn_N_m = 1234.5
-contact.kt_over_kn = nan
-contact.restitution = 0.10000000000000001
-contact.damping = restitution
-contact.gamma_n_per_s = nan
-contact.gamma_t_per_s = nan
-contact.wall_gamma_n_per_s = nan
-contact.wall_gamma_t_per_s = nan
-contact.lever_arm_full_radius = 1
-contact.rolling = epsd
-contact.mu_roll = 0.10000000000000001
-column.radius_m = 0.025000000000000001
-column.height_m = 0.050000000000000003
-column.packing = pour
-column.file = 
-column.file_units = 
-column.file_fixed_type = 2
-column.file_fixed_type = 3
-column.solid_fraction = 0.80000000000000004
-column.settle_speed_m_s = 0.001
-column.pour_mu = 0.5
-base.kind = rough
-base.coverage = 0.5
-base.half_width_m = nan
-tube.lift_speed_m_s = 0
-tube.mu = 0.40000000000000002
-time.dt_s = nan
-time.t_end_s = 1
-time.stop_when_halted = 0
-time.halt_ke_fraction = 0.001
-time.halt_extra_s = 0.050000000000000003
-output.observe_interval_s = 0.001
-output.snapshot_interval_s = 0.01
-neighbor.skin_over_d = 0.20000000000000001
-neighbor.sort_every = 20
-)"));
+    std::string eb = replaced(a, "seed = 1", "seed = 7");
+    eb = replaced(eb, "friction.rule = harmonic",
+                  "species[2] = sand, 1, 2650, 0.59999999999999998, 0.40000000000000002\n"
+                  "friction.rule = harmonic\nfriction.mu_12 = 0.45000000000000001");
+    eb = replaced(eb, "contact.kn_N_m = nan", "contact.kn_N_m = 1234.5");
+    eb = replaced(eb, "contact.lever_arm_full_radius = 0", "contact.lever_arm_full_radius = 1");
+    eb = replaced(eb, "contact.rolling = none", "contact.rolling = epsd");
+    eb = replaced(eb, "contact.mu_roll = 0", "contact.mu_roll = 0.10000000000000001");
+    eb = replaced(eb, "column.file_fixed_type = 2",
+                  "column.file_fixed_type = 2\ncolumn.file_fixed_type = 3");
+    eb = replaced(eb, "column.settle_speed_m_s = 0.001",
+                  "column.settle_speed_m_s = 0.001\ncolumn.pour_mu = 0.5");
+    eb = replaced(eb, "time.stop_when_halted = 1", "time.stop_when_halted = 0");
+    CHECK(canonical(b) == eb);
     Settings c;
     c.grains.shape = GrainShape::voronoi;
     c.column.packing = PackingSource::voronoi;
@@ -227,54 +205,13 @@ neighbor.sort_every = 20
     c.time.dt_multiplicity = 2;
     c.voronoi.removal = VoronoiRemoval::bernoulli;
     c.voronoi.mass_model = VoronoiMass::cell;
-    CHECK(canonical(c) == std::string(R"(seed = 1
-grains.shape = voronoi
-grains.diameter_m = 0.002
-grains.polydispersity = 0.10000000000000001
-grains.sphero_radius_over_d = 0.050000000000000003
-species[1] = grain, 1, 2650, 0.40000000000000002, 0.40000000000000002
-friction.rule = harmonic
-contact.kn_N_m = nan
-contact.kt_over_kn = nan
-contact.restitution = 0.10000000000000001
-contact.damping = restitution
-contact.gamma_n_per_s = nan
-contact.gamma_t_per_s = nan
-contact.wall_gamma_n_per_s = nan
-contact.wall_gamma_t_per_s = nan
-contact.lever_arm_full_radius = 0
-contact.rolling = none
-contact.mu_roll = 0
-column.radius_m = 0.025000000000000001
-column.height_m = 0.050000000000000003
-column.packing = voronoi
-column.file = 
-column.file_units = 
-column.file_fixed_type = 2
-column.solid_fraction = 0.80000000000000004
-column.settle_speed_m_s = 0.001
-base.kind = flat
-base.coverage = 0.5
-base.half_width_m = nan
-tube.lift_speed_m_s = 0
-tube.mu = 0.40000000000000002
-time.dt_s = nan
-time.t_end_s = 1
-time.stop_when_halted = 1
-time.halt_ke_fraction = 0.001
-time.halt_extra_s = 0.050000000000000003
-output.observe_interval_s = 0.001
-output.snapshot_interval_s = 0.01
-neighbor.skin_over_d = 0.20000000000000001
-neighbor.sort_every = 20
-time.dt_multiplicity = 2
-neighbor.feature_skin_over_d = 0.050000000000000003
-neighbor.refresh_fraction = 0.5
-voronoi.jitter_q = 0
-voronoi.removal = bernoulli
-voronoi.carve = inside
-voronoi.mass_model = cell
-)"));
+    std::string ec = replaced(a, "grains.shape = sphere", "grains.shape = voronoi");
+    ec = replaced(ec, "column.packing = pour", "column.packing = voronoi");
+    ec = replaced(ec, "base.kind = rough", "base.kind = flat");
+    ec += "time.dt_multiplicity = 2\nneighbor.feature_skin_over_d = 0.050000000000000003\n"
+          "neighbor.refresh_fraction = 0.5\nvoronoi.jitter_q = 0\nvoronoi.removal = bernoulli\n"
+          "voronoi.carve = inside\nvoronoi.mass_model = cell\n";
+    CHECK(canonical(c) == ec);
 }
 
 TEST_CASE("the settings table names each key once", "[sim][settings]") {
