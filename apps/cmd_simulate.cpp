@@ -5,6 +5,7 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <unistd.h>
 
@@ -90,43 +91,102 @@ void print_result(const sim::RunResult& r, const std::string& out) {
     std::cout << s.str() << std::flush;
 }
 
-using Prepared = sim::PreparedColumn;
+struct Prepared {
+    sim::Scenario sc;
+    sim::World world;
+    sim::FillReport fill;
+    std::string source;
+};
 
-Prepared prepare(const Config& cfg, Progress& prog) {
+/// How often the fill is checkpointed (wall seconds): often, since a fill has no other record.
+constexpr double fill_checkpoint_interval_s = 5.0;
+
+std::vector<std::string> species_names(const sim::Settings& s) {
+    std::vector<std::string> v;
+    for (const auto& sp : s.grains.species) v.push_back(sp.name);
+    return v;
+}
+
+/// The fill (pour) of `out`: checkpointed to out.fill.ckpt while it settles and on a stop, and
+/// once more when settled (the packing is kept until the run has finished). `resume_from`
+/// continues a checkpointed fill.
+void pour(Prepared& P, const Config& cfg, const std::string& out, Progress& prog,
+          const data::FillCheckpoint* resume_from) {
     const sim::Settings& s = cfg.settings;
     sim::PrepControl ctl;
     ctl.progress = [&](const sim::PrepProgress& p) { prog.fill(p); };
     ctl.stop_requested = [] { return stop_requested(); };
-    if (s.column.packing == sim::PackingSource::voronoi && !prog.quiet())
-        std::fprintf(stderr, "pilelab: building the Voronoi column (voro++, erosion)...\n");
-    if (s.column.packing != sim::PackingSource::file) {
-        Prepared P = sim::prepare_column(s, nullptr, ctl);
-        prog.done();
-        if (s.column.packing == sim::PackingSource::voronoi && !prog.quiet())
-            std::fprintf(stderr, "pilelab: %s\n", P.source.c_str());
-        return P;
-    }
-    sim::Packing pk;
-    data::DumpInfo info;
-    try {
-        if (data::is_hdf5(s.column.file)) {
-            pk = data::read_packing(s.column.file);
-            info.units = "si";
-            info.atoms = pk.x.size();
-            for (auto f : pk.fixed) info.fixed += f;
-        } else {
-            pk = data::read_lammps_dump(s.column.file, s.column.file_units,
-                                        s.column.file_fixed_types, &info);
+    const std::string fck = data::fill_checkpoint_path(out);
+    ctl.checkpoint = [&](const sim::World& w, const sim::FillState& st) {
+        data::write_fill_checkpoint(fck, cfg.echo.config_toml, species_names(s), sim::save_state(w),
+                                    st);
+    };
+    ctl.checkpoint_interval_wall_s =
+        std::min(fill_checkpoint_interval_s, s.output.checkpoint_interval_wall_s);
+    P.sc = sim::resolve_scenario(s, sim::pour_stats(s));
+    if (resume_from)
+        P.world = sim::resume_sphere_column(P.sc, sim::restore_world(resume_from->world, P.sc),
+                                            resume_from->fill, ctl, &P.fill);
+    else
+        P.world = sim::build_sphere_column(P.sc, ctl, &P.fill);
+    sim::FillState settled;
+    settled.stage = 2; // the settled packing
+    settled.report = P.fill;
+    ctl.checkpoint(P.world, settled);
+    prog.done();
+    P.source = "pour (lattice insertion, settling in the tube, trimmed to H_i)";
+}
+
+Prepared prepare(const Config& cfg, const std::string& out, Progress& prog) {
+    const sim::Settings& s = cfg.settings;
+    sim::PrepControl ctl;
+    ctl.progress = [&](const sim::PrepProgress& p) { prog.fill(p); };
+    ctl.stop_requested = [] { return stop_requested(); };
+    Prepared P;
+    const double wall0 = omp_get_wtime();
+    switch (s.column.packing) {
+    case sim::PackingSource::file: {
+        sim::Packing pk;
+        data::DumpInfo info;
+        try {
+            if (data::is_hdf5(s.column.file)) {
+                pk = data::read_packing(s.column.file);
+                info.units = "si";
+                info.atoms = pk.x.size();
+                for (auto f : pk.fixed) info.fixed += f;
+            } else {
+                pk = data::read_lammps_dump(s.column.file, s.column.file_units,
+                                            s.column.file_fixed_types, &info);
+            }
+        } catch (const std::runtime_error& e) {
+            throw InputError(std::string("column.file: ") + e.what());
         }
-    } catch (const std::runtime_error& e) {
-        throw InputError(std::string("column.file: ") + e.what());
+        const double z_ref = sim::packing_z_ref(pk, 0.0);
+        P.sc = sim::resolve_scenario(s, sim::packing_stats(pk, z_ref));
+        P.world = sim::make_world(P.sc, pk);
+        P.fill.inserted = info.atoms - info.fixed;
+        P.fill.grains = info.atoms - info.fixed;
+        P.fill.fixed = info.fixed;
+        P.source = "file " + s.column.file + " (" + info.units + ", timestep " +
+                   std::to_string(info.timestep) + ")";
+        break;
     }
-    Prepared P = sim::prepare_column(s, &pk, ctl);
-    P.fill.inserted = info.atoms - info.fixed;
-    P.fill.grains = info.atoms - info.fixed;
-    P.fill.fixed = info.fixed;
-    P.source = "file " + s.column.file + " (" + info.units + ", timestep " +
-               std::to_string(info.timestep) + ")";
+    case sim::PackingSource::pour:
+        pour(P, cfg, out, prog, nullptr);
+        break;
+    case sim::PackingSource::voronoi: { // [poly]
+        if (!prog.quiet())
+            std::fprintf(stderr, "pilelab: building the Voronoi column (voro++, erosion)...\n");
+        sim::PreparedColumn c = sim::prepare_column(s, nullptr, ctl);
+        P.sc = std::move(c.sc);
+        P.world = std::move(c.world);
+        P.fill = c.fill;
+        P.source = std::move(c.source);
+        if (!prog.quiet()) std::fprintf(stderr, "pilelab: %s\n", P.source.c_str());
+        break;
+    }
+    }
+    P.fill.wall_s = omp_get_wtime() - wall0;
     return P;
 }
 
@@ -147,8 +207,10 @@ int finish_run(sim::RunStatus st, const sim::RunResult& r, const std::string& ou
                      "pilelab: interrupted; checkpoint written to %s\n"
                      "         continue with: pilelab simulate --resume %s\n",
                      data::checkpoint_path(out).c_str(), out.c_str());
-        return 130;
+        return exit_codes::exit_interrupted;
     }
+    std::error_code ec;
+    fs::remove(data::fill_checkpoint_path(out), ec); // the settled packing is no longer needed
     print_result(r, out);
     return 0;
 }
@@ -161,18 +223,9 @@ sim::RunControl control_for(const sim::Settings& s, Progress& prog) {
     return rc;
 }
 
-int simulate(const Config& cfg, const std::string& out, const Globals& g, bool quiet) {
-    install_stop_handlers();
-    Progress prog(quiet);
-    Prepared P;
-    try {
-        P = prepare(cfg, prog);
-    } catch (const sim::Interrupted&) {
-        prog.done();
-        std::fprintf(stderr, "pilelab: interrupted while filling the column (filling is not "
-                             "checkpointed; nothing was written)\n");
-        return 130;
-    }
+/// The collapse of a prepared column (the pre-run line, the run file, the result).
+int collapse(const Config& cfg, Prepared& P, const std::string& out, const Globals& g, bool quiet,
+             Progress& prog) {
     const auto& sc = P.sc;
     if (!quiet && sc.dt_multiplicity > 1) // [poly]
         std::fprintf(stderr,
@@ -199,12 +252,74 @@ int simulate(const Config& cfg, const std::string& out, const Globals& g, bool q
     return finish_run(status, r, out, prog);
 }
 
+int interrupted_fill(const std::string& out, Progress& prog) {
+    prog.done();
+    if (fs::exists(data::fill_checkpoint_path(out)))
+        std::fprintf(stderr,
+                     "pilelab: interrupted while filling the column; fill checkpoint written to "
+                     "%s\n         continue with: pilelab simulate --resume %s\n",
+                     data::fill_checkpoint_path(out).c_str(), out.c_str());
+    else
+        std::fprintf(stderr, "pilelab: interrupted before the column was filled; nothing was "
+                             "written\n");
+    return exit_codes::exit_interrupted;
+}
+
+int simulate(const Config& cfg, const std::string& out, const Globals& g, bool quiet, bool force,
+             const std::string& origin) {
+    // everything that can be refused is refused before the column is filled
+    check_output_file(out);
+    const sim::WorkEstimate work = check_work(cfg.settings, origin, force);
+    if (!quiet) std::fprintf(stderr, "pilelab: %s\n", describe_work(work).c_str());
+    install_stop_handlers();
+    std::error_code ec;
+    fs::remove(data::fill_checkpoint_path(out), ec); // a new run: an old fill is not this one's
+    Progress prog(quiet);
+    Prepared P;
+    try {
+        P = prepare(cfg, out, prog);
+    } catch (const sim::Interrupted&) {
+        return interrupted_fill(out, prog);
+    }
+    return collapse(cfg, P, out, g, quiet, prog);
+}
+
+/// --resume of a run stopped while its column was filled (or before its first checkpoint).
+int resume_fill(const std::string& out, const Globals& g, bool quiet) {
+    const std::string fck = data::fill_checkpoint_path(out);
+    const data::FillCheckpoint c = data::read_fill_checkpoint(fck);
+    const Config cfg = load_config_text(c.config_toml, fck + ":/input/config_toml");
+    check_output_file(out);
+    if (!quiet)
+        std::fprintf(stderr, "pilelab: resuming the fill of %s (%s)\n", out.c_str(),
+                     c.fill.stage == 2 ? "settled: the packing is kept"
+                                       : ("settling stage " + std::to_string(c.fill.stage + 1) +
+                                          " of 2, step " + std::to_string(c.fill.stage_steps))
+                                             .c_str());
+    Progress prog(quiet);
+    Prepared P;
+    try {
+        pour(P, cfg, out, prog, &c);
+    } catch (const sim::Interrupted&) {
+        return interrupted_fill(out, prog);
+    }
+    return collapse(cfg, P, out, g, quiet, prog);
+}
+
 int resume(const std::string& out, const Globals& g, bool quiet) {
-    (void)g;
     install_stop_handlers();
     const std::string ck = data::checkpoint_path(out);
+    if (!fs::exists(ck) && fs::exists(data::fill_checkpoint_path(out)))
+        return resume_fill(out, g, quiet);
     if (!fs::exists(ck)) {
-        if (fs::exists(out)) throw InputError(out + " has finished; there is nothing to resume");
+        if (fs::exists(out)) {
+            // "finished" only for what is a finished pilelab run; anything else says what it is
+            data::RunFileReader done(out); // throws naming a foreign or damaged file
+            if (done.status() == "complete")
+                throw InputError(out + " has finished; there is nothing to resume");
+            throw InputError(out + ": an unfinished run (status " + done.status() + ") without " +
+                             ck + ": nothing to resume from; start it again");
+        }
         throw InputError(ck + " not found: the run stopped before its first checkpoint "
                               "(or never started); start it again");
     }
@@ -249,11 +364,31 @@ int info(const std::string& path, bool json) {
     }
     data::RunFileReader r(file);
     const std::string status = r.status();
+    // a damaged file names what is missing (never "map::at")
+    auto need = [&](const auto& m, const std::string& k, const char* group) {
+        auto it = m.find(k);
+        if (it == m.end())
+            throw data::H5Error(file + ":" + group + ": attribute " + k +
+                                " missing (a damaged "
+                                "or foreign file)");
+        return it->second;
+    };
+    auto prov_map = r.provenance();
+    auto scn_map = r.scenario_numbers();
+    std::map<std::string, std::string> prov;
+    for (const char* k :
+         {"pilelab_version", "git_revision", "host", "started_utc", "seed", "threads"})
+        prov[k] = need(prov_map, k, "/provenance");
+    std::map<std::string, double> scn;
+    for (const char* k : {"R_i_m", "dt_s", "kn_N_m"}) scn[k] = need(scn_map, k, "/scenario");
+    if (status != "complete" && status != "running" && status != "checkpoint" &&
+        status != "failed")
+        throw data::H5Error(file + ": status \"" + status +
+                            "\" is not one of complete, running, "
+                            "checkpoint, failed (a damaged file)");
     const bool failed = status == "failed";
     const std::string ck = data::checkpoint_path(path);
     const bool have_ckpt = failed && fs::exists(ck);
-    const auto prov = r.provenance();
-    const auto scn = r.scenario_numbers();
     if (json) {
         Json j;
         j.str("file", file);
@@ -279,10 +414,10 @@ int info(const std::string& path, bool json) {
             j.num("R_i", scn.at("R_i_m"));
             j.num("dt", scn.at("dt_s"));
         }
-        j.num("seed", std::stod(prov.at("seed")));
+        j.num("seed", std::strtod(prov.at("seed").c_str(), nullptr));
         j.str("pilelab_version", prov.at("pilelab_version"));
         j.str("git_revision", prov.at("git_revision"));
-        j.num("provenance_threads", std::stod(prov.at("threads")));
+        j.num("provenance_threads", std::strtod(prov.at("threads").c_str(), nullptr));
         std::cout << j.text() << "\n";
         return 0;
     }
@@ -338,7 +473,7 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
     struct SimOpts {
         std::string config, out, resume;
         std::vector<std::string> sets;
-        bool quiet = false;
+        bool quiet = false, force = false;
     };
     auto so = std::make_shared<SimOpts>();
     sim_cmd->add_option("config", so->config, "configuration file (TOML)");
@@ -349,6 +484,8 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
         ->take_all();
     sim_cmd->add_option("--resume", so->resume, "continue the interrupted run RUN.h5");
     sim_cmd->add_flag("-q,--quiet", so->quiet, "no progress output");
+    sim_cmd->add_flag("--force", so->force,
+                      "run even above the work limits (2e7 grains, 1e9 steps, the free memory)");
     sim_cmd->callback([&g, so] {
         apply_threads(g);
         if (!so->resume.empty()) {
@@ -363,7 +500,7 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
                              "pilelab simulate --help");
         const Config cfg = load_config_file(so->config, so->sets);
         const std::string out = so->out.empty() ? default_output(so->config) : so->out;
-        g.exit_code = simulate(cfg, out, g, so->quiet);
+        g.exit_code = simulate(cfg, out, g, so->quiet, so->force, so->config);
     });
 
     // ---- demo
@@ -376,7 +513,7 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
         std::string out = "demo.h5";
         std::string shape = "sphere";
         std::vector<std::string> sets;
-        bool print = false, quiet = false;
+        bool print = false, quiet = false, force = false;
     };
     auto dopt = std::make_shared<DemoOpts>();
     demo->add_option("-o,--output", dopt->out, "run file to write")->capture_default_str();
@@ -388,15 +525,16 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
         ->check(CLI::IsMember({"sphere", "voronoi"}));
     demo->add_flag("--print-config", dopt->print, "print the demo configuration and exit");
     demo->add_flag("-q,--quiet", dopt->quiet, "no progress output");
+    demo->add_flag("--force", dopt->force, "run even above the work limits");
     demo->callback([&g, dopt] {
         apply_threads(g);
         const char* text = dopt->shape == "voronoi" ? demo_voronoi_config : demo_config;
         if (dopt->print) {
-            std::cout << text;
+            std::cout << text << key_reference();
             return;
         }
         const Config cfg = load_config_text(text, "demo", dopt->sets);
-        g.exit_code = simulate(cfg, dopt->out, g, dopt->quiet);
+        g.exit_code = simulate(cfg, dopt->out, g, dopt->quiet, dopt->force, "demo");
     });
 
     // ---- info
