@@ -15,6 +15,7 @@
 #include "apps/commands.h"
 #include "apps/config.h"
 #include "apps/terminal.h"
+#include "bench/voronoi_bench.h"
 #include "data/json.h"
 #include "data/lammps_dump.h"
 #include "data/packing_file.h"
@@ -123,27 +124,11 @@ Column sphere_bench_column(std::size_t n, double alpha, const std::string& dir, 
     return c;
 }
 
-// [poly] Settings of a Voronoi column of about n grains at alpha (d = 2 mm, phi_i = 0.8):
-// n = 0.8 pi R^2 H / d^3, H = alpha R.
-sim::Settings voronoi_column(std::size_t n, double alpha) {
-    sim::Settings s;
-    s.grains.shape = sim::GrainShape::voronoi;
-    s.column.packing = sim::PackingSource::voronoi;
-    s.base.kind = sim::BaseKind::flat; // what Voronoi grains stand on
-    const double d = s.grains.diameter_m;
-    const double R = std::cbrt(static_cast<double>(n) * d * d * d / (0.8 * sim::pi * alpha));
-    s.column.radius_m = R;
-    s.column.height_m = alpha * R;
-    s.grains.species = {{"glass", 0.5, 2678, 0.3, 0.4}, {"sand", 0.5, 2664, 0.6, 0.4}};
-    s.seed = 1;
-    return s;
-}
-
 BenchResult measure_voronoi(std::size_t n, double alpha, int threads, const BenchOptions& o,
                             std::uint64_t steps) {
     omp_set_num_threads(threads);
     const double b0 = omp_get_wtime();
-    sim::VoronoiColumn c = sim::build_voronoi_column_world(voronoi_column(n, alpha));
+    sim::VoronoiColumn c = sim::build_voronoi_column_world(bench::voronoi_bench_settings(n, alpha));
     BenchResult r;
     r.build_s = omp_get_wtime() - b0;
     sim::World& w = c.world;

@@ -7,3 +7,7 @@ target_link_libraries(bench_vision PRIVATE pilelab_vision pilelab_warnings)
 # pilelab_bench_render: render frame times on synthetic piles (render/README.md has results).
 add_executable(pilelab_bench_render bench_render.cpp)
 target_link_libraries(pilelab_bench_render PRIVATE pilelab_render pilelab_warnings)
+
+# bench_poly: the Voronoi engine alone, for profiling (callgrind) and state hashes.
+add_executable(bench_poly bench_poly.cpp)
+target_link_libraries(bench_poly PRIVATE pilelab_sim pilelab_warnings)
