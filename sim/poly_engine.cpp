@@ -9,6 +9,7 @@
 
 #include <omp.h>
 
+#include "sim/poly/eval.h"
 #include "sim/poly_contacts.h"
 #include "sim/rigid_rotation.h"
 #include "sim/world.h"
@@ -54,6 +55,10 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 /// Rounding allowance of the slack test (m): far above the rounding of gaps and displacement
 /// bounds of millimetre grains (~1e-19 m), far below any physical length.
 constexpr double slack_eps = 1e-12;
+/// Feature pairs per block of a pair's list: the narrow phase skips a block whose smallest gap
+/// bound cannot reach the window without looking at its feature pairs (one cache line of fnext_).
+constexpr std::uint32_t block_shift = 3;
+constexpr std::uint32_t block_size = 1u << block_shift;
 
 /// Largest t >= 0 at which the point t (c, s) of the horizontal ray is within R of the
 /// segment a-b (2D); -inf if never. The set of such t is an interval (distance to a segment is
@@ -382,7 +387,13 @@ void PolyEngine::build_lists(World& w, bool all) {
     cnt_.kept_pairs += kept;
 
     fbeg_.assign(np + 1, 0);
-    for (std::size_t k = 0; k < np; ++k) fbeg_[k + 1] = fbeg_[k] + scnt_[k];
+    bbeg_.assign(np + 1, 0);
+    for (std::size_t k = 0; k < np; ++k) {
+        fbeg_[k + 1] = fbeg_[k] + scnt_[k];
+        bbeg_[k + 1] = bbeg_[k] + (scnt_[k] + block_size - 1) / block_size;
+    }
+    bmin_.resize(bbeg_[np]);
+    bact_.resize(bbeg_[np]);
     const std::size_t nf = fbeg_[np];
     fkey_.resize(nf);
     fnext_.resize(nf);
@@ -453,6 +464,18 @@ void PolyEngine::build_lists(World& w, bool all) {
         }
         pact_[k] = any;
         pnext_[k] = ps;
+        for (std::uint32_t j = bbeg_[k]; j < bbeg_[k + 1]; ++j) {
+            const std::uint32_t b0 = f0 + (j - bbeg_[k]) * block_size;
+            const std::uint32_t b1 = std::min(b0 + block_size, f1);
+            double bm = inf;
+            std::uint8_t ba = 0;
+            for (std::uint32_t f = b0; f < b1; ++f) {
+                bm = std::min(bm, fnext_[f]);
+                ba |= fact_[f];
+            }
+            bmin_[j] = bm;
+            bact_[j] = ba;
+        }
     }
     max_list_ = longest;
     cnt_.listed_features = nf;
@@ -605,6 +628,7 @@ void PolyEngine::narrow_impl(World& w) {
                 const std::uint32_t fa4 = fbeg_[k + 4];
                 __builtin_prefetch(&fnext_[fa4]);
                 __builtin_prefetch(&fact_[fa4]);
+                __builtin_prefetch(&bmin_[bbeg_[k + 4]]);
                 __builtin_prefetch(&pnext_[k + 4]);
             }
             if (kk + 2 < nn) { // the partner's world features and edge table two pairs ahead
@@ -621,14 +645,22 @@ void PolyEngine::narrow_impl(World& w) {
             ptouch_[k] = 0;
             if (f0 == f1) continue;
             const std::uint32_t a = nl.first[k], b = nl.second[k];
-            auto clear_all = [&] {
-                if (!pact_[k]) return;
-                for (std::uint32_t f = f0; f < f1; ++f)
+            const std::uint32_t kb0 = bbeg_[k];
+            auto clear_block = [&](std::uint32_t j) { // forget the history of block j
+                const std::uint32_t b0 = f0 + (j - kb0) * block_size;
+                const std::uint32_t b1 = std::min(b0 + block_size, f1);
+                for (std::uint32_t f = b0; f < b1; ++f)
                     if (fact_[f]) {
                         fxi_[f].setZero();
                         ffn_[f] = 0.0;
                         fact_[f] = 0;
                     }
+                bact_[j] = 0;
+            };
+            auto clear_all = [&] {
+                if (!pact_[k]) return;
+                for (std::uint32_t j = kb0; j < bbeg_[k + 1]; ++j)
+                    if (bact_[j]) clear_block(j);
                 pact_[k] = 0;
             };
             // relative path of the pair: A at its last visit + |d - d0| + rotation chords since;
@@ -655,19 +687,34 @@ void PolyEngine::narrow_impl(World& w) {
             // 1. geometry of every listed feature pair within reach (+ window margin)
             std::uint32_t m = 0, touching = 0, tested = 0;
             double pn = inf;
-            // 1a. the feature pairs that may reach the window, without branching on each test
-            //     (the outcome is data-dependent: mispredicted branches cost more than the test)
-            for (std::uint32_t f = f0; f < f1; ++f) {
-                const double g = fnext_[f];
-                const bool in = g <= skip;
-                cand[tested] = f;
-                tested += in ? 1u : 0u;
-                pn = std::min(pn, in ? inf : g);
-                if ((fact_[f] != 0) & !in) { // had a force, cannot touch now: history ends
-                    fxi_[f].setZero();
-                    ffn_[f] = 0.0;
-                    fact_[f] = 0;
+            // 1a. the feature pairs that may reach the window: blocks whose smallest bound
+            //     cannot are skipped whole (their springs, if any, end); within the others,
+            //     no branching on each test (the outcome is data-dependent: mispredicted
+            //     branches cost more than the test)
+            for (std::uint32_t j = kb0; j < bbeg_[k + 1]; ++j) {
+                if (bmin_[j] > skip) {
+                    pn = std::min(pn, bmin_[j]);
+                    if (bact_[j]) clear_block(j); // had a force, cannot touch now: history ends
+                    continue;
                 }
+                const std::uint32_t b0 = f0 + (j - kb0) * block_size;
+                const std::uint32_t b1 = std::min(b0 + block_size, f1);
+                double bm = inf;
+                for (std::uint32_t f = b0; f < b1; ++f) {
+                    const double g = fnext_[f];
+                    const bool in = g <= skip;
+                    cand[tested] = f;
+                    tested += in ? 1u : 0u;
+                    bm = std::min(bm, in ? inf : g);
+                    if ((fact_[f] != 0) & !in) { // had a force, cannot touch now: history ends
+                        fxi_[f].setZero();
+                        ffn_[f] = 0.0;
+                        fact_[f] = 0;
+                    }
+                }
+                pn = std::min(pn, bm);
+                bmin_[j] = bm; // the candidates' new bounds are added as they are evaluated
+                bact_[j] = 0;  // and their springs as they push
             }
             // their history and keys are scattered through the lists: fetch them ahead of use
             for (std::uint32_t ci = 0; ci < tested; ++ci) {
@@ -681,10 +728,13 @@ void PolyEngine::narrow_impl(World& w) {
                 const std::uint32_t key = fkey_[f];
                 FeaturePair& fp = buf[m];
                 double low = 0;
-                const bool near = poly::eval_feature_pair(va, vb, key_type(key), key_fa(key),
-                                                          key_fb(key), fp, margin, &low);
-                fnext_[f] = low - rs + s_ab;
-                pn = std::min(pn, fnext_[f]);
+                const bool near = poly::eval_feature_pair_inline(
+                    va, vb, key_type(key), key_fa(key), key_fb(key), fp, margin, low);
+                const double gn = low - rs + s_ab;
+                fnext_[f] = gn;
+                pn = std::min(pn, gn);
+                double& bm = bmin_[kb0 + ((f - f0) >> block_shift)];
+                bm = std::min(bm, gn);
                 if (near) {
                     touching += fp.delta > 0 ? 1 : 0;
                     idx[m] = f;
@@ -720,6 +770,7 @@ void PolyEngine::narrow_impl(World& w) {
                     continue;
                 }
                 fact_[f] = 1;
+                bact_[kb0 + ((f - f0) >> block_shift)] = 1;
                 any = 1;
                 F += Fs;
                 TA += ra.cross(Fs);

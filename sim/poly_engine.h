@@ -195,6 +195,10 @@ private:
     std::vector<double> ffn_;         ///< normal force of the last step (N)
     std::vector<std::uint8_t> fact_;  ///< 1 = exerted a force at the last step (history)
     std::uint32_t max_list_ = 0;      ///< longest feature list of a pair
+    // per block of block_size (8) consecutive feature pairs of one pair's list
+    std::vector<std::uint32_t> bbeg_; ///< blocks of pair k: [bbeg_[k], bbeg_[k+1])
+    std::vector<double> bmin_;        ///< smallest fnext_ of the block (m)
+    std::vector<std::uint8_t> bact_;  ///< 1 = some feature pair of the block has fact_ set
 
     // per-vertex wall history, indexed by stable id: vertices of grain id at wbeg_[id] + v
     std::vector<std::uint32_t> wbeg_;

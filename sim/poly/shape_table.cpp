@@ -152,17 +152,4 @@ void WorldFeatures::update(std::span<const Vec3> x, std::span<const Quat> q) {
     }
 }
 
-GrainView WorldFeatures::view(std::size_t g) const {
-    GrainView w;
-    w.table = t_;
-    if (shape_[g] < 0) return w;
-    w.shape = &t_->shapes[static_cast<std::size_t>(shape_[g])];
-    w.x = x_[g];
-    w.v = v_.data() + vbeg_[g];
-    w.n = n_.data() + fbeg_[g];
-    w.h = h_.data() + fbeg_[g];
-    w.fc = fc_.data() + fbeg_[g];
-    return w;
-}
-
 } // namespace pilelab::sim::poly

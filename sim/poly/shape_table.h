@@ -100,7 +100,21 @@ public:
     /// do not depend on the thread count).
     void update(std::span<const Vec3> x, std::span<const Quat> q);
     /// View of grain g (valid until the next assign()).
-    GrainView view(std::size_t g) const;
+    GrainView view(std::size_t g) const {
+        GrainView w;
+        w.table = t_;
+        if (shape_[g] < 0) return w;
+        w.shape = &t_->shapes[static_cast<std::size_t>(shape_[g])];
+        w.x = x_[g];
+        w.v = v_.data() + vbeg_[g];
+        w.n = n_.data() + fbeg_[g];
+        w.h = h_.data() + fbeg_[g];
+        w.fc = fc_.data() + fbeg_[g];
+        return w;
+    }
+    /// First vertex and first face of grain g in the flat world arrays.
+    std::uint32_t vertex_begin(std::size_t g) const { return vbeg_[g]; }
+    std::uint32_t face_begin(std::size_t g) const { return fbeg_[g]; }
     std::size_t size() const { return shape_.size(); }
 
 private:

@@ -15,12 +15,14 @@
 namespace pilelab::sim::poly {
 
 /// A vertex-wall contact. Convention of sim/contact_law.h with the grain as body i: the normal
-/// points from the wall into the grain and the force acts on the grain.
+/// points from the wall into the grain and the force acts on the grain. No default member
+/// initializers on purpose: the engine keeps an uninitialised array of max_shape_features of
+/// them per grain and step, and the functions below set every field of what they write.
 struct WallContact {
-    std::uint16_t vertex = 0;  ///< shape-local vertex id (stable key for history)
-    double delta = 0;          ///< overlap R_s - distance from the vertex to the wall (m)
-    Vec3 n = Vec3::UnitZ();    ///< unit normal, wall -> grain (-)
-    Vec3 point = Vec3::Zero(); ///< contact point, the middle of the overlap: v - n (R_s - delta/2)
+    std::uint16_t vertex; ///< shape-local vertex id (stable key for history)
+    double delta;         ///< overlap R_s - distance from the vertex to the wall (m)
+    Vec3 n;               ///< unit normal, wall -> grain (-)
+    Vec3 point;           ///< contact point, the middle of the overlap: v - n (R_s - delta/2)
 };
 
 /// Vertices of grain g within R_s + margin (m) of the plane z = z0 (m), normal +z. Writes
