@@ -107,7 +107,7 @@ void PolyEngine::attach(World& w) {
         if (p.shape[i] < 0 || static_cast<std::size_t>(p.shape[i]) >= shapes_->size())
             throw std::invalid_argument("PolyEngine: grain without a valid shape");
     size_wall_history(p);
-    wf_.assign(*shapes_, p.shape);
+    wf_.assign(*shapes_, p.shape, false);
     wf_.update(p.x, p.q);
     xr_.clear();
     qr_.clear();
@@ -300,7 +300,7 @@ void PolyEngine::rebuild(World& w, bool all) {
     }
     {
         Timer tt(tm_.features);
-        wf_.assign(*shapes_, p.shape);
+        wf_.assign(*shapes_, p.shape, false);
         wf_.update(p.x, p.q);
     }
     Timer tt(tm_.lists);
@@ -516,7 +516,7 @@ void PolyEngine::restore(World& w, const PolyHistory& h) {
     }
     old_lists_from_history(w, h);
     w.nl_.rebuild(p, false);
-    wf_.assign(*shapes_, p.shape);
+    wf_.assign(*shapes_, p.shape, false);
     wf_.update(p.x, p.q);
     xr_.assign(p.x.begin(), p.x.end());
     qr_.assign(p.q.begin(), p.q.end());

@@ -28,7 +28,7 @@ inline Vec3 edge_fallback_normal(const Vec3& d1, const Vec3& d2, const Vec3& ab)
 /// (dist = 0): the face normal for vertex-face pairs, a cross product for edges; it may be a
 /// callable returning it (evaluated only then).
 template <class NF>
-inline void fill(FeaturePair& o, PairType t, std::uint16_t fa, std::uint16_t fb, const Vec3& pa,
+[[gnu::always_inline]] inline void fill(FeaturePair& o, PairType t, std::uint16_t fa, std::uint16_t fb, const Vec3& pa,
                  const Vec3& pb, double d2, double Ra, double Rb, const NF& nf) {
     o.type = t;
     o.fa = fa;
@@ -52,7 +52,7 @@ inline void fill(FeaturePair& o, PairType t, std::uint16_t fa, std::uint16_t fb,
 }
 
 /// eval_feature_pair (contact.h) with the lower bound always returned in `low`.
-inline bool eval_feature_pair_inline(const GrainView& a, const GrainView& b, PairType type,
+[[gnu::always_inline]] inline bool eval_feature_pair_inline(const GrainView& a, const GrainView& b, PairType type,
                                      std::uint16_t fa, std::uint16_t fb, FeaturePair& out,
                                      double margin, double& low) {
     const ShapeTable& T = *a.table;

@@ -114,11 +114,12 @@ void pose_features(const ShapeTable& t, std::uint32_t s, const Vec3& x, const Qu
         const std::size_t g = r.f0 + f;
         n[f] = R * t.face_normal[g];
         h[f] = t.face_offset[g] + n[f].dot(x);
-        fc[f] = x + R * t.face_centre[g];
+        if (fc) fc[f] = x + R * t.face_centre[g];
     }
 }
 
-void WorldFeatures::assign(const ShapeTable& t, std::span<const std::int32_t> shape) {
+void WorldFeatures::assign(const ShapeTable& t, std::span<const std::int32_t> shape,
+                           bool face_centres) {
     t_ = &t;
     shape_.assign(shape.begin(), shape.end());
     const std::size_t n = shape_.size();
@@ -134,7 +135,10 @@ void WorldFeatures::assign(const ShapeTable& t, std::span<const std::int32_t> sh
     x_.assign(n, Vec3::Zero());
     v_.assign(vbeg_[n], Vec3::Zero());
     n_.assign(fbeg_[n], Vec3::Zero());
-    fc_.assign(fbeg_[n], Vec3::Zero());
+    if (face_centres)
+        fc_.assign(fbeg_[n], Vec3::Zero());
+    else
+        fc_.clear();
     h_.assign(fbeg_[n], 0.0);
 }
 
@@ -148,7 +152,7 @@ void WorldFeatures::update(std::span<const Vec3> x, std::span<const Quat> q) {
         x_[k] = x[k];
         if (shape_[k] < 0) continue;
         pose_features(*t_, static_cast<std::uint32_t>(shape_[k]), x[k], q[k], &v_[vbeg_[k]],
-                      &n_[fbeg_[k]], &h_[fbeg_[k]], &fc_[fbeg_[k]]);
+                      &n_[fbeg_[k]], &h_[fbeg_[k]], fc_.empty() ? nullptr : &fc_[fbeg_[k]]);
     }
 }
 

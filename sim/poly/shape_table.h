@@ -83,11 +83,12 @@ struct GrainView {
     const Vec3* v = nullptr;   ///< world vertices, shape.nv of them (m)
     const Vec3* n = nullptr;   ///< world outward face normals, shape.nf (-)
     const double* h = nullptr; ///< world face offsets n . x on the face (m)
-    const Vec3* fc = nullptr;  ///< world face centres (m)
+    const Vec3* fc = nullptr;  ///< world face centres (m); null if the cache has none
 };
 
 /// Writes the world-frame features of shape `s` at pose (x, q): v = x + R v_b, n = R n_b,
-/// h = h_b + n . x, fc = x + R c_b. Arrays must hold shape.nv / shape.nf entries.
+/// h = h_b + n . x, fc = x + R c_b (skipped if fc is null). Arrays must hold shape.nv /
+/// shape.nf entries.
 void pose_features(const ShapeTable& t, std::uint32_t s, const Vec3& x, const Quat& q, Vec3* v,
                    Vec3* n, double* h, Vec3* fc);
 
@@ -95,12 +96,14 @@ void pose_features(const ShapeTable& t, std::uint32_t s, const Vec3& x, const Qu
 class WorldFeatures {
 public:
     /// Sizes the cache for grains with the given shape ids (< 0: not a polyhedron, no features).
-    void assign(const ShapeTable& t, std::span<const std::int32_t> shape);
+    /// Without face_centres the views have fc = nullptr (the engine never reads them).
+    void assign(const ShapeTable& t, std::span<const std::int32_t> shape,
+                bool face_centres = true);
     /// Recomputes every polyhedral grain's features from its pose (OpenMP over grains; results
     /// do not depend on the thread count).
     void update(std::span<const Vec3> x, std::span<const Quat> q);
     /// View of grain g (valid until the next assign()).
-    GrainView view(std::size_t g) const {
+    [[gnu::always_inline]] GrainView view(std::size_t g) const {
         GrainView w;
         w.table = t_;
         if (shape_[g] < 0) return w;
@@ -109,7 +112,7 @@ public:
         w.v = v_.data() + vbeg_[g];
         w.n = n_.data() + fbeg_[g];
         w.h = h_.data() + fbeg_[g];
-        w.fc = fc_.data() + fbeg_[g];
+        w.fc = fc_.empty() ? nullptr : fc_.data() + fbeg_[g];
         return w;
     }
     /// First vertex and first face of grain g in the flat world arrays.
