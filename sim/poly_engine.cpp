@@ -59,6 +59,8 @@ constexpr double slack_eps = 1e-12;
 /// bound cannot reach the window without looking at its feature pairs (one cache line of fnext_).
 constexpr std::uint32_t block_shift = 3;
 constexpr std::uint32_t block_size = 1u << block_shift;
+/// Grain pairs per OpenMP chunk of the narrow phase (chunks start at multiples of it).
+constexpr std::ptrdiff_t narrow_chunk = 128;
 
 /// Largest t >= 0 at which the point t (c, s) of the horizontal ray is within R of the
 /// segment a-b (2D); -inf if never. The set of such t is an interval (distance to a segment is
@@ -620,7 +622,7 @@ void PolyEngine::narrow_impl(World& w) {
         FeaturePair* buf = tbuf_[static_cast<std::size_t>(omp_get_thread_num())].data();
         std::uint32_t* idx = tidx_[static_cast<std::size_t>(omp_get_thread_num())].data();
         std::uint32_t* cand = tcand_[static_cast<std::size_t>(omp_get_thread_num())].data();
-#pragma omp for schedule(dynamic, 128)
+#pragma omp for schedule(dynamic, narrow_chunk)
         for (std::ptrdiff_t kk = 0; kk < nn; ++kk) {
             const auto k = static_cast<std::size_t>(kk);
             const std::uint32_t f0 = fbeg_[k], f1 = fbeg_[k + 1];
@@ -631,7 +633,16 @@ void PolyEngine::narrow_impl(World& w) {
                 __builtin_prefetch(&bmin_[bbeg_[k + 4]]);
                 __builtin_prefetch(&pnext_[k + 4]);
             }
-            if (kk + 2 < nn) { // the partner's world features and edge table two pairs ahead
+            // the partner's world features and edge table two pairs ahead, if that pair will be
+            // visited (the same test as below; most listed pairs of a packing are skipped). Only
+            // within this thread's chunk: another thread may be writing that pair's state.
+            if (kk + 2 < nn && (kk + 2) / narrow_chunk == kk / narrow_chunk &&
+                fbeg_[k + 2] != fbeg_[k + 3] &&
+                pnext_[k + 2] <= pA_[k + 2] +
+                                     (p.x[nl.first[k + 2]] - p.x[nl.second[k + 2]] - pd0_[k + 2])
+                                         .norm() +
+                                     (R_[nl.first[k + 2]] + R_[nl.second[k + 2]] - pr0_[k + 2]) +
+                                     margin + slack_eps) {
                 const GrainView g2 = wf_.view(nl.second[k + 2]);
                 const char* v2 = reinterpret_cast<const char*>(g2.v);
                 const char* n2 = reinterpret_cast<const char*>(g2.n);
@@ -747,6 +758,13 @@ void PolyEngine::narrow_impl(World& w) {
             }
             pnext_[k] = pn;
             evaluated += tested;
+            if (m == 0) { // nothing within reach: no force (what the loop below would give)
+                pf_[k].setZero();
+                ta_[k].setZero();
+                tb_[k].setZero();
+                pact_[k] = 0;
+                continue;
+            }
             // 2. one spring each; all springs of the pair use its reduced mass (MechSys)
             const Vec3 &xa = p.x[a], &xb = p.x[b], &vA = p.v[a], &vB = p.v[b];
             const Vec3 &wA = p.w[a], &wB = p.w[b];
