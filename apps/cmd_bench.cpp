@@ -15,12 +15,13 @@
 #include "apps/commands.h"
 #include "apps/config.h"
 #include "apps/terminal.h"
-#include "bench/voronoi_bench.h"
 #include "data/json.h"
 #include "data/lammps_dump.h"
 #include "data/packing_file.h"
 #include "sim/poly_engine.h"
 #include "sim/scenario.h"
+
+#include "bench/voronoi_bench.h"
 
 namespace pilelab::apps {
 using data::Json;

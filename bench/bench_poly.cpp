@@ -14,10 +14,11 @@
 
 #include <omp.h>
 
-#include "bench/voronoi_bench.h"
 #include "sim/poly_engine.h"
 #include "sim/scenario.h"
 #include "sim/world.h"
+
+#include "bench/voronoi_bench.h"
 
 namespace {
 

@@ -65,9 +65,10 @@ inline SpringPair spring_pair(const SpringParams& sp, double m_eff, double n_spr
 /// history. Returns false, with no force, when the spring does not touch during the step (the
 /// caller clears the history).
 template <DampingModel D>
-[[gnu::always_inline]] inline bool spring_force(const SpringParams& sp, const Vec3& n, double delta, const Vec3& vrel,
-                         const SpringPair& pq, double a_n, double mu, Vec3& io_xi, double& io_fprev,
-                         Vec3& out_f) {
+[[gnu::always_inline]] inline bool spring_force(const SpringParams& sp, const Vec3& n, double delta,
+                                                const Vec3& vrel, const SpringPair& pq, double a_n,
+                                                double mu, Vec3& io_xi, double& io_fprev,
+                                                Vec3& out_f) {
     const double vn = vrel.dot(n);
     const Vec3 vt = vrel - vn * n;
     double fn;

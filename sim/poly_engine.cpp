@@ -638,11 +638,11 @@ void PolyEngine::narrow_impl(World& w) {
             // within this thread's chunk: another thread may be writing that pair's state.
             if (kk + 2 < nn && (kk + 2) / narrow_chunk == kk / narrow_chunk &&
                 fbeg_[k + 2] != fbeg_[k + 3] &&
-                pnext_[k + 2] <= pA_[k + 2] +
-                                     (p.x[nl.first[k + 2]] - p.x[nl.second[k + 2]] - pd0_[k + 2])
-                                         .norm() +
-                                     (R_[nl.first[k + 2]] + R_[nl.second[k + 2]] - pr0_[k + 2]) +
-                                     margin + slack_eps) {
+                pnext_[k + 2] <=
+                    pA_[k + 2] +
+                        (p.x[nl.first[k + 2]] - p.x[nl.second[k + 2]] - pd0_[k + 2]).norm() +
+                        (R_[nl.first[k + 2]] + R_[nl.second[k + 2]] - pr0_[k + 2]) + margin +
+                        slack_eps) {
                 const GrainView g2 = wf_.view(nl.second[k + 2]);
                 const char* v2 = reinterpret_cast<const char*>(g2.v);
                 const char* n2 = reinterpret_cast<const char*>(g2.n);
@@ -739,8 +739,8 @@ void PolyEngine::narrow_impl(World& w) {
                 const std::uint32_t key = fkey_[f];
                 FeaturePair& fp = buf[m];
                 double low = 0;
-                const bool near = poly::eval_feature_pair_inline(
-                    va, vb, key_type(key), key_fa(key), key_fb(key), fp, margin, low);
+                const bool near = poly::eval_feature_pair_inline(va, vb, key_type(key), key_fa(key),
+                                                                 key_fb(key), fp, margin, low);
                 const double gn = low - rs + s_ab;
                 fnext_[f] = gn;
                 pn = std::min(pn, gn);

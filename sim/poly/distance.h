@@ -18,7 +18,8 @@ inline double point_point(const Vec3& p, const Vec3& q) {
 
 /// Vertex - edge: closest point q = a + t (b - a), t = clamp((p - a).e / e.e, 0, 1); a
 /// zero-length edge gives t = 0.
-[[gnu::always_inline]] inline double point_segment(const Vec3& p, const Vec3& a, const Vec3& b, Vec3& q, double& t) {
+[[gnu::always_inline]] inline double point_segment(const Vec3& p, const Vec3& a, const Vec3& b,
+                                                   Vec3& q, double& t) {
     const Vec3 e = b - a;
     const double ee = e.squaredNorm();
     t = 0;
@@ -36,8 +37,9 @@ inline double point_point(const Vec3& p, const Vec3& q) {
 /// of the overlap of their projections (a stable contact point for collinear or side-by-side
 /// edges; every overlapping pair is at the same distance) or at the nearest ends.
 /// Zero-length edges (a or e <= 1e-24 (a + e)) reduce to point - segment.
-[[gnu::always_inline]] inline double segment_segment(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1,
-                              Vec3& cp, Vec3& cq, double& s, double& t) {
+[[gnu::always_inline]] inline double segment_segment(const Vec3& p0, const Vec3& p1, const Vec3& q0,
+                                                     const Vec3& q1, Vec3& cp, Vec3& cq, double& s,
+                                                     double& t) {
     const Vec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
     const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
     const double tiny = 1e-24 * (a + e);
@@ -90,8 +92,9 @@ inline double point_point(const Vec3& p, const Vec3& q) {
 /// which is the same result as MechSys' minimum over all the face's edges. `s_out` receives the
 /// signed plane distance n . p - h.
 template <class Index>
-[[gnu::always_inline]] inline double point_polygon(const Vec3& p, const Vec3* v, const Index* loop, std::size_t m,
-                            const Vec3& n, double h, Vec3& q, double& s_out) {
+[[gnu::always_inline]] inline double point_polygon(const Vec3& p, const Vec3* v, const Index* loop,
+                                                   std::size_t m, const Vec3& n, double h, Vec3& q,
+                                                   double& s_out) {
     const double s = n.dot(p) - h;
     s_out = s;
     const Vec3 ph = p - s * n;

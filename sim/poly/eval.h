@@ -28,8 +28,9 @@ inline Vec3 edge_fallback_normal(const Vec3& d1, const Vec3& d2, const Vec3& ab)
 /// (dist = 0): the face normal for vertex-face pairs, a cross product for edges; it may be a
 /// callable returning it (evaluated only then).
 template <class NF>
-[[gnu::always_inline]] inline void fill(FeaturePair& o, PairType t, std::uint16_t fa, std::uint16_t fb, const Vec3& pa,
-                 const Vec3& pb, double d2, double Ra, double Rb, const NF& nf) {
+[[gnu::always_inline]] inline void fill(FeaturePair& o, PairType t, std::uint16_t fa,
+                                        std::uint16_t fb, const Vec3& pa, const Vec3& pb, double d2,
+                                        double Ra, double Rb, const NF& nf) {
     o.type = t;
     o.fa = fa;
     o.fb = fb;
@@ -51,45 +52,48 @@ template <class NF>
     o.c = pa - x * o.n;
 }
 
+/// Vertex p against face f of grain g: false (with the plane distance as `low`) if the face's
+/// plane is beyond the reach, else the squared distance d2 to the polygon and its closest point
+/// q, low = sqrt(d2), and whether d2 < reach2.
+[[gnu::always_inline]] inline bool vertex_vs_face(const Vec3& p, const GrainView& g,
+                                                  std::uint16_t f, double reach, double reach2,
+                                                  Vec3& q, double& d2, double& low) {
+    const double sd = g.n[f].dot(p) - g.h[f];
+    if (sd >= reach || sd <= -reach) { // the plane is no farther than the polygon
+        low = std::abs(sd);
+        return false;
+    }
+    const ShapeTable& T = *g.table;
+    const std::size_t gf = g.shape->f0 + f;
+    double s = 0;
+    d2 =
+        point_polygon(p, g.v, T.loop.data() + T.face_loop[gf], T.face_nv[gf], g.n[f], g.h[f], q, s);
+    low = std::sqrt(d2);
+    return d2 < reach2;
+}
+
 /// eval_feature_pair (contact.h) with the lower bound always returned in `low`.
-[[gnu::always_inline]] inline bool eval_feature_pair_inline(const GrainView& a, const GrainView& b, PairType type,
-                                     std::uint16_t fa, std::uint16_t fb, FeaturePair& out,
-                                     double margin, double& low) {
+[[gnu::always_inline]] inline bool eval_feature_pair_inline(const GrainView& a, const GrainView& b,
+                                                            PairType type, std::uint16_t fa,
+                                                            std::uint16_t fb, FeaturePair& out,
+                                                            double margin, double& low) {
     const ShapeTable& T = *a.table;
     const ShapeRecord& sa = *a.shape;
     const ShapeRecord& sb = *b.shape;
     const double Ra = sa.sphero_radius, Rb = sb.sphero_radius;
     const double reach = Ra + Rb + margin, reach2 = reach * reach;
     Vec3 q = Vec3::Zero();
-    double s = 0;
+    double d2 = 0;
     switch (type) {
     case PairType::vertex_face: {
         const Vec3& p = a.v[fa];
-        const double sd = b.n[fb].dot(p) - b.h[fb];
-        if (sd >= reach || sd <= -reach) { // the plane is no farther than the polygon
-            low = std::abs(sd);
-            return false;
-        }
-        const std::size_t g = sb.f0 + fb;
-        const double d2 = point_polygon(p, b.v, T.loop.data() + T.face_loop[g], T.face_nv[g],
-                                        b.n[fb], b.h[fb], q, s);
-        low = std::sqrt(d2);
-        if (d2 >= reach2) return false;
+        if (!vertex_vs_face(p, b, fb, reach, reach2, q, d2, low)) return false;
         fill(out, type, fa, fb, p, q, d2, Ra, Rb, b.n[fb]);
         return true;
     }
     case PairType::face_vertex: {
         const Vec3& p = b.v[fb];
-        const double sd = a.n[fa].dot(p) - a.h[fa];
-        if (sd >= reach || sd <= -reach) {
-            low = std::abs(sd);
-            return false;
-        }
-        const std::size_t g = sa.f0 + fa;
-        const double d2 = point_polygon(p, a.v, T.loop.data() + T.face_loop[g], T.face_nv[g],
-                                        a.n[fa], a.h[fa], q, s);
-        low = std::sqrt(d2);
-        if (d2 >= reach2) return false;
+        if (!vertex_vs_face(p, a, fa, reach, reach2, q, d2, low)) return false;
         fill(out, type, fa, fb, q, p, d2, Ra, Rb, Vec3(-a.n[fa]));
         return true;
     }
@@ -106,7 +110,7 @@ template <class NF>
         }
         Vec3 cp = Vec3::Zero(), cq = Vec3::Zero();
         double ps = 0, pt = 0;
-        const double d2 = segment_segment(a0, a1, b0, b1, cp, cq, ps, pt);
+        d2 = segment_segment(a0, a1, b0, b1, cp, cq, ps, pt);
         low = std::sqrt(d2);
         if (d2 >= reach2) return false;
         fill(out, type, fa, fb, cp, cq, d2, Ra, Rb,

@@ -97,8 +97,7 @@ class WorldFeatures {
 public:
     /// Sizes the cache for grains with the given shape ids (< 0: not a polyhedron, no features).
     /// Without face_centres the views have fc = nullptr (the engine never reads them).
-    void assign(const ShapeTable& t, std::span<const std::int32_t> shape,
-                bool face_centres = true);
+    void assign(const ShapeTable& t, std::span<const std::int32_t> shape, bool face_centres = true);
     /// Recomputes every polyhedral grain's features from its pose (OpenMP over grains; results
     /// do not depend on the thread count).
     void update(std::span<const Vec3> x, std::span<const Quat> q);
