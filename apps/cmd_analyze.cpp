@@ -45,15 +45,25 @@ calib::Analysis run_analysis(const calib::ResultsTable& t, const calib::Analysis
 }
 
 // ---- styling: colour by friction pair, marker by mixing ratio (Okabe-Ito palette)
-const std::uint32_t palette[] = {0x0072B2, 0xD55E00, 0x009E73, 0xCC79A7,
-                                 0xE69F00, 0x56B4E9, 0x7F7F7F, 0x000000};
-const Marker markers[] = {Marker::circle,        Marker::square, Marker::triangle, Marker::diamond,
-                          Marker::triangle_down, Marker::cross,  Marker::plus};
+const auto& palette = render::okabe_ito;
+const auto& markers = render::marker_cycle;
 
 std::string num(double v, const char* f = "%.2g") {
-    char b[32];
-    std::snprintf(b, sizeof b, f, v);
-    return b;
+    return render::plot_number(v, f);
+}
+
+/// The key of a case without its seed: cases that differ only in the seed share it (the sweep
+/// names a case by its varied keys, "alpha=2_mu_11=0.1_seed=3-<hash>"; the hash covers the seed).
+std::string seedless_key(const std::string& id) {
+    const std::string k = id.substr(0, id.rfind('-'));
+    std::string out;
+    for (std::size_t at = 0; at <= k.size();) {
+        const std::size_t end = std::min(k.find('_', at), k.size());
+        const std::string tok = k.substr(at, end - at);
+        if (tok.rfind("seed=", 0) != 0) out += (out.empty() ? "" : "_") + tok;
+        at = end + 1;
+    }
+    return out;
 }
 
 struct Groups {
@@ -116,11 +126,31 @@ std::vector<PlotSeries> case_points(const calib::Analysis& a, const Groups& g,
             PlotSeries s;
             s.rgb = palette[fi % 8];
             s.marker = markers[mi % 7];
+            // cases that differ only in the seed: their mean with the sample sd as error bar
+            std::map<std::string, std::vector<const calib::CaseDerived*>> by_key;
             for (const auto& c : a.cases)
-                if (g.friction_of(c) == fi && g.mixing_of(c) == mi) {
-                    s.x.push_back(x(c));
-                    s.y.push_back(y(c));
+                if (g.friction_of(c) == fi && g.mixing_of(c) == mi)
+                    by_key[seedless_key(c.case_id)].push_back(&c);
+            bool bars = false;
+            for (const auto& [key, cs] : by_key) {
+                double sx = 0, sy = 0, syy = 0;
+                for (const auto* c : cs) {
+                    sx += x(*c);
+                    sy += y(*c);
                 }
+                const double n = static_cast<double>(cs.size());
+                for (const auto* c : cs) syy += (y(*c) - sy / n) * (y(*c) - sy / n);
+                const double sd = cs.size() > 1 ? std::sqrt(syy / (n - 1)) : 0.0;
+                s.x.push_back(sx / n);
+                s.y.push_back(sy / n);
+                s.y_lo.push_back(sy / n - sd);
+                s.y_hi.push_back(sy / n + sd);
+                bars = bars || cs.size() > 1;
+            }
+            if (!bars) {
+                s.y_lo.clear();
+                s.y_hi.clear();
+            }
             if (s.x.empty()) continue;
             out.push_back(s);
         }
@@ -149,7 +179,7 @@ PlotSeries fit_line(const calib::LawFit& l, double x_scale = 1.0) {
     s.marker = Marker::none;
     s.line = LineStyle::solid;
     s.rgb = 0x000000;
-    s.line_width = 1.2;
+    s.line_width_pt = 1.0;
     if (!l.error.empty() || l.xs.empty()) return s;
     const double lo = *std::min_element(l.xs.begin(), l.xs.end());
     const double hi = *std::max_element(l.xs.begin(), l.xs.end());
@@ -158,26 +188,84 @@ PlotSeries fit_line(const calib::LawFit& l, double x_scale = 1.0) {
         s.x.push_back(x * x_scale);
         s.y.push_back(l.fit(x));
     }
-    s.label = "fit";
+    s.label = "fit (below)";
     return s;
 }
 
-std::vector<std::string> fit_notes(const calib::LawFit& l, const std::string& xname) {
-    std::vector<std::string> n;
+/// The fitted law written out with its symbols: "fit: y = c x^b, with b = b_k, c = c_k on segment
+/// k", the segments, the exponents and prefactors with their bootstrap errors, the transitions.
+std::vector<std::string> fit_notes(const calib::LawFit& l, const std::string& xname,
+                                   const std::string& yname) {
     if (!l.error.empty()) return {"not fitted: " + l.error};
     const auto& f = l.fit;
-    for (std::size_t k = 0; k < f.exponents.size(); ++k) {
-        std::string s = "#fib#fr#d" + std::to_string(k + 1) + "#u = " + num(f.exponents[k], "%.2f");
-        if (!f.exponents_se.empty()) s += " ± " + num(f.exponents_se[k], "%.2f");
-        n.push_back(s);
+    const std::size_t K = f.exponents.size();
+    auto se = [](const std::vector<double>& v, std::size_t k) {
+        return k < v.size() ? v[k] : std::numeric_limits<double>::quiet_NaN();
+    };
+    auto sub = [](const char* sym, std::size_t k) {
+        return std::string("#fi") + sym + "#fr#d" + std::to_string(k + 1) + "#u";
+    };
+    // a power of x written as x^b: an x that has a power already goes in brackets
+    const std::string xb =
+        (xname.find("#u") != std::string::npos ? "[" + xname + "]" : xname) + "#u#fib#fr#d";
+    std::vector<std::string> n;
+    if (K == 1) {
+        n.push_back("fit: " + yname + " = #fic#fr " + xb);
+        n.push_back("#fib#fr = " + render::value_pm(f.exponents[0], se(f.exponents_se, 0)) +
+                    ", #fic#fr = " + render::value_pm(f.prefactors[0], se(f.prefactors_se, 0)));
+        return n;
     }
-    for (std::size_t k = 0; k < f.breaks.size(); ++k) {
-        std::string s = "transition " + (f.breaks.size() > 1 ? std::to_string(k + 1) + " " : "") +
-                        "at " + xname + " = " + num(f.breaks[k], "%.3g");
-        if (!f.breaks_se.empty()) s += " ± " + num(f.breaks_se[k], "%.2g");
-        n.push_back(s);
+    // PLplot cannot subscript inside a superscript: the law is written with b and c, then
+    // their values per segment k
+    n.push_back("fit: " + yname + " = #fic#fr " + xb +
+                ", with #fib#fr = " + "#fib#fr#dk#u, #fic#fr = #fic#fr#dk#u on segment #fik#fr");
+    std::string segs = "segments: ";
+    for (std::size_t k = 0; k < K; ++k) {
+        std::string range;
+        if (k == 0)
+            range = xname + " < " + sub("x", 0);
+        else if (k + 1 == K)
+            range = xname + " > " + sub("x", k - 1);
+        else
+            range = sub("x", k - 1) + " – " + sub("x", k);
+        segs += (k ? ", " : "") + std::string("#fik#fr = ") + std::to_string(k + 1) + ": " + range;
     }
+    n.push_back(segs);
+    std::string b, c;
+    for (std::size_t k = 0; k < K; ++k) {
+        b += (k ? ", " : "") + sub("b", k) + " = " +
+             render::value_pm(f.exponents[k], se(f.exponents_se, k));
+        if (k < f.prefactors.size())
+            c += (k ? ", " : "") + sub("c", k) + " = " +
+                 render::value_pm(f.prefactors[k], se(f.prefactors_se, k));
+    }
+    n.push_back(b);
+    if (!c.empty()) n.push_back(c);
+    std::string x;
+    for (std::size_t k = 0; k < f.breaks.size(); ++k)
+        x += (k ? ", " : "") + sub("x", k) + " = " +
+             render::value_pm(f.breaks[k], se(f.breaks_se, k));
+    n.push_back("transition" + std::string(f.breaks.size() > 1 ? "s " : " ") + x +
+                " (± bootstrap s.e.)");
     return n;
+}
+
+/// Lube et al. (2004), axisymmetric collapses of quartz sand and other grains:
+/// (R_inf - R_i)/R_i = 1.24 alpha for alpha < 1.7 and 1.6 alpha^(1/2) above (shared/reference/
+/// anchors.md: as commonly quoted), over [lo, hi] of alpha = H_i/R_i.
+PlotSeries lube_2004(double lo, double hi) {
+    PlotSeries s;
+    s.marker = Marker::none;
+    s.line = LineStyle::dashed;
+    s.rgb = 0x555555;
+    s.line_width_pt = 0.9;
+    for (int k = 0; k <= 120; ++k) {
+        const double a = lo * std::pow(hi / lo, k / 120.0);
+        s.x.push_back(a);
+        s.y.push_back(a < 1.7 ? 1.24 * a : 1.6 * std::sqrt(a));
+    }
+    s.label = "Lube et al. (2004): 1.24#ga (#ga < 1.7), 1.6#ga#u1/2#d";
+    return s;
 }
 
 const calib::LawFit* law(const calib::Analysis& a, const std::string& name) {
@@ -238,16 +326,8 @@ struct FigureOpts {
     std::vector<std::string> formats{"png", "pdf"};
     double beta = 2.0;
     double min_height_d = 0;
+    std::string style = "auto"; ///< auto, one-column, two-column
 };
-
-std::uint32_t height_colour(std::size_t k, std::size_t n) {
-    // a sequential blue -> red ramp (perceptually ordered enough for six curves)
-    const double f = n > 1 ? static_cast<double>(k) / static_cast<double>(n - 1) : 0.0;
-    const int r = static_cast<int>(30 + 200 * f),
-              g = static_cast<int>(80 + 60 * (1 - std::abs(2 * f - 1))),
-              b = static_cast<int>(200 - 170 * f);
-    return static_cast<std::uint32_t>((r << 16) | (g << 8) | b);
-}
 
 int figures_main(const FigureOpts& o) {
     const calib::ResultsTable t = load_table(o.table);
@@ -263,13 +343,20 @@ int figures_main(const FigureOpts& o) {
         o.cases_dir.empty() ? (fs::path(o.table).parent_path() / "cases").string() : o.cases_dir;
     const Groups g = groups_of(a);
     std::vector<std::string> written;
-    auto save = [&](const render::Figure& f, const std::string& name) {
+    // --style: one column (3.4 in, panels stacked) or two (7 in, panels side by side); auto:
+    // one column for single panels, two for figures of several
+    auto save = [&](render::Figure f, const std::string& name) {
+        const bool one = o.style == "one-column" || (o.style == "auto" && f.panels.size() == 1);
+        f.style = one ? render::one_column_style() : render::two_column_style();
+        if (one) f.columns = 1;
+        if (f.columns >= 3) f.style.panel_aspect = 0.95; // narrow panels: room for the y title
         const auto w = render::save_figure(f, o.out + "/" + name, o.formats);
         written.insert(written.end(), w.begin(), w.end());
     };
     const std::string alpha = "#ga = #fiH#fr#di#u/#fiR#fr#di#u";
     const std::string alpha_eff = "#ga#deff#u";
-    const std::string Rr = "(#fiR#fr#d∞#u − #fiR#fr#di#u)/#fiR#fr#di#u";
+    const std::string Rr_sym = "#fiR#fr#dr#u";
+    const std::string Rr = Rr_sym + " = (#fiR#fr#d∞#u − #fiR#fr#di#u)/#fiR#fr#di#u";
 
     // (1) front radius and kinetic energy vs time for the heights of one friction and mixture
     {
@@ -282,7 +369,6 @@ int figures_main(const FigureOpts& o) {
         pe.logy = true;
         pr.title = "(a)";
         pe.title = "(b)";
-        pr.legend_right = false; // the upper left stays empty: fronts start at R_i
         pe.ylabel = "#fiE#fr(#fit#fr) (#gmJ per grain)";
         std::size_t k = 0;
         for (const auto& [al, id] : by_alpha) {
@@ -295,9 +381,13 @@ int figures_main(const FigureOpts& o) {
             a1.x = a2.x = s->t;
             for (double v : s->r) a1.y.push_back(v / R_i);
             for (double v : s->ke) a2.y.push_back(v * 1e6);
-            a1.marker = a2.marker = Marker::none;
-            a1.line = a2.line = LineStyle::solid;
-            a1.rgb = a2.rgb = height_colour(k++, by_alpha.size());
+            // colour and marker shape per height (markers on every few samples)
+            a1.marker = a2.marker = markers[k % 7];
+            a1.marker_scale = a2.marker_scale = 0.7;
+            a1.marker_every = a2.marker_every = std::max<int>(1, static_cast<int>(s->t.size() / 6));
+            a1.line = a2.line = k < 8 ? LineStyle::solid : LineStyle::dashed;
+            a1.rgb = a2.rgb = palette[k % 8];
+            ++k;
             a1.label = "#ga = " + num(al, "%.3g");
             pr.series.push_back(a1);
             pe.series.push_back(a2);
@@ -335,7 +425,7 @@ int figures_main(const FigureOpts& o) {
                 s.rgb = palette[fi % 8];
                 s.marker = markers[mi % 7];
                 s.line = LineStyle::dotted;
-                s.line_width = 0.8;
+                s.line_width_pt = 0.6;
                 s.label = friction_label(g.friction[fi]);
                 std::vector<std::pair<double, double>> pts;
                 for (const auto& c : a.cases)
@@ -348,8 +438,12 @@ int figures_main(const FigureOpts& o) {
                 }
                 if (!s.x.empty()) p.series.push_back(s);
             }
+            double lo = 1e300, hi = 0;
+            for (const auto& s : p.series)
+                for (double x : s.x) lo = std::min(lo, x), hi = std::max(hi, x);
+            if (hi > lo && lo > 0) p.series.push_back(lube_2004(lo, hi));
             p.legend = mi == 0;
-            p.legend_right = true; // run-out grows with alpha: the lower right is free
+            p.y_name = Rr_sym;
             f.panels.push_back(p);
         }
         save(f, "runout_vs_alpha");
@@ -365,12 +459,10 @@ int figures_main(const FigureOpts& o) {
             a, g, [](const calib::CaseDerived& c) { return c.alpha_eff; },
             [](const calib::CaseDerived& c) { return c.Rr; }, true);
         p.series.push_back(fit_line(*l));
-        p.notes = fit_notes(*l, alpha_eff);
-        p.legend_outside = true;
+        p.notes = fit_notes(*l, alpha_eff, Rr_sym);
+        p.y_name = Rr_sym;
         render::Figure f;
         f.panels = {p};
-        f.panel_width_mm = 150;
-        f.panel_height_mm = 80;
         save(f, "runout_vs_alpha_eff");
     }
     // (4) deposit height vs alpha (two transitions)
@@ -383,12 +475,9 @@ int figures_main(const FigureOpts& o) {
             a, g, [](const calib::CaseDerived& c) { return c.alpha; },
             [](const calib::CaseDerived& c) { return c.H_ratio; }, true);
         p.series.push_back(fit_line(*l));
-        p.notes = fit_notes(*l, "#ga");
-        p.legend_outside = true;
+        p.notes = fit_notes(*l, "#ga", "#fiH#fr#d∞#u/#fiR#fr#di#u");
         render::Figure f;
         f.panels = {p};
-        f.panel_width_mm = 150;
-        f.panel_height_mm = 80;
         save(f, "deposit_height_vs_alpha");
     }
     // (5) cone volume and its ratio to the initial volume vs alpha_eff
@@ -413,7 +502,7 @@ int figures_main(const FigureOpts& o) {
             [](const calib::CaseDerived& c) { return c.V_ratio; }, false);
         if (const auto* l = law(a, "Vratio_vs_alpha_eff")) {
             pr.series.push_back(fit_line(*l));
-            pr.notes = fit_notes(*l, alpha_eff);
+            pr.notes = fit_notes(*l, alpha_eff, "#fiV#fr#dcone#u/#fiV#fr#dinit#u");
         }
         render::Figure f;
         f.panels = {pv, pr};
@@ -437,11 +526,11 @@ int figures_main(const FigureOpts& o) {
             [](const calib::CaseDerived& c) { return c.T_f; }, false);
         if (const auto* l = law(a, "Tmax_vs_sqrt_alpha_eff")) {
             pm.series.push_back(fit_line(*l));
-            pm.notes = fit_notes(*l, "(" + alpha_eff + ")#u1/2#d");
+            pm.notes = fit_notes(*l, "(" + alpha_eff + ")#u1/2#d", "#fiT#fr#dmax#u");
         }
         if (const auto* l = law(a, "Tf_vs_sqrt_alpha_eff")) {
             pf.series.push_back(fit_line(*l));
-            pf.notes = fit_notes(*l, "(" + alpha_eff + ")#u1/2#d");
+            pf.notes = fit_notes(*l, "(" + alpha_eff + ")#u1/2#d", "#fiT#fr#df#u");
         }
         render::Figure f;
         f.panels = {pm, pf};
@@ -495,19 +584,17 @@ int figures_main(const FigureOpts& o) {
                 th.marker = Marker::none;
                 th.line = LineStyle::dashed;
                 th.rgb = palette[k % 8];
-                th.line_width = 1.0;
+                th.line_width_pt = 0.8;
                 p.series.push_back(th);
             }
             PlotSeries key;
             key.marker = Marker::none;
             key.line = LineStyle::dashed;
             key.rgb = 0x000000;
-            key.line_width = 1.0;
+            key.line_width_pt = 0.8;
             key.label = "theory (2 − #gd#dij#u) #fix#d#fri#u#fix#d#frj#u";
             p.series.push_back(key);
             p.legend = panel == 1;
-            p.legend_right = true;
-            p.legend_top = 0.7; // between P_11 (high) and P_22 (low) of the first mixture
             f.panels.push_back(p);
         }
         if (!f.panels.empty()) save(f, "contact_types");
@@ -527,7 +614,8 @@ int figures_main(const FigureOpts& o) {
         s.rgb = palette[0];
         p.series.push_back(s);
         if (std::isfinite(a.beta.beta))
-            p.notes = {"#gb = " + num(a.beta.beta, "%.3g") + " ± " + num(a.beta.se, "%.2g")};
+            p.notes = {"best collapse at #gb = " + render::value_pm(a.beta.beta, a.beta.se) +
+                       " (bootstrap s.e.)"};
         p.legend = false;
         render::Figure f;
         f.panels = {p};
@@ -607,7 +695,8 @@ void add_analysis_commands(CLI::App& app, Globals& g) {
 
     auto* fg = app.add_subcommand(
         "figures",
-        "Journal-style figures of a sweep (PNG at 300 dpi and PDF, PLplot).\n"
+        "Journal-style figures of a sweep (PNG at 300 dpi and PDF, PLplot; --style one-column\n"
+        "or two-column sets the printed width, 3.4 or 7 in, text 8-9 pt at that size).\n"
         "  pilelab figures DIR/results.h5 -o figs/ [--format png,pdf,svg]\n"
         "front_radius_energy, runout_vs_alpha, runout_vs_alpha_eff, deposit_height_vs_alpha,\n"
         "cone_volume_vs_alpha_eff, times_vs_alpha_eff, contact_types (P_ij(t) with the theory),\n"
@@ -623,11 +712,17 @@ void add_analysis_commands(CLI::App& app, Globals& g) {
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
     fg->add_option("--format", fo->formats, "png, pdf, svg")->delimiter(',')->capture_default_str();
+    fg->add_option("--style", fo->style,
+                   "one-column (3.4 in wide, panels stacked), two-column (7 in) or auto (one "
+                   "column for single panels)")
+        ->capture_default_str();
     fg->callback([&g, fo] {
         apply_threads(g);
         for (const auto& f : fo->formats)
             if (f != "png" && f != "pdf" && f != "svg")
                 throw InputError("--format " + f + ": expected png, pdf or svg");
+        if (fo->style != "auto" && fo->style != "one-column" && fo->style != "two-column")
+            throw InputError("--style " + fo->style + ": expected one-column, two-column or auto");
         g.exit_code = figures_main(*fo);
     });
 }

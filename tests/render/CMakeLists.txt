@@ -6,3 +6,8 @@ pilelab_add_tests(test_render
   LIBS pilelab_render pilelab_data)
 target_compile_definitions(test_render PRIVATE
   PILELAB_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+# The figure style read back from PDF (zlib), PNG (pHYs, OpenCV) and the layout record.
+find_package(ZLIB REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+pilelab_add_tests(test_plots SOURCES test_plots.cpp LIBS pilelab_plots ZLIB::ZLIB ${OpenCV_LIBS})
+target_include_directories(test_plots SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
