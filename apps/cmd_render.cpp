@@ -18,7 +18,7 @@ namespace rd = pilelab::render;
 struct RenderArgs {
     std::string run, frame = "last", cut = "auto", view = "iso", projection = "auto";
     std::string size = "1920x1080", output, colors, background, gl = "osmesa", aa = "edge";
-    std::string base = "auto", camera_dir, camera_up;
+    std::string base = "auto", camera_dir, camera_up, look = "plain";
     double fov_deg = 30, px_per_mm = 0, fps = 10;
     bool no_ao = false, no_shadows = false, no_scale_bar = false, no_time = false, no_mp4 = false;
 };
@@ -96,6 +96,8 @@ void run_render(const RenderArgs& a) {
                                          {{"auto", rd::BaseGrains::automatic},
                                           {"show", rd::BaseGrains::show},
                                           {"hide", rd::BaseGrains::hide}});
+    s.look =
+        pick<rd::Look>("--look", a.look, {{"plain", rd::Look::plain}, {"photo", rd::Look::photo}});
     s.gl = pick<rd::GlBackend>("--gl", a.gl,
                                {{"osmesa", rd::GlBackend::osmesa}, {"egl", rd::GlBackend::egl}});
     if (!a.colors.empty()) {
@@ -183,6 +185,7 @@ void add_render_command(CLI::App& app, Globals& g) {
         "  pilelab render run.h5                         last snapshot, iso view, quarter cut\n"
         "  pilelab render run.h5 --view side --cut half  cross-section\n"
         "  pilelab render run.h5 --view lab -o pile.png  calibrated top view + pile.json\n"
+        "  pilelab render run.h5 --view lab --look photo a lab-like photo (still measurable)\n"
         "  pilelab render run.h5 --frame all -o frames/  time lapse, one camera for all frames");
     c->add_option("run", a->run, "run file (.h5) to draw")->required();
     c->add_option("--frame", a->frame, "snapshot index, last or all")->capture_default_str();
@@ -191,6 +194,10 @@ void add_render_command(CLI::App& app, Globals& g) {
                   "(half); auto = quarter for iso/custom, half for side, none for top/lab")
         ->capture_default_str();
     c->add_option("--view", a->view, "iso|top|side|lab|custom")->capture_default_str();
+    c->add_option("--look", a->look,
+                  "lab view: plain (species colours, plain background) or photo (glass beads and "
+                  "sand, textured plate, soft light, sensor noise, every grain framed)")
+        ->capture_default_str();
     c->add_option("--projection", a->projection,
                   "auto|ortho|persp (auto: perspective for iso/custom, orthographic otherwise)")
         ->capture_default_str();

@@ -13,6 +13,7 @@ add_library(pilelab_render STATIC
   instances.cpp
   lab_scale.cpp
   overlay.cpp
+  photo_look.cpp
   render_job.cpp
   renderer.cpp
   run_data.cpp

@@ -4,6 +4,8 @@
 
 #include <bit>
 
+#include "render/photo_look.h"
+
 namespace pilelab::render {
 
 std::uint32_t pack_rgba(Rgb c, std::uint8_t a) {
@@ -29,7 +31,8 @@ void build_instances(const SceneStatic& scene, const InstanceLayout& layout, con
         const Vec3& p = f.position_m[i];
         const bool cut = is_cut(s.cut, p);
         out.cut_count += cut;
-        const Rgb col = colors[scene.species[i] % colors.size()];
+        const Rgb base = colors[scene.species[i] % colors.size()];
+        const Rgb col = s.look == Look::photo ? photo_grain_color(base, scene.species[i], i) : base;
         const std::int32_t k = layout.poly_index[i];
         if (k < 0) {
             if (!cut) {

@@ -18,6 +18,7 @@
 #include "render/instances.h"
 #include "render/lab_scale.h"
 #include "render/overlay.h"
+#include "render/photo_look.h"
 #include "render/renderer.h"
 #include "render/run_data.h"
 
@@ -169,6 +170,7 @@ JobReport render_run_file(const std::string& run_path, const FrameSelection& sel
         build_instances(scene, layout, frame, s, inst);
         const auto t0 = Clock::now();
         cv::Mat& img = renderer.render(inst, cam);
+        if (s.look == Look::photo) apply_photo_look(img, s.lab_background, ks[i] + 1);
         const double dt = since(t0);
         (i == 0 ? rep.first_frame_s : warm) += dt;
         if (s.scale_bar) draw_scale_bar(img, bar, ink, s.view != View::lab);

@@ -2,7 +2,10 @@
 // Render settings: defaults, validation and resolution of the automatic choices.
 #include "render/settings.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "render/photo_look.h"
 
 namespace pilelab::render {
 
@@ -34,6 +37,10 @@ const char* to_string(View v) {
         return "custom";
     }
     return "?";
+}
+
+const char* to_string(Look l) {
+    return l == Look::photo ? "photo" : "plain";
 }
 
 const char* to_string(Projection p) {
@@ -80,6 +87,8 @@ void RenderSettings::validate() const {
     }
     if (view == View::lab && projection == Projection::perspective)
         throw SettingsError("--projection", "the lab view is orthographic by definition");
+    if (look == Look::photo && view != View::lab)
+        throw SettingsError("--look", "photo is the lab view's look: use it with --view lab");
 }
 
 RenderSettings resolved(const RenderSettings& s) {
@@ -107,6 +116,14 @@ RenderSettings resolved(const RenderSettings& s) {
     if (r.view == View::lab) {
         r.time_label = false;
         r.scale_bar = true;
+    }
+    if (r.look == Look::photo) {
+        // nothing clipped: frame every grain, outliers included, with a little room around
+        r.frame_percentile = 100;
+        r.margin = std::max(r.margin, 1.08);
+        if (r.species_colors == default_species_colors()) r.species_colors = photo_species_colors();
+        if (r.lab_background == RenderSettings{}.lab_background)
+            r.lab_background = photo_plate_color();
     }
     return r;
 }

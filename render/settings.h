@@ -35,10 +35,15 @@ enum class Projection { automatic, orthographic, perspective };
 enum class Antialias { none, edge, ssaa2 };
 /// Fixed (rough-base) grains: automatic shows them except in the lab view.
 enum class BaseGrains { automatic, show, hide };
+/// plain: species colours on a plain background (the measurement's reference look); photo (lab
+/// view only): glass-bead and sand colours varied per grain, a textured plate, soft light and
+/// sensor noise, every grain in the frame (render/photo_look.h).
+enum class Look { plain, photo };
 
 const char* to_string(Cut c);
 const char* to_string(View v);
 const char* to_string(Projection p);
+const char* to_string(Look l);
 
 /// An 8-bit sRGB colour.
 struct Rgb {
@@ -57,6 +62,7 @@ struct RenderSettings {
     Cut cut = Cut::automatic;
     BaseGrains base_grains = BaseGrains::automatic;
     Antialias antialias = Antialias::edge;
+    Look look = Look::plain;
     bool ambient_occlusion = true; ///< screen-space AO pass (contact darkening)
     bool shadows = true;           ///< shadow map from the key light
     bool scale_bar = true;         ///< scale bar (always drawn in the lab view)

@@ -71,4 +71,22 @@ TEST_CASE("a lab-view render of a simulated pile measures the simulation's R_inf
     INFO("R_inf: simulation " << R_sim_mm << " mm, measured on the picture " << R_photo_mm
                               << " mm");
     CHECK(std::abs(R_photo_mm - R_sim_mm) <= 0.03 * R_sim_mm);
+
+    // the photo look (glass-bead colours, textured plate, soft light, sensor noise): the same
+    // measurement on it, within the same 3 %
+    const Out pho = run("render pile.h5 --view lab --look photo -o pile_photo.png");
+    INFO(pho.text);
+    REQUIRE(pho.code == 0);
+    const Out mp = run("measure-pile pile_photo.png --scale-json pile_photo.json --R-i 10 "
+                       "--grain-mm 1 --json");
+    INFO(mp.text);
+    REQUIRE(mp.code == 0);
+    const double R_look_mm = json_number(mp.text, "R_inf_mm");
+    INFO("R_inf: simulation " << R_sim_mm << " mm, measured on the photo look " << R_look_mm
+                              << " mm");
+    CHECK(std::abs(R_look_mm - R_sim_mm) <= 0.03 * R_sim_mm);
+    // --look photo is for the lab view only: exit 2 naming the option
+    const Out bad = run("render pile.h5 --view iso --look photo -o pile_iso.png");
+    CHECK(bad.code == 2);
+    CHECK(bad.text.find("--look") != std::string::npos);
 }

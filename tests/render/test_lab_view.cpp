@@ -2,6 +2,7 @@
 // The lab view through the whole job (run file -> PNG + JSON): a sphere of known radius at a known
 // position appears where the JSON predicts, with the predicted size; the JSON has the keys vision/
 // reads; time lapses write numbered frames with one camera.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "render/lab_scale.h"
+#include "render/photo_look.h"
 #include "render/render_job.h"
 
 #include "tests/render/render_fixture.h"
@@ -188,4 +190,103 @@ TEST_CASE("run files with sphero-polyhedra: shapes read and drawn", "[render][la
     CHECK_FALSE(t::is_red(t::at(img, c[0] + 8 * 4, c[1] - 8 * (4 + 1.8))));
     CHECK(t::is_yellow(t::at(img, c[0] - 8 * 4, c[1] + 8 * 4)));
     CHECK(rep.mesh_triangles > 12);
+}
+
+TEST_CASE("photo look: every grain framed, grains of their own colour, textured noisy plate",
+          "[render][lab][photo]") {
+    // a small pile of glass (species 0) and sand (species 1) and one grain far out on +x
+    SceneStatic s;
+    Frame f;
+    s.R_i_m = 0.006;
+    int k = 0;
+    for (int i = -7; i <= 7; ++i)
+        for (int j = -7; j <= 7; ++j, ++k)
+            t::add_grain(s, f, Vec3(0.002 * i, 0.002 * j, 0.001), 0.001, k % 2);
+    const Vec3 far(0.050, 0.0, 0.001); // 50 mm out: 2.5 times the pile's half-diagonal
+    t::add_grain(s, f, far, 0.001, 1);
+    const std::string run = t::tmp_path("photo.h5");
+    t::write_run_file(run, s, {f});
+
+    RenderSettings st;
+    st.view = View::lab;
+    st.look = Look::photo;
+    st.width_px = 960;
+    st.height_px = 720;
+    OutputTarget out;
+    out.path = t::tmp_path("photo.png");
+    const JobReport rep = render_run_file(run, FrameSelection{}, out, st);
+    const cv::Mat img = cv::imread(rep.images.at(0));
+    REQUIRE(img.type() == CV_8UC3);
+    const std::string json = slurp(rep.sidecars.at(0));
+    const double ppm = json_numbers(json, "px_per_mm").at(0);
+    const auto c = json_numbers(json, "center_px");
+    const auto bg = json_numbers(json, "background_rgb");
+    REQUIRE(c.size() == 2);
+
+    // nothing clipped: the outlier's disk lies inside the picture, and is drawn (not plate)
+    const double u = c[0] + ppm * 1000 * far.x(), v = c[1] - ppm * 1000 * far.y();
+    const double r_px = ppm * 1000 * 0.001;
+    CHECK(u + r_px < img.cols - 1);
+    CHECK(u - r_px > 0);
+    const Rgb plate = photo_plate_color();
+    const cv::Vec3b g = t::at(img, u, v);
+    CHECK(std::abs(int(g[2]) - plate.r) + std::abs(int(g[1]) - plate.g) +
+              std::abs(int(g[0]) - plate.b) >
+          120);
+    // the plain look's 99.5 % framing leaves it out (one grain in 226): the photo frames all
+    RenderSettings plain = st;
+    plain.look = Look::plain;
+    out.path = t::tmp_path("photo_plain.png");
+    const JobReport rp = render_run_file(run, FrameSelection{}, out, plain);
+    const std::string jp = slurp(rp.sidecars.at(0));
+    const double ppm_plain = json_numbers(jp, "px_per_mm").at(0);
+    CHECK(json_numbers(jp, "center_px").at(0) + ppm_plain * 1000 * (far.x() + 0.001) >
+          plain.width_px);
+
+    // glass light grey-green, sand brown-beige, each grain a colour of its own
+    auto colour_at = [&](int i, int j) { // mean BGR over the grain's central 3x3 pixels
+        cv::Vec3d m(0, 0, 0);
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                const cv::Vec3b p = t::at(img, c[0] + ppm * 2 * i + dx, c[1] - ppm * 2 * j + dy);
+                m += cv::Vec3d(p[0], p[1], p[2]) / 9.0;
+            }
+        return m;
+    };
+    std::vector<cv::Vec3d> sand, glass;
+    k = 0;
+    for (int i = -7; i <= 7; ++i)
+        for (int j = -7; j <= 7; ++j, ++k) (k % 2 ? sand : glass).push_back(colour_at(i, j));
+    for (const auto& m : glass) { // light, green a little above red and blue
+        CHECK(m[1] > 120);
+        CHECK(m[1] >= m[2]);
+    }
+    double sand_lo = 1e9, sand_hi = 0;
+    for (const auto& m : sand) { // brown: red > green > blue
+        CHECK(m[2] > m[1]);
+        CHECK(m[1] > m[0]);
+        sand_lo = std::min(sand_lo, m[2]);
+        sand_hi = std::max(sand_hi, m[2]);
+    }
+    CHECK(sand_hi - sand_lo > 15); // per-grain variation, not one flat colour
+
+    // the plate: its colour on average, textured and noisy (not a flat fill); JSON says so
+    REQUIRE(bg.size() == 3);
+    CHECK(bg[0] == plate.r);
+    const cv::Mat corner = img(cv::Rect(img.cols - 110, 10, 100, 100));
+    cv::Scalar mean, sd;
+    cv::meanStdDev(corner, mean, sd);
+    CHECK(std::abs(mean[1] - plate.g) < 12);
+    CHECK(sd[1] > 1.5);
+    CHECK(sd[1] < 12);
+
+    // deterministic: the same frame gives the same picture
+    out.path = t::tmp_path("photo_again.png");
+    const JobReport again = render_run_file(run, FrameSelection{}, out, st);
+    const cv::Mat img2 = cv::imread(again.images.at(0));
+    CHECK(cv::norm(img, img2, cv::NORM_INF) == 0);
+
+    RenderSettings iso = st;
+    iso.view = View::iso;
+    CHECK_THROWS_AS(iso.validate(), pilelab::sim::SettingsError);
 }
