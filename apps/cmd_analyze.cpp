@@ -205,9 +205,9 @@ std::vector<std::string> fit_notes(const calib::LawFit& l, const std::string& xn
     auto sub = [](const char* sym, std::size_t k) {
         return std::string("#fi") + sym + "#fr#d" + std::to_string(k + 1) + "#u";
     };
-    // a power of x written as x^b: an x that has a power already goes in brackets
-    const std::string xb =
-        (xname.find("#u") != std::string::npos ? "[" + xname + "]" : xname) + "#u#fib#fr#d";
+    // a power of x written as x^b: an x that ends in a power already ("...#u1/2#d") goes in
+    // brackets
+    const std::string xb = (xname.ends_with("#d") ? "[" + xname + "]" : xname) + "#u#fib#fr#d";
     std::vector<std::string> n;
     if (K == 1) {
         n.push_back("fit: " + yname + " = #fic#fr " + xb);

@@ -1,14 +1,13 @@
 // SPDX-License-Identifier: MIT
-// pilelab calibrate: report.md, report.json, the --json summary and calibration.png (PLplot,
-// pngcairo): the lab points with their uncertainties, the calibrated DEM points with their seed
-// scatter, and the surrogate's curves, for glass, sand and the mixtures.
+// pilelab calibrate: report.md, report.json, the --json summary and calibration.png (the figure
+// style of render/plots.h): the lab points with their uncertainties, the calibrated DEM points
+// with their seed scatter, and the surrogate's curves, for glass, sand and the mixtures.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
-#include <plstream.h>
 #include <sstream>
 
 #include "apps/cmd_calibrate.h"
@@ -16,6 +15,7 @@
 #include "data/json.h"
 #include "data/run_file.h"
 #include "data/version.h"
+#include "render/plots.h"
 
 namespace pilelab::apps {
 namespace fs = std::filesystem;
@@ -408,149 +408,118 @@ std::string calib_summary_json(const CalibJob& job, const CalibOutcome& out) {
 }
 
 void write_calib_plot(const CalibJob& job, const CalibOutcome& out, const std::string& png) {
+    using render::LineStyle;
+    using render::Marker;
+    using render::PlotSeries;
     const auto& S = job.settings;
-    // ranges
-    double amin = 1e300, amax = 0, rmax = 0;
+    // the alpha range of the data and the curves, for the surrogate's lines
+    double amin = 1e300, amax = 0;
     for (const auto& d : S.data) {
         amin = std::min(amin, d.alpha);
         amax = std::max(amax, d.alpha);
-        rmax = std::max(rmax, d.Rr + d.sigma_Rr);
     }
     for (const auto& c : out.curves) {
         amin = std::min(amin, c.alpha);
         amax = std::max(amax, c.alpha);
-        const double mv = model_value(c) + (std::isfinite(c.Rr_dem_sd) ? c.Rr_dem_sd : 0.0);
-        if (std::isfinite(mv)) rmax = std::max(rmax, mv);
     }
-    const double x0 = std::max(0.0, amin - 0.15 * (amax - amin + 0.5));
-    const double x1 = amax + 0.15 * (amax - amin + 0.5);
-    auto colour_of = [](double f1) { return f1 >= 1 ? 2 : (f1 <= 0 ? 3 : 4); };
-    plstream pls;
-    pls.sdev("pngcairo");
-    pls.sfnam(png.c_str());
-    pls.spage(0, 0, 1500, 800, 0, 0);
-    pls.scolbg(255, 255, 255);
-    pls.init();
-    pls.scol0(1, 0, 0, 0);      // axes
-    pls.scol0(2, 214, 39, 40);  // glass (the renderer's species-1 colour)
-    pls.scol0(3, 205, 160, 0);  // sand
-    pls.scol0(4, 110, 60, 170); // mixtures
-    pls.scol0(5, 120, 120, 120);
-    pls.col0(1);
-    pls.adv(0);
-    pls.schr(0, 0.85);
-    pls.vpor(0.08, 0.62, 0.12, 0.90);
-    pls.wind(x0, x1, 0, 1.15 * rmax);
-    pls.width(1.0);
-    pls.box("bcnst", 0, 0, "bcnstv", 0, 0);
-    const std::string title = "pilelab calibrate: " + fs::path(job.path).filename().string();
-    pls.lab("aspect ratio α = H#di#u / R#di#u",
-            "relative run-out R#dr#u = (R#d∞#u - R#di#u) / R#di#u", title.c_str());
+    if (!(amax > 0)) return;
+    const double x0 = std::max(0.0, amin - 0.1 * (amax - amin + 0.5));
+    const double x1 = amax + 0.1 * (amax - amin + 0.5);
+    // Okabe-Ito: glass vermillion, sand orange, mixtures reddish purple
+    auto colour_of = [](double f1) -> std::uint32_t {
+        return f1 >= 1 ? 0xD55E00 : (f1 <= 0 ? 0xE69F00 : 0xCC79A7);
+    };
+    render::PlotPanel p;
+    p.xlabel = "#ga = #fiH#fr#di#u/#fiR#fr#di#u";
+    p.ylabel = "#fiR#fr#dr#u = (#fiR#fr#d∞#u − #fiR#fr#di#u)/#fiR#fr#di#u";
+    p.title = "pilelab calibrate: " + fs::path(job.path).filename().string();
+    p.ymin = 0;
+    p.xmin = x0;
+    p.xmax = x1;
     // surrogate curves (dashed) per fraction
     if (out.surrogate)
         for (double f : job.pred_fractions) {
-            std::vector<PLFLT> xs, ys;
+            PlotSeries s;
+            s.marker = Marker::none;
+            s.line = LineStyle::dashed;
+            s.rgb = colour_of(f);
+            s.line_width_pt = 0.9;
             for (int i = 0; i <= 200; ++i) {
                 const double a = x0 + (x1 - x0) * i / 200.0;
                 if (a <= 0) continue;
-                xs.push_back(a);
-                ys.push_back(out.surrogate->predict(a, f, out.result.values));
+                s.x.push_back(a);
+                s.y.push_back(out.surrogate->predict(a, f, out.result.values));
             }
-            pls.col0(colour_of(f));
-            pls.lsty(2);
-            pls.width(1.5);
-            pls.line(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
+            p.series.push_back(s);
         }
-    pls.lsty(1);
     // DEM predictions: open circles with the seed sd, joined
     for (double f : job.pred_fractions) {
-        std::vector<PLFLT> xs, ys, lo, hi;
+        PlotSeries s;
+        s.marker = Marker::circle;
+        s.hollow = true;
+        s.line = LineStyle::solid;
+        s.rgb = colour_of(f);
+        s.label = material_of(f) + ": DEM ± seed sd";
         for (const auto& c : out.curves)
             if (c.fraction_1 == f && std::isfinite(c.Rr_dem)) {
-                xs.push_back(c.alpha);
-                ys.push_back(c.Rr_dem);
                 const double e = std::isfinite(c.Rr_dem_sd) ? c.Rr_dem_sd : 0.0;
-                lo.push_back(c.Rr_dem - e);
-                hi.push_back(c.Rr_dem + e);
+                s.x.push_back(c.alpha);
+                s.y.push_back(c.Rr_dem);
+                s.y_lo.push_back(c.Rr_dem - e);
+                s.y_hi.push_back(c.Rr_dem + e);
             }
-        if (xs.empty()) continue;
-        pls.col0(colour_of(f));
-        pls.width(2.0);
-        pls.line(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
-        pls.erry(static_cast<PLINT>(xs.size()), xs.data(), lo.data(), hi.data());
-        pls.schr(0, 1.2);
-        pls.string(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), "○");
-        pls.schr(0, 0.85);
+        if (!s.x.empty()) p.series.push_back(s);
     }
-    // lab data: filled symbols (squares when predicted, not fitted) with their sigma
+    // lab data: filled circles (fitted) or squares (predicted, not fitted) with their sigma
     for (const auto& d : S.data) {
-        PLFLT x = d.alpha, y = d.Rr, lo = d.Rr - d.sigma_Rr, hi = d.Rr + d.sigma_Rr;
-        pls.col0(colour_of(d.fraction_1));
-        pls.width(2.5);
-        pls.erry(1, &x, &lo, &hi);
-        pls.schr(0, 1.3);
-        pls.string(1, &x, &y, d.in_fit ? "●" : "■");
-        pls.schr(0, 0.85);
+        PlotSeries s;
+        s.marker = d.in_fit ? Marker::circle : Marker::square;
+        s.rgb = colour_of(d.fraction_1);
+        s.x = {d.alpha};
+        s.y = {d.Rr};
+        s.y_lo = {d.Rr - d.sigma_Rr};
+        s.y_hi = {d.Rr + d.sigma_Rr};
+        p.series.push_back(s);
     }
-    // legend, right of the plot
-    std::vector<std::string> text, syms;
-    std::vector<PLINT> opt, lcol, lsty, scol, snum;
-    std::vector<PLFLT> lwid, sscale;
-    auto add = [&](const std::string& t, PLINT o, PLINT col, PLINT style, const char* sym) {
-        text.push_back(t);
-        opt.push_back(o);
-        lcol.push_back(col);
-        lsty.push_back(style);
-        lwid.push_back(2.0);
-        scol.push_back(col);
-        sscale.push_back(1.3);
-        snum.push_back(1);
-        syms.push_back(sym);
+    auto key = [&](const std::string& label, Marker m, LineStyle l, std::uint32_t rgb) {
+        PlotSeries s; // a legend entry without data
+        s.label = label;
+        s.marker = m;
+        s.line = l;
+        s.rgb = rgb;
+        p.series.push_back(s);
     };
-    for (double f : job.pred_fractions)
-        add(material_of(f) + ": DEM ± seed sd", PL_LEGEND_LINE | PL_LEGEND_SYMBOL, colour_of(f), 1,
-            "○");
-    if (out.surrogate) add("surrogate: α#deff#u master curve", PL_LEGEND_LINE, 5, 2, "");
-    add("lab data ± σ (fitted)", PL_LEGEND_SYMBOL, 1, 1, "●");
-    add("lab data ± σ (predicted)", PL_LEGEND_SYMBOL, 1, 1, "■");
-    std::vector<const char*> tp, sp;
-    for (const auto& t : text) tp.push_back(t.c_str());
-    for (const auto& t : syms) sp.push_back(t.c_str());
-    std::vector<PLINT> tcol(text.size(), 1);
-    PLFLT lw = 0, lh = 0;
-    pls.col0(1);
-    pls.width(1.0);
-    pls.vpor(0.645, 0.99, 0.5, 0.9);
-    pls.wind(0, 1, 0, 1);
-    pls.schr(0, 0.8);
-    pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-               PL_POSITION_LEFT | PL_POSITION_TOP | PL_POSITION_INSIDE, 0.0, 0.0, 0.1, 0, 1, 1, 0,
-               0, static_cast<PLINT>(text.size()), opt.data(), 0.8, 0.8, 2.0, 0.0, tcol.data(),
-               tp.data(), nullptr, nullptr, nullptr, nullptr, lcol.data(), lsty.data(), lwid.data(),
-               scol.data(), sscale.data(), snum.data(), sp.data());
-    // the calibrated values and the mixture prediction, below the legend
-    std::vector<std::string> lines;
+    if (out.surrogate)
+        key("surrogate: #ga#deff#u master curve", Marker::none, LineStyle::dashed, 0x7F7F7F);
+    key("lab data ± #gs (fitted)", Marker::circle, LineStyle::none, 0x000000);
+    key("lab data ± #gs (predicted)", Marker::square, LineStyle::none, 0x000000);
+    // the calibrated values and the mixture prediction, as notes under the plot
     const auto& v = out.result.values;
     for (std::size_t k = 0; k < S.free.size(); ++k)
-        lines.push_back(std::string(pc::to_string(S.free[k].which)) + " = " +
-                        num(out.result.x[k], "%.3f") + " ± " + num(out.result.sd[k], "%.3f") +
-                        " (" + out.result.from[k] + ")");
-    lines.push_back("μ#d11#u = " + num(v.mu_11, "%.3f") + ", μ#d22#u = " + num(v.mu_22, "%.3f") +
-                    ", μ#d12#u = " + num(v.mu_12_effective(), "%.3f"));
-    lines.push_back("μ#dw#u = " + num(v.mu_w_1, "%.3f") + " / " + num(v.mu_w_2, "%.3f") +
-                    ", β = " + num(v.beta, "%.2f"));
-    lines.push_back("χ² = " + num(out.result.chi2, "%.3g") + ", " +
-                    std::to_string(out.result.evals_total()) + " evaluations");
+        p.notes.push_back(std::string(pc::to_string(S.free[k].which)) + " = " +
+                          render::value_pm(out.result.x[k], out.result.sd[k]) + " (" +
+                          out.result.from[k] + ")");
+    p.notes.push_back("#gm#d11#u = " + render::plot_number(v.mu_11, "%.3f") +
+                      ", #gm#d22#u = " + render::plot_number(v.mu_22, "%.3f") +
+                      ", #gm#d12#u = " + render::plot_number(v.mu_12_effective(), "%.3f") +
+                      ", #gm#dw#u = " + render::plot_number(v.mu_w_1, "%.3f") + " / " +
+                      render::plot_number(v.mu_w_2, "%.3f") +
+                      ", #gb = " + render::plot_number(v.beta, "%.2f"));
+    p.notes.push_back("#gx#u2#d = " + render::plot_number(out.result.chi2, "%.3g") + ", " +
+                      std::to_string(out.result.evals_total()) + " evaluations");
     for (std::size_t i = 0; i < S.data.size() && i < out.at_data.size(); ++i)
-        if (S.data[i].material == "mixture")
-            lines.push_back(S.data[i].id + ": " + (S.data[i].in_fit ? "fitted " : "predicted ") +
-                            num(model_value(out.at_data[i]), "%.3f") + ", lab " +
-                            num(S.data[i].Rr, "%.3f"));
-    pls.vpor(0.645, 0.99, 0.08, 0.46);
-    pls.wind(0, 1, 0, 1);
-    pls.schr(0, 0.75);
-    for (std::size_t k = 0; k < lines.size() && k < 10; ++k)
-        pls.ptex(0.02, 0.95 - 0.1 * static_cast<double>(k), 1, 0, 0, lines[k].c_str());
+        if (S.data[i].material == "mixture" && p.notes.size() < 10)
+            p.notes.push_back(S.data[i].id + ": " + (S.data[i].in_fit ? "fitted " : "predicted ") +
+                              render::plot_number(model_value(out.at_data[i]), "%.3f") + ", lab " +
+                              render::plot_number(S.data[i].Rr, "%.3f"));
+    render::Figure fig;
+    fig.style = render::two_column_style();
+    fig.style.panel_aspect = 0.5;
+    fig.panels = {p};
+    std::string stem = png;
+    if (stem.size() > 4 && stem.compare(stem.size() - 4, 4, ".png") == 0)
+        stem.resize(stem.size() - 4);
+    render::save_figure(fig, stem, {"png"});
 }
 
 } // namespace pilelab::apps

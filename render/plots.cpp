@@ -287,7 +287,7 @@ std::vector<const PlotSeries*> legend_items(const PlotPanel& p) {
 constexpr double legend_sample_mm = 6.0; ///< room for the line/marker sample of an entry
 
 double legend_row_mm(const FigureStyle& st) {
-    return 1.3 * st.small_pt * mm_per_pt;
+    return 1.5 * st.small_pt * mm_per_pt; // room for a subscript above a superscript
 }
 double legend_width_mm(const std::vector<const PlotSeries*>& items, const FigureStyle& st) {
     double w = 0;

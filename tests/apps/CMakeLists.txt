@@ -2,5 +2,6 @@ pilelab_add_tests(test_apps
   SOURCES test_cli.cpp test_config.cpp test_lab_view.cpp
   LIBS pilelab_apps)
 add_dependencies(test_apps pilelab)
-pilelab_add_tests(test_sweep SOURCES test_sweep.cpp LIBS pilelab_calib)
+find_package(ZLIB REQUIRED) # tests/render/pdf_text.h reads the figures' PDF back
+pilelab_add_tests(test_sweep SOURCES test_sweep.cpp LIBS pilelab_calib pilelab_plots ZLIB::ZLIB)
 add_dependencies(test_sweep pilelab)

@@ -20,8 +20,10 @@
 #include <catch2/catch.hpp>
 
 #include "calib/results_table.h"
+#include "render/plots.h"
 
 #include "cli.h"
+#include "tests/render/pdf_text.h"
 
 namespace fs = std::filesystem;
 using namespace pilelab;
@@ -341,6 +343,25 @@ TEST_CASE("analyze and figures read the sweep table", "[apps][sweep][analysis]")
         CHECK(fs::exists(dir() + "/figs/" + name + ".pdf"));
         CHECK(fs::file_size(dir() + "/figs/" + name + ".png") > 5000);
     }
+    // the journal style read back: PNGs at 300 dpi, the reference law drawn and named, 7 in wide
+    // for figures of several panels (auto style) and 3.4 in for single panels
+    CHECK(render::png_dpi(dir() + "/figs/runout_vs_alpha.png") == Approx(300).margin(0.05));
+    const auto rva = test::read_pdf_text(dir() + "/figs/runout_vs_alpha.pdf");
+    CHECK(rva.text.find("Lube et al. (2004)") != std::string::npos);
+    CHECK(rva.width_pt == Approx(7 * 72).margin(1));
+    const auto rae = test::read_pdf_text(dir() + "/figs/runout_vs_alpha_eff.pdf");
+    CHECK(rae.width_pt == Approx(3.4 * 72).margin(1));
+    CHECK(rae.text.find("segment") != std::string::npos); // the fitted law, written out
+    CHECK(rae.text.find("transition") != std::string::npos);
+    for (double pt : rae.sizes_pt) CHECK(pt <= 10.05); // nothing above 10 pt
+    const Out one = run("figures analysis/results.h5 -o figs1 --style one-column --format pdf");
+    INFO(one.text);
+    REQUIRE(one.code == 0);
+    CHECK(test::read_pdf_text(dir() + "/figs1/runout_vs_alpha.pdf").width_pt ==
+          Approx(3.4 * 72).margin(1));
+    const Out bad_style = run("figures analysis/results.h5 -o figs1 --style wide");
+    CHECK(bad_style.code == 2);
+    CHECK(bad_style.text.find("--style") != std::string::npos);
     // without the run files the time series come from the table
     fs::remove_all(dir() + "/figs2");
     const Out f2 = run("figures analysis/results.h5 -o figs2 --cases nowhere --format svg");
