@@ -174,6 +174,15 @@ std::vector<PlotSeries> case_points(const calib::Analysis& a, const Groups& g,
     return out;
 }
 
+/// A note when the points are means over seeds with their sd as bars ("" when single seeds).
+void note_seeds(PlotPanel& p) {
+    for (const auto& s : p.series)
+        if (!s.y_lo.empty()) {
+            p.notes.push_back("points: mean over the seeds of a case, bars: their sd");
+            return;
+        }
+}
+
 PlotSeries fit_line(const calib::LawFit& l, double x_scale = 1.0) {
     PlotSeries s;
     s.marker = Marker::none;
@@ -460,6 +469,7 @@ int figures_main(const FigureOpts& o) {
             [](const calib::CaseDerived& c) { return c.Rr; }, true);
         p.series.push_back(fit_line(*l));
         p.notes = fit_notes(*l, alpha_eff, Rr_sym);
+        note_seeds(p);
         p.y_name = Rr_sym;
         render::Figure f;
         f.panels = {p};
@@ -476,6 +486,7 @@ int figures_main(const FigureOpts& o) {
             [](const calib::CaseDerived& c) { return c.H_ratio; }, true);
         p.series.push_back(fit_line(*l));
         p.notes = fit_notes(*l, "#ga", "#fiH#fr#d∞#u/#fiR#fr#di#u");
+        note_seeds(p);
         render::Figure f;
         f.panels = {p};
         save(f, "deposit_height_vs_alpha");
@@ -504,6 +515,8 @@ int figures_main(const FigureOpts& o) {
             pr.series.push_back(fit_line(*l));
             pr.notes = fit_notes(*l, alpha_eff, "#fiV#fr#dcone#u/#fiV#fr#dinit#u");
         }
+        note_seeds(pv);
+        note_seeds(pr);
         render::Figure f;
         f.panels = {pv, pr};
         f.columns = 2;
@@ -532,6 +545,8 @@ int figures_main(const FigureOpts& o) {
             pf.series.push_back(fit_line(*l));
             pf.notes = fit_notes(*l, "(" + alpha_eff + ")#u1/2#d", "#fiT#fr#df#u");
         }
+        note_seeds(pm);
+        note_seeds(pf);
         render::Figure f;
         f.panels = {pm, pf};
         f.columns = 2;

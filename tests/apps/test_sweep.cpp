@@ -362,6 +362,37 @@ TEST_CASE("analyze and figures read the sweep table", "[apps][sweep][analysis]")
     const Out bad_style = run("figures analysis/results.h5 -o figs1 --style wide");
     CHECK(bad_style.code == 2);
     CHECK(bad_style.text.find("--style") != std::string::npos);
+    CHECK(rae.text.find("mean over the seeds") == std::string::npos); // one seed per case
+    // two seeds per case: the points are their means with the sd as error bars, and say so
+    {
+        std::ifstream in(dir() + "/analysis/results.csv");
+        std::ofstream out(dir() + "/analysis/seeds.csv");
+        std::vector<std::string> head;
+        for (std::string line; std::getline(in, line);) {
+            out << line << "\n";
+            if (line.empty() || line[0] == '#') continue;
+            std::vector<std::string> cells;
+            std::stringstream ls(line);
+            for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+            if (head.empty()) {
+                head = cells;
+                continue;
+            }
+            for (std::size_t k = 0; k < cells.size() && k < head.size(); ++k) {
+                if (head[k] == "case_id") cells[k].insert(cells[k].rfind('-'), "_seed=2");
+                if (head[k] == "seed") cells[k] = "2";
+                if (head[k] == "R_inf" || head[k] == "Rr")
+                    cells[k] = std::to_string(1.05 * std::stod(cells[k]));
+            }
+            for (std::size_t k = 0; k < cells.size(); ++k) out << (k ? "," : "") << cells[k];
+            out << "\n";
+        }
+    }
+    const Out seeds = run("figures analysis/seeds.csv -o figs_seeds --format pdf");
+    INFO(seeds.text);
+    REQUIRE(seeds.code == 0);
+    CHECK(test::read_pdf_text(dir() + "/figs_seeds/runout_vs_alpha_eff.pdf")
+              .text.find("mean over the seeds") != std::string::npos);
     // without the run files the time series come from the table
     fs::remove_all(dir() + "/figs2");
     const Out f2 = run("figures analysis/results.h5 -o figs2 --cases nowhere --format svg");
