@@ -44,6 +44,20 @@ t_end_s = 1.0
 snapshot_interval_s = 0
 )";
 
+/// Renders pile.h5 in the lab view (`look_args` added) to stem.png + stem.json and measures the
+/// pile on it with pilelab measure-pile; returns R_inf (mm).
+double render_and_measure(const std::string& stem, const std::string& look_args) {
+    const Out ren = run("render pile.h5 --view lab " + look_args + " -o " + stem + ".png");
+    INFO(ren.text);
+    REQUIRE(ren.code == 0);
+    REQUIRE(fs::exists(dir() + "/" + stem + ".json"));
+    const Out m = run("measure-pile " + stem + ".png --scale-json " + stem +
+                      ".json --R-i 10 --grain-mm 1 --json");
+    INFO(m.text);
+    REQUIRE(m.code == 0);
+    return json_number(m.text, "R_inf_mm");
+}
+
 } // namespace
 
 TEST_CASE("a lab-view render of a simulated pile measures the simulation's R_inf",
@@ -57,15 +71,7 @@ TEST_CASE("a lab-view render of a simulated pile measures the simulation's R_inf
     REQUIRE(info.code == 0);
     const double R_sim_mm = 1e3 * json_number(info.text, "R_inf");
 
-    const Out ren = run("render pile.h5 --view lab -o pile_lab.png");
-    INFO(ren.text);
-    REQUIRE(ren.code == 0);
-    REQUIRE(fs::exists(dir() + "/pile_lab.json"));
-    const Out m = run("measure-pile pile_lab.png --scale-json pile_lab.json --R-i 10 "
-                      "--grain-mm 1 --json");
-    INFO(m.text);
-    REQUIRE(m.code == 0);
-    const double R_photo_mm = json_number(m.text, "R_inf_mm");
+    const double R_photo_mm = render_and_measure("pile_lab", "");
     // The photo sees the outline of the pile, the simulation the farthest grain of the main mass
     // on each ray: they differ by a fraction of a grain at the edge; 3 % is the issue's bound.
     INFO("R_inf: simulation " << R_sim_mm << " mm, measured on the picture " << R_photo_mm
@@ -74,14 +80,7 @@ TEST_CASE("a lab-view render of a simulated pile measures the simulation's R_inf
 
     // the photo look (glass-bead colours, textured plate, soft light, sensor noise): the same
     // measurement on it, within the same 3 %
-    const Out pho = run("render pile.h5 --view lab --look photo -o pile_photo.png");
-    INFO(pho.text);
-    REQUIRE(pho.code == 0);
-    const Out mp = run("measure-pile pile_photo.png --scale-json pile_photo.json --R-i 10 "
-                       "--grain-mm 1 --json");
-    INFO(mp.text);
-    REQUIRE(mp.code == 0);
-    const double R_look_mm = json_number(mp.text, "R_inf_mm");
+    const double R_look_mm = render_and_measure("pile_photo", "--look photo");
     INFO("R_inf: simulation " << R_sim_mm << " mm, measured on the photo look " << R_look_mm
                               << " mm");
     CHECK(std::abs(R_look_mm - R_sim_mm) <= 0.03 * R_sim_mm);

@@ -45,6 +45,22 @@ std::vector<double> json_numbers(const std::string& json, const std::string& key
     return out;
 }
 
+/// A lab-view picture of the last frame of `run` (png_name under the test folder) and its JSON.
+struct LabPicture {
+    JobReport rep;
+    cv::Mat img;
+    std::string json;
+};
+LabPicture render_lab(const std::string& run, const RenderSettings& st, const std::string& png) {
+    OutputTarget out;
+    out.path = t::tmp_path(png);
+    LabPicture p;
+    p.rep = render_run_file(run, FrameSelection{}, out, st);
+    p.img = cv::imread(p.rep.images.at(0));
+    p.json = slurp(p.rep.sidecars.at(0));
+    return p;
+}
+
 } // namespace
 
 TEST_CASE("lab view: a sphere of known radius appears where the JSON says", "[render][lab]") {
@@ -178,18 +194,15 @@ TEST_CASE("run files with sphero-polyhedra: shapes read and drawn", "[render][la
     st.width_px = 200;
     st.height_px = 200;
     st.lab_px_per_mm = 8;
-    OutputTarget out;
-    out.path = t::tmp_path("poly.png");
-    const JobReport rep = render_run_file(run, FrameSelection{}, out, st);
-    const cv::Mat img = cv::imread(rep.images.at(0));
-    const std::string json = slurp(rep.sidecars.at(0));
-    const auto c = json_numbers(json, "center_px");
+    const LabPicture pic = render_lab(run, st, "poly.png");
+    const cv::Mat& img = pic.img;
+    const auto c = json_numbers(pic.json, "center_px");
     // the box is 7 mm long along x (core 6 mm + 2 x 0.5 mm), 3 mm wide
     CHECK(t::is_red(t::at(img, c[0] + 8 * (4 + 3.2), c[1] - 8 * 4)));
     CHECK_FALSE(t::is_red(t::at(img, c[0] + 8 * (4 + 3.8), c[1] - 8 * 4)));
     CHECK_FALSE(t::is_red(t::at(img, c[0] + 8 * 4, c[1] - 8 * (4 + 1.8))));
     CHECK(t::is_yellow(t::at(img, c[0] - 8 * 4, c[1] + 8 * 4)));
-    CHECK(rep.mesh_triangles > 12);
+    CHECK(pic.rep.mesh_triangles > 12);
 }
 
 TEST_CASE("photo look: every grain framed, grains of their own colour, textured noisy plate",
@@ -212,12 +225,10 @@ TEST_CASE("photo look: every grain framed, grains of their own colour, textured 
     st.look = Look::photo;
     st.width_px = 960;
     st.height_px = 720;
-    OutputTarget out;
-    out.path = t::tmp_path("photo.png");
-    const JobReport rep = render_run_file(run, FrameSelection{}, out, st);
-    const cv::Mat img = cv::imread(rep.images.at(0));
+    const LabPicture pic = render_lab(run, st, "photo.png");
+    const cv::Mat& img = pic.img;
     REQUIRE(img.type() == CV_8UC3);
-    const std::string json = slurp(rep.sidecars.at(0));
+    const std::string& json = pic.json;
     const double ppm = json_numbers(json, "px_per_mm").at(0);
     const auto c = json_numbers(json, "center_px");
     const auto bg = json_numbers(json, "background_rgb");
@@ -236,9 +247,7 @@ TEST_CASE("photo look: every grain framed, grains of their own colour, textured 
     // the plain look's 99.5 % framing leaves it out (one grain in 226): the photo frames all
     RenderSettings plain = st;
     plain.look = Look::plain;
-    out.path = t::tmp_path("photo_plain.png");
-    const JobReport rp = render_run_file(run, FrameSelection{}, out, plain);
-    const std::string jp = slurp(rp.sidecars.at(0));
+    const std::string jp = render_lab(run, plain, "photo_plain.png").json;
     const double ppm_plain = json_numbers(jp, "px_per_mm").at(0);
     CHECK(json_numbers(jp, "center_px").at(0) + ppm_plain * 1000 * (far.x() + 0.001) >
           plain.width_px);
@@ -281,9 +290,7 @@ TEST_CASE("photo look: every grain framed, grains of their own colour, textured 
     CHECK(sd[1] < 12);
 
     // deterministic: the same frame gives the same picture
-    out.path = t::tmp_path("photo_again.png");
-    const JobReport again = render_run_file(run, FrameSelection{}, out, st);
-    const cv::Mat img2 = cv::imread(again.images.at(0));
+    const cv::Mat img2 = render_lab(run, st, "photo_again.png").img;
     CHECK(cv::norm(img, img2, cv::NORM_INF) == 0);
 
     RenderSettings iso = st;
