@@ -246,7 +246,7 @@ TEST_CASE("README's key table and the settings table agree", "[apps][config][rea
     }
 }
 
-TEST_CASE("--print-config lists every key, and the listing is valid TOML", "[apps][config]") {
+TEST_CASE("demo print-config lists every key, and the listing is valid TOML", "[apps][config]") {
     const std::string ref = apps::key_reference();
     for (const auto& k : sim::setting_keys())
         if (k.kind != sim::KeyKind::species) CHECK(ref.find(k.name) != std::string::npos);
