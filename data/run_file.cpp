@@ -98,13 +98,18 @@ void require_species(const H5File& f, const std::string& dset, const std::vector
                           std::to_string(v[k]) + ", the run has " + std::to_string(ns));
 }
 
-/// Grains of a run file as its header says: mobile (/static/grains/id) and fixed.
+/// Grains of a run file as its header says: mobile (/static/grains) or fixed (/static/fixed),
+/// counted by their ids (files without ids, e.g. written by a test fixture: by their radii).
 std::size_t header_grains(const H5File& f, const char* group) {
-    const std::string d = std::string(group) + "/id";
-    if (!f.exists(d)) throw H5Error(f.path() + ":" + d + ": missing (not a complete run file)");
-    const auto dims = f.dims(d);
-    if (dims.size() != 1) throw H5Error(f.path() + ":" + d + ": expected a list of ids");
-    return dims[0];
+    for (const char* set : {"/id", "/radius_m"}) {
+        const std::string d = std::string(group) + set;
+        if (!f.exists(d)) continue;
+        const auto dims = f.dims(d);
+        if (dims.size() != 1) throw H5Error(f.path() + ":" + d + ": expected a list");
+        return dims[0];
+    }
+    if (std::string(group) == "/static/fixed") return 0; // a run without fixed grains
+    throw H5Error(f.path() + ":" + group + "/id: missing (not a complete run file)");
 }
 
 hsize_t hs(std::size_t n) {

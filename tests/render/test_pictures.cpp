@@ -228,6 +228,6 @@ TEST_CASE("softpipe and other slow rasterisers are refused", "[render][gl]") {
     const int rc =
         t::run_pilelab("render " + run + " --size 64x48 -o " + t::tmp_path("softpipe.png"), out,
                        "GALLIUM_DRIVER=softpipe");
-    CHECK(rc == 1);
+    CHECK(rc == 3); // the run failed (exit-code convention: README, "Commands")
     CHECK(out.find("softpipe") != std::string::npos);
 }
