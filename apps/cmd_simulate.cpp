@@ -381,8 +381,7 @@ int info(const std::string& path, bool json) {
         prov[k] = need(prov_map, k, "/provenance");
     std::map<std::string, double> scn;
     for (const char* k : {"R_i_m", "dt_s", "kn_N_m"}) scn[k] = need(scn_map, k, "/scenario");
-    if (status != "complete" && status != "running" && status != "checkpoint" &&
-        status != "failed")
+    if (status != "complete" && status != "running" && status != "checkpoint" && status != "failed")
         throw data::H5Error(file + ": status \"" + status +
                             "\" is not one of complete, running, "
                             "checkpoint, failed (a damaged file)");
