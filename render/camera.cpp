@@ -136,9 +136,13 @@ Camera frame_camera(const RenderSettings& s, const SceneBounds& b) {
         c.target_m = Vec3(0, 0, z0);
         c.eye_m = Vec3(0, 0, z1 + 2 * size);
         c.up = Vec3(0, 1, 0);
-        const double px_per_m = s.lab_px_per_mm > 0
-                                    ? 1000 * s.lab_px_per_mm
-                                    : std::min(s.width_px, s.height_px) / (2 * s.margin * R);
+        const double px_per_m =
+            s.lab_px_per_mm > 0
+                ? 1000 * s.lab_px_per_mm
+                : std::min(s.width_px, s.height_px) /
+                      (2 * (s.margin * R + std::clamp(6 * b.d_median_m, 0.15 * R, 0.5 * R)));
+        // the free band around the pile (6 grains, within 15-50 % of R): measure-pile refuses
+        // a direction whose edge lies within ~2 grains + 5 view px of the photo's border
         c.half_height_m = s.height_px / (2 * px_per_m);
         c.near_m = size;
         c.far_m = z1 - z0 + 4 * size;
