@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Cameras, framing, cuts and settings. No GL.
+#include <algorithm>
 #include <cmath>
 
 #include <catch2/catch.hpp>
@@ -47,7 +48,10 @@ TEST_CASE("lab camera: axis at the image centre, +x right, +y up, known scale",
     st.lab_px_per_mm = 0;
     const Camera c2 = test::camera_for(s, f, st);
     const double ppm = lab_scale(c2).px_per_mm;
-    CHECK(ppm * (20 + 1) * st.margin == Approx(150).epsilon(1e-6)); // r_max = R + radius
+    // r_max = R + radius = 21 mm; plus the free band for measure-pile: 6 grain diameters
+    // (6 x 10 mm), held within 15-50 % of r_max
+    const double band_mm = std::clamp(6 * 10.0, 0.15 * 21, 0.5 * 21);
+    CHECK(ppm * ((20 + 1) * st.margin + band_mm) == Approx(150).epsilon(1e-6));
 }
 
 TEST_CASE("framing: every point of the pile's bounding cylinder is in the picture",
@@ -88,7 +92,9 @@ TEST_CASE("framing: every point of the pile's bounding cylinder is in the pictur
             CHECK(xmax <= 319.5);
             CHECK(ymax <= 199.5);
             // and it is not lost in the middle: one extent fills most of its side
-            CHECK(std::max((xmax - xmin) / 320, (ymax - ymin) / 200) > 0.75);
+            // (the lab view leaves a band of up to r_max / 2 around the pile for measure-pile)
+            CHECK(std::max((xmax - xmin) / 320, (ymax - ymin) / 200) >
+                  (v == View::lab ? 0.6 : 0.75));
         }
     }
 }
