@@ -18,7 +18,7 @@
 #include "data/json.h"
 #include "data/lammps_dump.h"
 #include "data/packing_file.h"
-#include "sim/poly_engine.h"
+#include "sim/poly_contacts.h"
 #include "sim/scenario.h"
 
 #include "bench/voronoi_bench.h"

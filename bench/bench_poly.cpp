@@ -14,7 +14,7 @@
 
 #include <omp.h>
 
-#include "sim/poly_engine.h"
+#include "sim/poly_contacts.h"
 #include "sim/scenario.h"
 #include "sim/world.h"
 
@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
                 static_cast<double>(k.evaluated) / st, static_cast<double>(k.springs) / st,
                 static_cast<unsigned long long>(k.listed_features),
                 static_cast<unsigned long long>(k.rebuilds));
-    const double vb = w.poly()->speed_bound(w), dt = w.contact().dt;
+    const double vb = w.poly()->speed_bound(w.state()), dt = w.contact().dt;
     std::printf("dt %.3e s, speed bound %.3e m/s, window margin 1.05 v dt = %.3e m (R_s %.3e m)\n",
                 dt, vb, 1.05 * vb * dt, w.poly()->shapes()[0].sphero_radius);
     std::printf("state hash %016llx\n", static_cast<unsigned long long>(h.h));

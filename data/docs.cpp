@@ -1,9 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "data/docs.h"
 
+#include <string>
+#include <vector>
+
 #include <hdf5.h>
 
 #include "data/h5.h"
+#include "sim/contact_model.h"
 
 namespace pilelab::data {
 namespace {
@@ -73,25 +77,6 @@ const Doc run_docs[] = {
     {"/checkpoint/inertia_kg_m2", "kg m^2", "principal moments of inertia [N,3]"},
     {"/checkpoint/species", "1", "species index (0-based)"},
     {"/checkpoint/shape", "1", "shape row (-1 = sphere)"},
-    {"/checkpoint/xi_base_m", "m", "tangential spring against the base [N,3]"},
-    {"/checkpoint/xi_tube_m", "m", "tangential spring against the tube [N,3]"},
-    {"/checkpoint/mr_base_Nm", "N m", "rolling-resistance torque against the base [N,3]"},
-    {"/checkpoint/mr_tube_Nm", "N m", "rolling-resistance torque against the tube [N,3]"},
-    {"/checkpoint/fn_base_N", "N", "normal force against the base at the last step"},
-    {"/checkpoint/fn_tube_N", "N", "normal force against the tube at the last step"},
-    {"/checkpoint/pair_ids", "1", "stable ids (a < b) of sphere pairs with history [P,2]"},
-    {"/checkpoint/pair_xi_m", "m", "tangential spring of each pair [P,3]"},
-    {"/checkpoint/pair_mr_Nm", "N m", "rolling torque of each pair [P,3]"},
-    {"/checkpoint/pair_fn_N", "N", "normal force of each pair at the last step"},
-    {"/checkpoint/poly_pair_ids", "1", "stable ids (a < b) of each feature spring [Q,2]"},
-    {"/checkpoint/poly_pair_key", "1", "feature key: type << 30 | feature of a << 15 | of b"},
-    {"/checkpoint/poly_pair_xi_m", "m", "tangential spring of each feature spring [Q,3]"},
-    {"/checkpoint/poly_pair_fn_N", "N", "normal force of each feature spring at the last step"},
-    {"/checkpoint/poly_wall_id", "1", "stable id of each vertex spring on a wall"},
-    {"/checkpoint/poly_wall_kind", "1", "wall of each vertex spring: 0 = base, 1 = tube"},
-    {"/checkpoint/poly_wall_vertex", "1", "shape-local vertex of each vertex spring"},
-    {"/checkpoint/poly_wall_xi_m", "m", "tangential spring of each vertex spring [W,3]"},
-    {"/checkpoint/poly_wall_fn_N", "N", "normal force of each vertex spring at the last step"},
 };
 
 const Doc res_docs[] = {
@@ -156,7 +141,26 @@ extern "C" herr_t visit_dataset(hid_t, const char* name, const H5O_info_t* info,
 } // namespace
 
 std::span<const Doc> run_file_docs() {
-    return run_docs;
+    // the checkpoint's contact store: its keys and one dataset per field of the contact
+    // model's history schema (sim/contact_model.h), documented from the schema itself
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> v;
+        for (const sim::HistoryField& h : sim::history_schema)
+            v.push_back(std::string("/checkpoint/contacts/") + h.file);
+        return v;
+    }();
+    static const std::vector<Doc> all = [] {
+        std::vector<Doc> d(std::begin(run_docs), std::end(run_docs));
+        d.push_back({"/checkpoint/contacts/key", "1",
+                     "contact key (id_a, id_b, feature) [C,3]: stable grain ids a < b, or b a wall "
+                     "(4294967280 = base, 4294967281 = tube); feature: 0 for spheres, the feature "
+                     "key (type << 30 | feature of a << 15 | of b) or the vertex of a polyhedron"});
+        for (std::size_t k = 0; k < sim::history_schema.size(); ++k)
+            d.push_back(
+                {names[k].c_str(), sim::history_schema[k].unit, sim::history_schema[k].doc});
+        return d;
+    }();
+    return all;
 }
 std::span<const Doc> result_docs() {
     return res_docs;

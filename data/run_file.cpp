@@ -16,7 +16,7 @@
 #include "data/result_file.h"
 #include "data/version.h"
 #include "sim/poly/polyhedron.h"
-#include "sim/poly_engine.h"
+#include "sim/poly_contacts.h"
 
 namespace pilelab::data {
 namespace fs = std::filesystem;
@@ -225,10 +225,13 @@ std::shared_ptr<const sim::poly::ShapeTable> read_shapes(const H5File& f) {
     return t;
 }
 
+/// 2: the checkpoint's contacts in one store (/checkpoint/contacts, sim/contact_model.h)
+constexpr std::int64_t run_format_version = 2;
+
 void write_header(H5File& f, const RunHeader& h, const sim::World& w0) {
     const sim::Scenario& sc = *h.scenario;
     f.attr("/", "format", std::string("pilelab-run"));
-    f.attr("/", "format_version", std::int64_t{1});
+    f.attr("/", "format_version", run_format_version);
     f.attr("/", "status", std::string("running"));
     f.attr("/", "units", std::string("SI: m, s, kg, J, N"));
     f.write_string("/input/config_toml", h.input.config_toml);
@@ -276,7 +279,7 @@ void write_header(H5File& f, const RunHeader& h, const sim::World& w0) {
     f.attr(S, "dt_multiplicity", sc.dt_multiplicity);
     f.attr(S, "feature_skin_m", sc.feature_skin);
     f.attr(S, "grain_shape", std::string(sim::to_string(sc.settings.grains.shape)));
-    if (const sim::PolyEngine* e = w0.poly()) write_shapes(f, e->shapes());
+    if (const sim::PolyContacts* e = w0.poly()) write_shapes(f, e->shapes());
 
     // static data: mobile grains in id order, fixed grains in id order
     const sim::Particles& p = w0.particles();
@@ -438,6 +441,64 @@ std::vector<sim::Observation> read_series(const H5File& f, std::size_t n) {
     return s;
 }
 
+/// The contact store of a checkpoint through its schema (sim/contact_model.h): the keys
+/// (id_a, id_b, feature) and one dataset per history field, [contacts, width].
+void write_contacts(H5File& f, const std::string& g, const sim::ContactRecords& r) {
+    const std::size_t nc = r.size();
+    std::vector<std::uint32_t> keys(3 * nc);
+    for (std::size_t k = 0; k < nc; ++k) {
+        keys[3 * k] = r.keys[k].id_a;
+        keys[3 * k + 1] = r.keys[k].id_b;
+        keys[3 * k + 2] = r.keys[k].feature;
+    }
+    f.write(g + "/key", keys, {hs(nc), 3});
+    std::size_t col = 0;
+    for (const sim::HistoryField& h : sim::history_schema) {
+        const auto w = static_cast<std::size_t>(h.width);
+        std::vector<double> v(nc * w);
+        for (std::size_t k = 0; k < nc; ++k)
+            for (std::size_t c = 0; c < w; ++c)
+                v[k * w + c] = r.values[k * sim::history_width + col + c];
+        f.write(g + "/" + h.file, v, {hs(nc), hs(w)});
+        col += w;
+    }
+}
+
+sim::ContactRecords read_contacts(const H5File& f, const std::string& g, std::size_t n_grains) {
+    if (!f.exists(g + "/key"))
+        throw H5Error(f.path() + ":" + g +
+                      "/key: missing (a checkpoint of pilelab before the "
+                      "contact store of format 2 cannot be resumed)");
+    const std::size_t nc = f.dims(g + "/key")[0];
+    const auto keys = read_exact<std::uint32_t>(f, g + "/key", nc, 3, "contacts");
+    sim::ContactRecords r;
+    r.keys.resize(nc);
+    for (std::size_t k = 0; k < nc; ++k) {
+        r.keys[k] = {keys[3 * k], keys[3 * k + 1], keys[3 * k + 2]};
+        const bool wall_ok = r.keys[k].id_b == sim::wall_body(sim::Wall::base) ||
+                             r.keys[k].id_b == sim::wall_body(sim::Wall::tube);
+        if (r.keys[k].id_a >= n_grains || (r.keys[k].id_b >= n_grains && !wall_ok) ||
+            (!wall_ok && r.keys[k].id_a >= r.keys[k].id_b))
+            throw H5Error(f.path() + ":" + g + "/key: contact " + std::to_string(k) +
+                          " names grains " + std::to_string(r.keys[k].id_a) + ", " +
+                          std::to_string(r.keys[k].id_b) + " (" + std::to_string(n_grains) +
+                          " grains; id_a < id_b or a wall)");
+    }
+    r.values.assign(nc * sim::history_width, 0.0);
+    std::size_t col = 0;
+    for (const sim::HistoryField& h : sim::history_schema) {
+        const auto w = static_cast<std::size_t>(h.width);
+        const auto v = read_exact<double>(f, g + "/" + h.file, nc, w, "contacts");
+        require_finite(f, g + "/" + h.file, v);
+        for (std::size_t k = 0; k < nc; ++k)
+            for (std::size_t c = 0; c < w; ++c)
+                r.values[k * sim::history_width + col + c] = v[k * w + c];
+        col += w;
+    }
+    r.sort();
+    return r;
+}
+
 void write_state(H5File& f, const sim::RunState& st) {
     const std::string C = "/checkpoint";
     f.remove(C);
@@ -474,71 +535,17 @@ void write_state(H5File& f, const sim::RunState& st) {
     f.attr(C, "n_series", static_cast<std::int64_t>(st.series.size()));
     const std::size_t n = w.x.size();
     f.write(C + "/mobile", w.mobile);
-    const std::pair<const char*, const std::vector<Vec3>*> v3[] = {{"/x_m", &w.x},
-                                                                   {"/v_m_s", &w.v},
-                                                                   {"/w_rad_s", &w.w},
-                                                                   {"/f_N", &w.f},
-                                                                   {"/tq_Nm", &w.tq},
-                                                                   {"/inertia_kg_m2", &w.inertia},
-                                                                   {"/xi_base_m", &w.xi_base},
-                                                                   {"/xi_tube_m", &w.xi_tube},
-                                                                   {"/mr_base_Nm", &w.mr_base},
-                                                                   {"/mr_tube_Nm", &w.mr_tube}};
+    const std::pair<const char*, const std::vector<Vec3>*> v3[] = {
+        {"/x_m", &w.x}, {"/v_m_s", &w.v},  {"/w_rad_s", &w.w},
+        {"/f_N", &w.f}, {"/tq_Nm", &w.tq}, {"/inertia_kg_m2", &w.inertia}};
     for (const auto& [name, a] : v3) f.write(C + name, flat(*a), {hs(n), 3});
     f.write(C + "/q_wxyz", flat(w.q), {hs(n), 4});
     f.write(C + "/r_m", w.r);
     f.write(C + "/m_kg", w.m);
-    f.write(C + "/fn_base_N", w.fn_base);
-    f.write(C + "/fn_tube_N", w.fn_tube);
     f.write(C + "/species", w.species);
     f.write(C + "/shape", w.shape);
-    std::vector<std::uint32_t> ids;
-    std::vector<Vec3> xi, mr;
-    std::vector<double> pfn;
-    for (const auto& p : w.pairs) {
-        ids.push_back(p.id_a);
-        ids.push_back(p.id_b);
-        xi.push_back(p.xi);
-        mr.push_back(p.mr);
-        pfn.push_back(p.fn);
-    }
-    f.write(C + "/pair_fn_N", pfn);
-    f.write(C + "/pair_ids", ids, {hs(w.pairs.size()), 2});
-    f.write(C + "/pair_xi_m", flat(xi), {hs(w.pairs.size()), 3});
-    f.write(C + "/pair_mr_Nm", flat(mr), {hs(w.pairs.size()), 3});
-    if (w.shapes) { // [poly] feature springs by (ids, feature_key), vertex springs on walls
-        const auto& pp = w.poly.pairs;
-        std::vector<std::uint32_t> pid, key;
-        std::vector<Vec3> pxi;
-        std::vector<double> pfn2;
-        for (const auto& e : pp) {
-            pid.push_back(e.id_a);
-            pid.push_back(e.id_b);
-            key.push_back(e.key);
-            pxi.push_back(e.xi);
-            pfn2.push_back(e.fn);
-        }
-        f.write(C + "/poly_pair_ids", pid, {hs(pp.size()), 2});
-        f.write(C + "/poly_pair_key", key);
-        f.write(C + "/poly_pair_xi_m", flat(pxi), {hs(pp.size()), 3});
-        f.write(C + "/poly_pair_fn_N", pfn2);
-        const auto& pw = w.poly.walls;
-        std::vector<std::uint32_t> wid, wvx;
-        std::vector<std::uint8_t> wkind;
-        std::vector<Vec3> wxi;
-        std::vector<double> wfn;
-        for (const auto& e : pw) {
-            wid.push_back(e.id);
-            wkind.push_back(e.wall);
-            wvx.push_back(e.vertex);
-            wxi.push_back(e.xi);
-            wfn.push_back(e.fn);
-        }
-        f.write(C + "/poly_wall_id", wid);
-        f.write(C + "/poly_wall_kind", wkind);
-        f.write(C + "/poly_wall_vertex", wvx);
-        f.write(C + "/poly_wall_xi_m", flat(wxi), {hs(pw.size()), 3});
-        f.write(C + "/poly_wall_fn_N", wfn);
+    write_contacts(f, C + "/contacts", w.contacts);
+    if (w.shapes) { // [poly]
         f.attr(C, "feature_skin_m", w.feature_skin);
     }
     write_series(f, st.series);
@@ -586,16 +593,9 @@ sim::RunState read_state(const H5File& f) {
     // every per-grain array has the grains of the header (mobile + fixed)
     const std::size_t n = header_grains(f, "/static/grains") + header_grains(f, "/static/fixed");
     w.mobile = read_exact<std::uint8_t>(f, C + "/mobile", n, 1, "grains");
-    const std::pair<const char*, std::vector<Vec3>*> v3[] = {{"/x_m", &w.x},
-                                                             {"/v_m_s", &w.v},
-                                                             {"/w_rad_s", &w.w},
-                                                             {"/f_N", &w.f},
-                                                             {"/tq_Nm", &w.tq},
-                                                             {"/inertia_kg_m2", &w.inertia},
-                                                             {"/xi_base_m", &w.xi_base},
-                                                             {"/xi_tube_m", &w.xi_tube},
-                                                             {"/mr_base_Nm", &w.mr_base},
-                                                             {"/mr_tube_Nm", &w.mr_tube}};
+    const std::pair<const char*, std::vector<Vec3>*> v3[] = {
+        {"/x_m", &w.x}, {"/v_m_s", &w.v},  {"/w_rad_s", &w.w},
+        {"/f_N", &w.f}, {"/tq_Nm", &w.tq}, {"/inertia_kg_m2", &w.inertia}};
     for (const auto& [name, a] : v3) {
         const auto v = read_exact<double>(f, C + name, n, 3, "grains");
         require_finite(f, C + name, v);
@@ -612,31 +612,10 @@ sim::RunState read_state(const H5File& f) {
         if (w.mobile[k] && !(w.inertia[k].minCoeff() > 0))
             throw H5Error(f.path() + ":" + C + "/inertia_kg_m2: grain " + std::to_string(k) +
                           " has no positive moment of inertia (a damaged file)");
-    w.fn_base = read_exact<double>(f, C + "/fn_base_N", n, 1, "grains");
-    w.fn_tube = read_exact<double>(f, C + "/fn_tube_N", n, 1, "grains");
-    require_finite(f, C + "/fn_base_N", w.fn_base);
-    require_finite(f, C + "/fn_tube_N", w.fn_tube);
     w.species = read_exact<std::uint8_t>(f, C + "/species", n, 1, "grains");
     require_species(f, C + "/species", w.species);
     w.shape = read_exact<std::int32_t>(f, C + "/shape", n, 1, "grains");
-    if (!f.exists(C + "/pair_fn_N")) throw H5Error(f.path() + ":" + C + "/pair_fn_N: missing");
-    const std::size_t np = f.dims(C + "/pair_fn_N")[0];
-    const auto ids = read_exact<std::uint32_t>(f, C + "/pair_ids", np, 2, "pairs");
-    const auto xi_raw = read_exact<double>(f, C + "/pair_xi_m", np, 3, "pairs");
-    const auto mr_raw = read_exact<double>(f, C + "/pair_mr_Nm", np, 3, "pairs");
-    const auto pfn = read_exact<double>(f, C + "/pair_fn_N", np, 1, "pairs");
-    require_finite(f, C + "/pair_xi_m", xi_raw);
-    require_finite(f, C + "/pair_mr_Nm", mr_raw);
-    require_finite(f, C + "/pair_fn_N", pfn);
-    for (std::size_t k = 0; k < ids.size(); ++k)
-        if (ids[k] >= n)
-            throw H5Error(f.path() + ":" + C + "/pair_ids: grain id " + std::to_string(ids[k]) +
-                          " out of range (" + std::to_string(n) + " grains)");
-    const auto xi = vec3s(xi_raw);
-    const auto mr = vec3s(mr_raw);
-    w.pairs.resize(np);
-    for (std::size_t k = 0; k < np; ++k)
-        w.pairs[k] = {ids[2 * k], ids[2 * k + 1], xi[k], mr[k], pfn[k]};
+    w.contacts = read_contacts(f, C + "/contacts", n);
     w.shapes = read_shapes(f); // [poly]
     if (!w.shapes)
         for (std::size_t k = 0; k < n; ++k)
@@ -644,48 +623,12 @@ sim::RunState read_state(const H5File& f) {
                 throw H5Error(f.path() + ":" + C + "/shape: grain " + std::to_string(k) +
                               " is not a sphere, but the file has no /static/shapes");
     if (w.shapes) {
-        if (!f.exists(C + "/poly_pair_key"))
-            throw H5Error(f.path() + ": the checkpoint of a polyhedra run has no poly history");
         const std::size_t ns = w.shapes->size();
         for (std::size_t k = 0; k < n; ++k)
             if (w.shape[k] < -1 || w.shape[k] >= static_cast<std::int32_t>(ns))
                 throw H5Error(f.path() + ":" + C + "/shape: grain " + std::to_string(k) +
                               " has shape " + std::to_string(w.shape[k]) + ", the file has " +
                               std::to_string(ns));
-        const std::size_t npp = f.dims(C + "/poly_pair_key")[0];
-        const auto pid = read_exact<std::uint32_t>(f, C + "/poly_pair_ids", npp, 2, "pairs");
-        const auto key = read_exact<std::uint32_t>(f, C + "/poly_pair_key", npp, 1, "pairs");
-        const auto pxi_raw = read_exact<double>(f, C + "/poly_pair_xi_m", npp, 3, "pairs");
-        const auto pfn2 = read_exact<double>(f, C + "/poly_pair_fn_N", npp, 1, "pairs");
-        require_finite(f, C + "/poly_pair_xi_m", pxi_raw);
-        for (auto id : pid)
-            if (id >= n)
-                throw H5Error(f.path() + ":" + C + "/poly_pair_ids: grain id " +
-                              std::to_string(id) + " out of range");
-        const auto pxi = vec3s(pxi_raw);
-        w.poly.pairs.resize(npp);
-        for (std::size_t k = 0; k < npp; ++k)
-            w.poly.pairs[k] = {pid[2 * k], pid[2 * k + 1], key[k], pxi[k], pfn2[k]};
-        if (!f.exists(C + "/poly_wall_id"))
-            throw H5Error(f.path() + ":" + C + "/poly_wall_id: missing");
-        const std::size_t nw = f.dims(C + "/poly_wall_id")[0];
-        const auto wid = read_exact<std::uint32_t>(f, C + "/poly_wall_id", nw, 1, "wall springs");
-        const auto wkind =
-            read_exact<std::uint8_t>(f, C + "/poly_wall_kind", nw, 1, "wall springs");
-        const auto wvx =
-            read_exact<std::uint32_t>(f, C + "/poly_wall_vertex", nw, 1, "wall springs");
-        const auto wxi_raw = read_exact<double>(f, C + "/poly_wall_xi_m", nw, 3, "wall springs");
-        const auto wfn = read_exact<double>(f, C + "/poly_wall_fn_N", nw, 1, "wall springs");
-        require_finite(f, C + "/poly_wall_xi_m", wxi_raw);
-        for (auto id : wid)
-            if (id >= n)
-                throw H5Error(f.path() + ":" + C + "/poly_wall_id: grain id " + std::to_string(id) +
-                              " out of range");
-        const auto wxi = vec3s(wxi_raw);
-        w.poly.walls.resize(nw);
-        for (std::size_t k = 0; k < nw; ++k)
-            w.poly.walls[k] = {wid[k], wkind[k], static_cast<std::uint16_t>(wvx[k]), wxi[k],
-                               wfn[k]};
         w.feature_skin = f.attr_double(C, "feature_skin_m");
     }
     st.series = read_series(f, n_series);
@@ -702,7 +645,7 @@ void copy_group(const H5File& from, H5File& to, const char* g) {
 void copy_header(const H5File& from, H5File& to) {
     for (const char* g : {"/input", "/provenance", "/scenario", "/static"}) copy_group(from, to, g);
     to.attr("/", "format", std::string("pilelab-run"));
-    to.attr("/", "format_version", std::int64_t{1});
+    to.attr("/", "format_version", run_format_version);
     to.attr("/", "units", std::string("SI: m, s, kg, J, N"));
 }
 

@@ -1,10 +1,11 @@
 # pilelab_sim: the DEM engine. Knows Eigen, voro++, OpenMP and the standard library only.
 add_library(pilelab_sim STATIC
   contact_law.cpp
+  contact_model.cpp
   neighbor_list.cpp
   observables.cpp
   particles.cpp
-  poly_engine.cpp
+  poly_contacts.cpp
   poly/contact.cpp
   poly/erosion.cpp
   poly/mass.cpp
@@ -16,6 +17,7 @@ add_library(pilelab_sim STATIC
   scenario.cpp
   settings.cpp
   settings_table.cpp
+  sphere_contacts.cpp
   world.cpp
 )
 add_library(pilelab::sim ALIAS pilelab_sim)

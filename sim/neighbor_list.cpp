@@ -88,14 +88,11 @@ void NeighborList::rebuild(Particles& p, bool sort) {
 
 void NeighborList::extract_history(const Particles& p) {
     hist_.clear();
-    for (std::size_t k = 0; k < first.size(); ++k) {
-        if (active[k]) hist_.push_back({p.id[first[k]], p.id[second[k]], xi[k], mr[k], fn[k]});
-    }
-    // Rows are ordered by storage index, so sort by id_a (stable: id_b order within a row kept).
-    std::stable_sort(hist_.begin(), hist_.end(),
-                     [](const PairHistory& a, const PairHistory& b) { return a.id_a < b.id_a; });
+    for (std::size_t k = 0; k < first.size(); ++k)
+        if (contacts.active[k]) hist_.add({p.id[first[k]], p.id[second[k]], 0}, contacts, k);
+    hist_.sort(); // rows are ordered by storage index
     hist_begin_.assign(p.size() + 1, 0);
-    for (const auto& h : hist_) ++hist_begin_[h.id_a + 1];
+    for (const auto& h : hist_.keys) ++hist_begin_[h.id_a + 1];
     std::partial_sum(hist_begin_.begin(), hist_begin_.end(), hist_begin_.begin());
 }
 
@@ -252,11 +249,8 @@ void NeighborList::build_reverse(const Particles& p) {
 
 void NeighborList::apply_history(const Particles& p) {
     const std::size_t np = first.size();
-    xi.assign(np, Vec3::Zero());
-    mr.assign(np, Vec3::Zero());
-    fn.assign(np, 0.0);
-    active.assign(np, 0);
-    if (hist_.empty()) return;
+    contacts.assign(np);
+    if (hist_.size() == 0) return;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.size());
 #pragma omp parallel for schedule(static) num_threads(threads_for(p.size()))
     for (std::ptrdiff_t a = 0; a < n; ++a) {
@@ -265,35 +259,36 @@ void NeighborList::apply_history(const Particles& p) {
         const std::uint32_t he = hist_begin_[ida + 1];
         for (std::uint32_t k = row_begin[a]; k < row_begin[a + 1] && h < he; ++k) {
             const std::uint32_t idb = p.id[second[k]];
-            while (h < he && hist_[h].id_b < idb) ++h;
-            if (h < he && hist_[h].id_b == idb) {
-                xi[k] = hist_[h].xi;
-                mr[k] = hist_[h].mr;
-                fn[k] = hist_[h].fn;
-                active[k] = 1;
+            while (h < he && hist_.keys[h].id_b < idb) ++h;
+            if (h < he && hist_.keys[h].id_b == idb) {
+                hist_.put(h, contacts, k);
                 ++h;
             }
         }
     }
 }
 
-std::vector<PairHistory> NeighborList::history(const Particles& p) const {
-    std::vector<PairHistory> h;
+ContactRecords NeighborList::history(const Particles& p) const {
+    ContactRecords h;
     for (std::size_t k = 0; k < first.size(); ++k)
-        if (active[k]) h.push_back({p.id[first[k]], p.id[second[k]], xi[k], mr[k], fn[k]});
-    std::sort(h.begin(), h.end(), [](const PairHistory& a, const PairHistory& b) {
-        return a.id_a != b.id_a ? a.id_a < b.id_a : a.id_b < b.id_b;
-    });
+        if (contacts.active[k]) h.add({p.id[first[k]], p.id[second[k]], 0}, contacts, k);
+    h.sort();
     return h;
 }
 
-void NeighborList::set_history(const Particles& p, const std::vector<PairHistory>& h) {
-    hist_ = h;
-    std::sort(hist_.begin(), hist_.end(), [](const PairHistory& a, const PairHistory& b) {
-        return a.id_a != b.id_a ? a.id_a < b.id_a : a.id_b < b.id_b;
-    });
+void NeighborList::set_history(const Particles& p, const ContactRecords& h) {
+    hist_.clear();
+    for (std::size_t r = 0; r < h.size(); ++r)
+        if (!is_wall_body(h.keys[r].id_b)) {
+            hist_.keys.push_back(h.keys[r]);
+            hist_.values.insert(hist_.values.end(),
+                                h.values.begin() + static_cast<std::ptrdiff_t>(r * history_width),
+                                h.values.begin() +
+                                    static_cast<std::ptrdiff_t>((r + 1) * history_width));
+        }
+    hist_.sort();
     hist_begin_.assign(p.size() + 1, 0);
-    for (const auto& e : hist_) ++hist_begin_[e.id_a + 1];
+    for (const auto& e : hist_.keys) ++hist_begin_[e.id_a + 1];
     std::partial_sum(hist_begin_.begin(), hist_begin_.end(), hist_begin_.begin());
     apply_history(p);
 }

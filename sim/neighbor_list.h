@@ -8,25 +8,18 @@
 //
 // Determinism: each row and each reverse row is ordered by stable id, so the gather order of
 // forces depends neither on the storage order, the thread count nor on when the list was built.
-// Contact history is carried across rebuilds by (id, id) and lives in per-pair arrays.
+// Contact history is carried across rebuilds by (id, id) and lives in the list's ContactStore.
 #pragma once
 
 #include <cstdint>
 #include <utility>
 #include <vector>
 
+#include "sim/contact_model.h"
 #include "sim/particles.h"
 #include "sim/types.h"
 
 namespace pilelab::sim {
-
-/// History of one touching pair, keyed by stable ids (id_a < id_b).
-struct PairHistory {
-    std::uint32_t id_a = 0, id_b = 0;
-    Vec3 xi = Vec3::Zero(); ///< tangential displacement (m)
-    Vec3 mr = Vec3::Zero(); ///< rolling torque on a (N m)
-    double fn = 0;          ///< normal force of the last step (N), for the dashpot estimate
-};
 
 class NeighborList {
 public:
@@ -47,10 +40,11 @@ public:
         return lim * lim;
     }
 
-    /// Touching-pair history in canonical order (by id_a, then id_b), for checkpoints.
-    std::vector<PairHistory> history(const Particles& p) const;
-    /// Installs history (from a checkpoint) for the pairs present in the current list.
-    void set_history(const Particles& p, const std::vector<PairHistory>& h);
+    /// History of the pairs with a force at the last step, keyed (id_a, id_b, 0), canonical
+    /// order, for checkpoints.
+    ContactRecords history(const Particles& p) const;
+    /// Installs history (from a checkpoint, pair rows only) for the pairs of the current list.
+    void set_history(const Particles& p, const ContactRecords& h);
 
     std::size_t size() const { return first.size(); }
     double skin() const { return skin_; }
@@ -59,12 +53,11 @@ public:
 
     // Pair arrays (index k = pair). first[k] has the smaller id.
     std::vector<std::uint32_t> first, second;
-    std::vector<Vec3> xi;   ///< tangential history (m)
-    std::vector<Vec3> mr;   ///< rolling-resistance history, torque on first (N m)
-    std::vector<double> fn; ///< normal force of the last step (N); 0 = not in contact
-    /// 0 = no force at the last step, 1 = a force but no overlap at the step point (the
-    /// contact began or ended within the step), 2 = overlapping
-    std::vector<std::uint8_t> active;
+    /// Contact history of pair k (the list owns its pairs' history). active: 0 = no force at
+    /// the last step, 1 = a force but no overlap at the step point (the contact began or ended
+    /// within the step), 2 = overlapping. Unused (no force) for sphero-polyhedra, whose
+    /// feature springs PolyContacts owns.
+    ContactStore contacts;
     // Per-particle rows: pairs [row_begin[i], row_begin[i+1]) have first == i.
     std::vector<std::uint32_t> row_begin;
     // Reverse rows: rev_pair[rev_begin[i] .. rev_begin[i+1]) are the pairs with second == i,
@@ -90,7 +83,7 @@ private:
     std::uint64_t hash_mask_ = 0;
     // history carried over a rebuild, indexed by id of the first particle
     std::vector<std::uint32_t> hist_begin_;
-    std::vector<PairHistory> hist_;
+    ContactRecords hist_;
     // per-thread row buffers
     std::vector<std::vector<std::uint32_t>> thread_pairs_;
     /// per thread: (fixed owner, mobile partner) pairs found from the mobile side

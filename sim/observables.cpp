@@ -5,7 +5,7 @@
 #include <cmath>
 #include <utility>
 
-#include "sim/poly_engine.h"
+#include "sim/poly_contacts.h"
 
 namespace pilelab::sim {
 
@@ -171,7 +171,7 @@ double Observer::percentile99(std::size_t n) {
 void Observer::observe_poly(World& w, Observation& o) { // [poly]
     const Particles& p = w.particles();
     const NeighborList& nl = w.neighbors();
-    const PolyEngine& e = *w.poly();
+    const PolyContacts& e = *w.poly();
     const std::size_t n = p.n_mobile;
     reset_clusters(n);
     const int ns = c_.n_species;
@@ -184,7 +184,7 @@ void Observer::observe_poly(World& w, Observation& o) { // [poly]
             o.springs += springs;
             ++type_count[static_cast<std::size_t>(pair_index(p.species[a], p.species[b], ns))];
         }
-        if (springs > 0 || e.pair_within(w, k, c_.cluster_gap)) {
+        if (springs > 0 || e.pair_within(w.state(), k, c_.cluster_gap)) {
             unite(p, a, b);
         }
     }

@@ -22,4 +22,17 @@ inline int threads_for(std::size_t n) {
     return n >= parallel_min_items() ? omp_get_max_threads() : 1;
 }
 
+/// Scoped accumulation of wall time (omp_get_wtime) into one counter (s).
+class ScopedTimer {
+public:
+    explicit ScopedTimer(double& acc) : acc_(acc), t0_(omp_get_wtime()) {}
+    ~ScopedTimer() { acc_ += omp_get_wtime() - t0_; }
+    ScopedTimer(const ScopedTimer&) = delete;
+    ScopedTimer& operator=(const ScopedTimer&) = delete;
+
+private:
+    double& acc_;
+    double t0_;
+};
+
 } // namespace pilelab::sim

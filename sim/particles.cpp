@@ -19,12 +19,8 @@ void Particles::resize(std::size_t n) {
     shape.resize(n, -1);
     m.resize(n, 0.0);
     inertia.resize(n, Vec3::Zero());
-    xi_base.resize(n, Vec3::Zero());
-    xi_tube.resize(n, Vec3::Zero());
-    mr_base.resize(n, Vec3::Zero());
-    mr_tube.resize(n, Vec3::Zero());
-    fn_base.resize(n, 0.0);
-    fn_tube.resize(n, 0.0);
+    base_contact.resize(n);
+    tube_contact.resize(n);
 }
 
 namespace {
@@ -38,10 +34,11 @@ void apply(std::vector<T>& a, const std::vector<std::uint32_t>& perm, std::vecto
 void Particles::permute(const std::vector<std::uint32_t>& perm) {
     std::vector<Vec3> t3;
     std::vector<double> t1;
-    for (auto* a :
-         {&x, &v, &w, &f, &tq, &inv_inertia, &inertia, &xi_base, &xi_tube, &mr_base, &mr_tube})
-        apply(*a, perm, t3);
-    for (auto* a : {&r, &inv_m, &inv_m_contact, &m, &fn_base, &fn_tube}) apply(*a, perm, t1);
+    for (auto* a : {&x, &v, &w, &f, &tq, &inv_inertia, &inertia}) apply(*a, perm, t3);
+    for (auto* a : {&r, &inv_m, &inv_m_contact, &m}) apply(*a, perm, t1);
+    ContactStore tc;
+    base_contact.permute(perm, tc);
+    tube_contact.permute(perm, tc);
     std::vector<Quat> tqq;
     apply(q, perm, tqq);
     std::vector<std::uint8_t> ts;

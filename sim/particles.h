@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sim/contact_model.h"
 #include "sim/types.h"
 
 namespace pilelab::sim {
@@ -29,14 +30,11 @@ struct Particles {
     std::vector<std::uint32_t> id;     ///< stable identity
     std::vector<std::int32_t> shape;   ///< -1 = sphere, else index into the shape table
     // cold
-    std::vector<double> m;                  ///< mass (kg), also for fixed grains
-    std::vector<Vec3> inertia;              ///< principal moments of inertia (kg m^2)
-    std::vector<Vec3> xi_base;              ///< tangential history against the base plane (m)
-    std::vector<Vec3> xi_tube;              ///< tangential history against the tube (m)
-    std::vector<Vec3> mr_base;              ///< rolling-resistance torque history, base (N m)
-    std::vector<Vec3> mr_tube;              ///< rolling-resistance torque history, tube (N m)
-    std::vector<double> fn_base;            ///< normal force against the base at the last step (N)
-    std::vector<double> fn_tube;            ///< normal force against the tube at the last step (N)
+    std::vector<double> m;     ///< mass (kg), also for fixed grains
+    std::vector<Vec3> inertia; ///< principal moments of inertia (kg m^2)
+    /// Sphere grains own their wall contacts' history (slot = storage index; sphero-polyhedra
+    /// keep one per vertex in PolyContacts): against the base plane and against the tube.
+    ContactStore base_contact, tube_contact;
     std::vector<std::uint32_t> index_of_id; ///< storage index of each stable id
 
     std::size_t n_mobile = 0;

@@ -1,95 +1,206 @@
 // SPDX-License-Identifier: MIT
-// The contact law of one sphero-polyhedral spring (a touching feature pair between two grains,
-// or a vertex against a wall): physics.md 2.2 with exactly the sphere functions of
-// sim/contact_law.h (window-averaged spring-dashpot with restitution damping, or the LAMMPS
-// gamma form; tangential spring with Coulomb cap).
+// The polyhedron kind's contact pipeline (sim/pipeline.h; sim/README.md, "Polyhedra"): what
+// World's stages (kick_drift -> move_walls -> broad_phase -> narrow_phase -> gather) do for
+// Voronoi sphero-polyhedra; the geometry comes from sim/poly, the law from contact_model.h.
 //
-// Multiplicity (MechSys summed feature-pair model, sim/poly/README.md): the N springs a grain
-// pair has at one time each use the same K_n, K_t and the pair's reduced mass m_e, so the pair
-// acts with N K_n normal stiffness, N c_n damping (c_n = 2 zeta sqrt(K_n m_e)), i.e. a damping
-// ratio sqrt(N) zeta. The one place where N enters explicitly is the semi-implicit estimate of
-// the dashpot velocity at t_{n+1} (dashpot_velocity): the pair's N springs change the relative
-// acceleration together, so it is taken with the mass m_e / N. For N = 1 this is the sphere law;
-// for N coincident springs it is the sphere law of one spring N K_n, N c_n, whose dashpot stays
-// stable (N c_n dt / m_e > 2 makes the explicit dashpot of each spring alone unstable: zeta =
-// 0.59 (e = 0.1) and N = 30 reach that at dt = t_c/55). The continuous model is unchanged.
+//   kick_drift    v += dt/2 a; x += dt v; body angular momentum L += dt/2 R^T T, free rotation
+//                 over dt (sim/rigid_rotation.h); rebuild test on vertex displacements
+//   broad_phase   world vertices x + R(q) v_body (poly::WorldFeatures::update, never
+//                 accumulated); at a rebuild: the bounding-sphere Verlet list (NeighborList) and
+//                 the per-grain-pair feature lists (poly::find_feature_pairs, margin = feature
+//                 skin) in CSR form, with the spring history carried by (ids, feature_key)
+//   narrow_phase  every listed feature pair: poly::eval_feature_pair, then one spring each
+//                 (the ContactLaw of sim/contact_model.h); per grain pair the force on the first
+//                 grain and the torques on both go to pair-indexed arrays
+//   gather        per grain, pairs summed in stable-id order (as for spheres: bitwise identical
+//                 on any number of threads), vertex springs on the base plane and the tube,
+//                 gravity, second half kick
+//
+// Rebuild rule. Every point of a rigid grain moved at most D_i = |x - x_ref| + 2 r sin(theta/2)
+// since its reference pose (r the bounding radius, theta the rotation angle). A grain pair's
+// feature list holds every feature pair whose distance at the two reference poses is below
+// R_sA + R_sB + s_f (s_f = feature skin; it is enumerated at the current poses with margin
+// s_f + D_A + D_B), so it stays complete while max D_i <= (s_f - m)/2, m the contact window
+// margin. When that fails (or a centre moved beyond the bounding-sphere list's allowance) the
+// lists are rebuilt: the bounding-sphere list entirely, the feature lists only for pairs with a
+// grain whose D_i exceeds refresh_fraction * s_f/2 (those grains get a new reference pose);
+// the other pairs keep their lists. Which lists exist never changes a force: a step's result is
+// the same whatever the skins and the refresh rule, bitwise.
+//
+// Culling. Any point of A moves relative to any point of B by at most |d(t) - d(t0)| +
+// chord_A + chord_B (d = x_A - x_B; chord = 2 r sin(dtheta/2) summed over steps, R_i). Each
+// grain pair accumulates A_k, this relative path since the last rebuild, updated whenever the
+// pair is visited; each listed feature pair keeps g_f + A_k from its last evaluation, g_f a
+// lower bound of its surface gap then (the gap, or the bound of eval_feature_pair's early
+// rejection). Its gap now is at least that minus A_k(now), so while it exceeds the window
+// margin m (+1e-12 m for rounding) the feature pair cannot touch and is skipped without a
+// distance evaluation: exactly what the evaluation would have decided. A feature pair at gap g
+// is evaluated about once per g / (relative speed dt) steps (grains flowing together hardly
+// count), and a grain pair is skipped on the minimum over its list.
 #pragma once
 
-#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <vector>
 
-#include "sim/contact_law.h"
-#include "sim/settings.h"
+#include "sim/pipeline.h"
+#include "sim/poly/contact.h"
+#include "sim/poly/shape_table.h"
+#include "sim/poly/walls.h"
 #include "sim/types.h"
 
 namespace pilelab::sim {
 
-/// Parameters of one kind of spring (grain-grain or grain-wall).
-struct SpringParams {
-    double kn = 0;   ///< normal stiffness per spring (N/m)
-    double kt = 0;   ///< tangential stiffness per spring (N/m)
-    double zeta = 0; ///< damping ratio (restitution model) (-)
-    double gn = 0;   ///< gamma model: normal damping rate (1/s)
-    double gt = 0;   ///< gamma model: tangential damping rate (1/s)
-    double dt = 0;   ///< time step (s)
+struct PolyParams {
+    double feature_skin = 0;       ///< s_f: margin of the per-pair feature lists (m)
+    double refresh_fraction = 0.5; ///< grains with D_i > this * s_f/2 get new lists (-); 0 = all
 };
 
-/// What the springs of one grain pair (or of one grain on a wall) share within a step: reduced
-/// mass, damping coefficient and the dashpot estimate's mass and denominator (computed once per
-/// pair; the same bits as computing them per spring).
-struct SpringPair {
-    double m_eff = 0;    ///< reduced mass (kg)
-    double c_n = 0;      ///< restitution model: 2 zeta sqrt(K_n m_e) (kg/s)
-    double m_dash = 0;   ///< m_e / n_springs (kg), the mass of the dashpot estimate
-    double dash_den = 1; ///< dashpot_denominator(c_n, m_dash, dt) (-)
+/// Counters of the list maintenance (accumulated until reset_counters()).
+struct PolyCounters {
+    std::uint64_t rebuilds = 0;         ///< list rebuilds
+    std::uint64_t refreshed_grains = 0; ///< grains given a new reference pose
+    std::uint64_t enumerated_pairs = 0; ///< grain pairs whose feature list was enumerated
+    std::uint64_t kept_pairs = 0;       ///< grain pairs whose feature list was kept
+    std::uint64_t listed_features = 0;  ///< feature pairs listed after the last rebuild
+    std::uint64_t evaluated = 0;        ///< feature pairs evaluated (narrow phase)
+    std::uint64_t springs = 0;          ///< touching feature springs found (narrow phase)
+    std::uint64_t steps = 0;            ///< narrow phases
 };
 
-/// The shared part for m_eff (kg) and n_springs >= 1 springs of this pair acting together.
-template <DampingModel D>
-inline SpringPair spring_pair(const SpringParams& sp, double m_eff, double n_springs) {
-    SpringPair q;
-    q.m_eff = m_eff;
-    if constexpr (D == DampingModel::restitution) {
-        q.c_n = damping_coefficient_restitution(sp.kn, m_eff, sp.zeta);
-        q.m_dash = m_eff / n_springs;
-        q.dash_den = dashpot_denominator(q.c_n, q.m_dash, sp.dt);
-    } else {
-        (void)n_springs;
-    }
-    return q;
-}
+/// Wall-clock seconds per engine stage (accumulated until reset_times()).
+struct PolyTimes {
+    double integrate = 0; ///< kicks, drift, rotation, rebuild test
+    double features = 0;  ///< world vertices and face planes
+    double neighbor = 0;  ///< bounding-sphere list (incl. spatial sort)
+    double lists = 0;     ///< feature-pair enumeration and history carry-over
+    double narrow = 0;    ///< feature pairs: distances and spring law
+    double gather = 0;    ///< per-grain sums, walls, gravity (the second kick is in integrate)
+    double total() const { return integrate + features + neighbor + lists + narrow + gather; }
+};
 
-/// Force on body A of one spring (N) with normal n (B -> A), overlap delta (m; < 0 = a gap that
-/// may close within the step window), relative velocity vrel of A's surface point against B's
-/// (m/s), the pair's shared constants (spring_pair), the pair's relative normal acceleration a_n
-/// from the previous forces (m/s^2) and friction mu. io_xi (m) and io_fprev (N) are the spring's
-/// history. Returns false, with no force, when the spring does not touch during the step (the
-/// caller clears the history).
-template <DampingModel D>
-[[gnu::always_inline]] inline bool spring_force(const SpringParams& sp, const Vec3& n, double delta,
-                                                const Vec3& vrel, const SpringPair& pq, double a_n,
-                                                double mu, Vec3& io_xi, double& io_fprev,
-                                                Vec3& out_f) {
-    const double vn = vrel.dot(n);
-    const Vec3 vt = vrel - vn * n;
-    double fn;
-    Vec3 ft;
-    if constexpr (D == DampingModel::restitution) {
-        const double v_est =
-            dashpot_velocity_over(vn, a_n, sp.kn, delta, io_fprev, pq.m_dash, sp.dt, pq.dash_den);
-        const WindowForce wf = normal_force_window(sp.kn, pq.c_n, delta, v_est, sp.dt);
-        if (wf.contact_time <= 0) return false;
-        fn = wf.fn;
-        ft = tangential_force_spec(io_xi, n, vt, wf.contact_time, sp.kt, mu * std::abs(fn));
-    } else {
-        (void)a_n;
-        if (delta <= 0) return false;
-        fn = normal_force(sp.kn, delta, pq.m_eff * sp.gn, vn);
-        ft =
-            tangential_force_gamma(io_xi, n, vt, sp.dt, sp.kt, pq.m_eff * sp.gt, mu * std::abs(fn));
+class PolyContacts final : public ContactPipeline {
+public:
+    PolyContacts(std::shared_ptr<const poly::ShapeTable> shapes, const PolyParams& params);
+
+    const poly::ShapeTable& shapes() const { return *shapes_; }
+    std::shared_ptr<const poly::ShapeTable> shared_shapes() const { return shapes_; }
+    const PolyParams& params() const { return prm_; }
+
+    /// Sizes the per-grain state for the world's grains (every grain needs a shape).
+    void attach(StepState& w) override;
+
+    // ---- stages (World runs them)
+    void kick_drift(StepState& w) override;
+    void broad_phase(StepState& w) override;
+    void narrow_phase(StepState& w) override;
+    void gather(StepState& w) override;
+    /// 2 max_i (|v_i| + |w_i| r_i): bound on the relative speed of two surface points (m/s).
+    double speed_bound(const StepState& w) const override;
+
+    // ---- history (checkpoints): feature springs keyed (id_a, id_b, feature key), vertex
+    // springs (id, wall_body(wall), vertex); the tube's rim spring uses vertex 0's slot
+    ContactRecords history(const StepState& w) const override;
+    /// Rebuilds all lists for the current poses and installs the history.
+    void restore(StepState& w, const ContactRecords& h) override;
+    /// Voronoi columns are carved before the run, never trimmed in it: throws.
+    void remove_mobile(StepState& w, const std::vector<char>& drop) override;
+
+    // ---- measures
+    Energy energy(const StepState& w) const override;
+    std::uint64_t touching_pairs(const StepState& w) const override;
+    /// Touching springs (delta > 0) of neighbour-list pair k at the last narrow phase.
+    std::uint32_t pair_springs(std::size_t k) const { return k < ptouch_.size() ? ptouch_[k] : 0; }
+    /// True if the surfaces of the grains of neighbour-list pair k are closer than gap (m).
+    bool pair_within(const StepState& w, std::size_t k, double gap) const;
+    /// Highest point (m), largest distance from the z axis (m) of grain i (storage index).
+    double grain_top(std::size_t i) const;
+    double grain_radial_extent(std::size_t i) const;
+    /// Farthest point of grain i seen from above along the ray from the axis in direction
+    /// (c, s) (unit, horizontal), exact for the rounded shape; -inf if the ray misses it (m).
+    double grain_ray_reach(std::size_t i, double c, double s) const;
+    const poly::WorldFeatures& features() const { return wf_; }
+
+    /// Loops over fewer grains (grain pairs: 8x) than this run on one thread, where an OpenMP
+    /// barrier costs more than the work; results never depend on it (default 384).
+    void set_parallel_threshold(std::size_t grains) {
+        par_grains_ = static_cast<std::ptrdiff_t>(grains);
     }
-    io_fprev = fn;
-    out_f = fn * n + ft;
-    return true;
-}
+
+    const PolyCounters& counters() const { return cnt_; }
+    void reset_counters() { cnt_ = {}; }
+    const PolyTimes& times() const { return tm_; }
+    void reset_times() { tm_ = {}; }
+
+private:
+    void rebuild(StepState& w, bool all);
+    void clear_old_lists(); ///< no previous lists: every pair starts without history
+    void save_old_lists(const StepState& w);
+    void old_lists_from_history(const StepState& w, const ContactRecords& h);
+    void build_lists(StepState& w, bool all);
+    void size_wall_history(const Particles& p);
+    template <class Law>
+    void narrow_impl(StepState& w);
+    template <class Law>
+    void gather_impl(StepState& w);
+
+    std::shared_ptr<const poly::ShapeTable> shapes_;
+    PolyParams prm_;
+    poly::WorldFeatures wf_;
+    double vmax_ = 0; ///< speed_bound at the last kick (m/s)
+    std::ptrdiff_t par_grains_ = 384;
+
+    // reference poses (storage order) for the rebuild rule
+    std::vector<Vec3> xr_;
+    std::vector<Quat> qr_;
+    std::vector<double> dcur_; ///< D_i now (storage order) (m)
+    std::vector<double> R_;    ///< rotation chord path since the last rebuild (storage order) (m)
+
+    // per neighbour-list pair k
+    std::vector<std::uint32_t> fbeg_;   ///< feature list of pair k: [fbeg_[k], fbeg_[k+1])
+    std::vector<Vec3> pf_, ta_, tb_;    ///< force on first, torque on first / second (N, N m)
+    std::vector<std::uint8_t> pact_;    ///< 1 = a spring of the pair exerted a force
+    std::vector<std::uint16_t> ptouch_; ///< touching springs (delta > 0)
+    std::vector<double> pnext_;         ///< lower bound of min_f (gap_f + A_k) (m)
+    std::vector<double> pA_;            ///< A_k: relative path at the last visit (m)
+    std::vector<Vec3> pd0_;             ///< x_A - x_B at the last visit (m)
+    std::vector<double> pr0_;           ///< R_A + R_B at the last visit (m)
+    // per listed feature pair
+    std::vector<std::uint32_t> fkey_; ///< poly::feature_key
+    std::vector<double> fnext_;       ///< gap lower bound + A_k at the last check (m)
+    ContactStore feat_;          ///< spring history (active: 1 = exerted a force at the last step)
+    std::uint32_t max_list_ = 0; ///< longest feature list of a pair
+    // per block of block_size (8) consecutive feature pairs of one pair's list
+    std::vector<std::uint32_t> bbeg_; ///< blocks of pair k: [bbeg_[k], bbeg_[k+1])
+    std::vector<double> bmin_;        ///< smallest fnext_ of the block (m)
+    std::vector<std::uint8_t> bact_;  ///< 1 = some feature pair of the block has feat_.active set
+
+    // per-vertex wall history, indexed by stable id: vertices of grain id at wbeg_[id] + v
+    std::vector<std::uint32_t> wbeg_;
+    ContactStore wbase_, wtube_;                  ///< per vertex: on the base plane, on the tube
+    std::vector<std::uint8_t> base_on_, tube_on_; ///< per grain: some vertex has history
+
+    // rebuild scratch (kept to avoid allocations)
+    std::vector<Vec3> idx_;         ///< new reference position by id
+    std::vector<Quat> idq_;         ///< new reference orientation by id
+    std::vector<double> idd_;       ///< D_i after the refresh, by id
+    std::vector<std::uint8_t> idr_; ///< refreshed, by id
+    std::vector<std::uint32_t> orow_b_, orow_e_, osecond_, ofbeg_, okey_;
+    std::vector<double> onext_;
+    std::vector<double> ids_; ///< R_i at the rebuild, by id
+    std::vector<double> opA_, opr0_;
+    std::vector<Vec3> opd0_;
+    ContactStore ofeat_;
+    std::vector<std::int64_t> old_of_new_; ///< old pair of each new pair (-1 none)
+    std::vector<std::int32_t> src_;        ///< -1 = copied, else the enumerating thread
+    std::vector<std::uint32_t> soff_, scnt_;
+    std::vector<std::vector<std::uint32_t>> tkeys_;
+    std::vector<std::vector<double>> tgap_;
+    std::vector<std::vector<poly::FeaturePair>> tbuf_;
+    std::vector<std::vector<std::uint32_t>> tidx_, tcand_;
+
+    PolyCounters cnt_;
+    PolyTimes tm_;
+};
 
 } // namespace pilelab::sim

@@ -20,14 +20,10 @@ WorldState save_state(const World& w) {
     w.lift_parameters(s.lifting, s.lift_rim0, s.lift_speed, s.lift_t0);
     s.stats = w.stats();
     s.mobile.resize(n);
-    for (auto* a : {&s.x, &s.v, &s.w, &s.f, &s.tq, &s.inertia, &s.xi_base, &s.xi_tube, &s.mr_base,
-                    &s.mr_tube})
-        a->resize(n);
+    for (auto* a : {&s.x, &s.v, &s.w, &s.f, &s.tq, &s.inertia}) a->resize(n);
     s.q.resize(n);
     s.r.resize(n);
     s.m.resize(n);
-    s.fn_base.resize(n);
-    s.fn_tube.resize(n);
     s.species.resize(n);
     s.shape.resize(n);
     for (std::uint32_t id = 0; id < n; ++id) {
@@ -39,22 +35,15 @@ WorldState save_state(const World& w) {
         s.f[id] = p.f[i];
         s.tq[id] = p.tq[i];
         s.inertia[id] = p.inertia[i];
-        s.xi_base[id] = p.xi_base[i];
-        s.xi_tube[id] = p.xi_tube[i];
-        s.mr_base[id] = p.mr_base[i];
-        s.mr_tube[id] = p.mr_tube[i];
         s.q[id] = p.q[i];
         s.r[id] = p.r[i];
         s.m[id] = p.m[i];
-        s.fn_base[id] = p.fn_base[i];
-        s.fn_tube[id] = p.fn_tube[i];
         s.species[id] = p.species[i];
         s.shape[id] = p.shape[i];
     }
-    s.pairs = w.neighbors().history(p);
-    if (const PolyEngine* e = w.poly()) { // [poly]
+    s.contacts = w.contact_history();
+    if (const PolyContacts* e = w.poly()) { // [poly]
         s.shapes = e->shared_shapes();
-        s.poly = e->history(w);
         s.feature_skin = e->params().feature_skin;
     }
     return s;
@@ -63,11 +52,9 @@ WorldState save_state(const World& w) {
 World restore_world(const WorldState& s, const Scenario& sc) {
     const std::size_t n = s.x.size();
     // a state from a file: every array of n grains, indices in range (data/ checks the file too)
-    const std::size_t sizes[] = {
-        s.mobile.size(),  s.v.size(),       s.w.size(),       s.f.size(),       s.tq.size(),
-        s.inertia.size(), s.xi_base.size(), s.xi_tube.size(), s.mr_base.size(), s.mr_tube.size(),
-        s.q.size(),       s.r.size(),       s.m.size(),       s.fn_base.size(), s.fn_tube.size(),
-        s.species.size(), s.shape.size()};
+    const std::size_t sizes[] = {s.mobile.size(), s.v.size(),       s.w.size(),    s.f.size(),
+                                 s.tq.size(),     s.inertia.size(), s.q.size(),    s.r.size(),
+                                 s.m.size(),      s.species.size(), s.shape.size()};
     for (std::size_t k : sizes)
         if (k != n) throw SettingsError("checkpoint", "per-grain arrays of different lengths");
     const std::size_t n_species = sc.settings.grains.species.size();
@@ -75,8 +62,10 @@ World restore_world(const WorldState& s, const Scenario& sc) {
         if (s.species[i] >= n_species || (s.shape[i] >= 0 && !s.shapes))
             throw SettingsError("checkpoint",
                                 "grain " + std::to_string(i) + ": species or shape out of range");
-    for (const auto& h : s.pairs)
-        if (h.id_a >= n || h.id_b >= n)
+    if (s.contacts.values.size() != s.contacts.size() * history_width)
+        throw SettingsError("checkpoint", "contact history of the wrong width");
+    for (const auto& k : s.contacts.keys)
+        if (k.id_a >= n || (k.id_b >= n && !is_wall_body(k.id_b)))
             throw SettingsError("checkpoint", "a contact names a grain id out of range");
     Particles p;
     p.resize(n);
@@ -89,15 +78,9 @@ World restore_world(const WorldState& s, const Scenario& sc) {
         p.tq[out] = s.tq[id];
         p.inertia[out] = s.inertia[id];
         p.inv_inertia[out] = s.mobile[id] ? Vec3(s.inertia[id].cwiseInverse()) : Vec3::Zero();
-        p.xi_base[out] = s.xi_base[id];
-        p.xi_tube[out] = s.xi_tube[id];
-        p.mr_base[out] = s.mr_base[id];
-        p.mr_tube[out] = s.mr_tube[id];
         p.q[out] = s.q[id];
         p.r[out] = s.r[id];
         p.m[out] = s.m[id];
-        p.fn_base[out] = s.fn_base[id];
-        p.fn_tube[out] = s.fn_tube[id];
         p.inv_m[out] = s.mobile[id] ? 1.0 / s.m[id] : 0.0;
         p.species[out] = s.species[id];
         p.shape[out] = s.shape[id];
@@ -115,16 +98,13 @@ World restore_world(const WorldState& s, const Scenario& sc) {
         PolyParams pp;
         pp.feature_skin = sc.feature_skin;
         pp.refresh_fraction = sc.settings.neighbor.refresh_fraction;
-        w.attach_polyhedra(std::make_unique<PolyEngine>(s.shapes, pp));
+        w.attach_polyhedra(std::make_unique<PolyContacts>(s.shapes, pp));
     }
     w.tube() = s.tube;
     if (s.lifting) w.set_tube_lift(s.lift_rim0, s.lift_speed, s.lift_t0);
     w.set_time(s.t);
     w.set_step_count(s.steps);
-    if (s.shapes)
-        w.restore_contacts(s.poly, s.stats); // [poly]
-    else
-        w.restore_contacts(s.pairs, s.stats);
+    w.restore_contacts(s.contacts, s.stats);
     return w;
 }
 

@@ -17,7 +17,7 @@
 #include "sim/neighbor_list.h"
 #include "sim/observables.h"
 #include "sim/poly/shape_table.h"
-#include "sim/poly_engine.h"
+#include "sim/poly_contacts.h"
 #include "sim/scenario.h"
 #include "sim/world.h"
 
@@ -31,16 +31,17 @@ struct WorldState {
     bool lifting = false;
     double lift_rim0 = 0, lift_speed = 0, lift_t0 = 0;
     std::vector<std::uint8_t> mobile; ///< 1 = mobile grain, 0 = fixed
-    std::vector<Vec3> x, v, w, f, tq, inertia, xi_base, xi_tube, mr_base, mr_tube;
+    std::vector<Vec3> x, v, w, f, tq, inertia;
     std::vector<Quat> q;
-    std::vector<double> r, m, fn_base, fn_tube;
+    std::vector<double> r, m;
     std::vector<std::uint8_t> species;
     std::vector<std::int32_t> shape;
-    std::vector<PairHistory> pairs;
+    /// every contact with history: grain pairs, feature springs, grain-wall and vertex-wall
+    /// springs, keyed (id_a, id_b, feature) (sim/contact_model.h)
+    ContactRecords contacts;
     StepStats stats; ///< overlap maxima since the last observation
-    // [poly] sphero-polyhedra: the shapes (null for spheres) and the feature/vertex springs
+    // [poly] sphero-polyhedra: the shapes (null for spheres)
     std::shared_ptr<const poly::ShapeTable> shapes;
-    PolyHistory poly;
     double feature_skin = 0; ///< (m)
 };
 

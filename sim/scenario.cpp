@@ -9,7 +9,7 @@
 
 #include <omp.h>
 
-#include "sim/poly_engine.h"
+#include "sim/poly_contacts.h"
 #include "sim/random.h"
 
 namespace pilelab::sim {
@@ -456,7 +456,7 @@ void release_tube(World& w, const Scenario& sc) {
 double column_height(const World& w, double z_ref) {
     const auto& p = w.particles();
     double top = z_ref;
-    if (const PolyEngine* e = w.poly()) { // [poly] highest point of the rounded shapes
+    if (const PolyContacts* e = w.poly()) { // [poly] highest point of the rounded shapes
         for (std::size_t i = 0; i < p.n_mobile; ++i) top = std::max(top, e->grain_top(i));
         return top - z_ref;
     }
@@ -467,7 +467,7 @@ double column_height(const World& w, double z_ref) {
 double solid_fraction(const World& w, double R_i, double H_i) {
     const auto& p = w.particles();
     double v = 0;
-    if (const PolyEngine* e = w.poly()) { // [poly] grain volumes of the shape table
+    if (const PolyContacts* e = w.poly()) { // [poly] grain volumes of the shape table
         for (std::size_t i = 0; i < p.n_mobile; ++i) v += e->shapes()[p.shape[i]].volume;
         return v / (pi * R_i * R_i * H_i);
     }
@@ -537,7 +537,7 @@ World make_poly_world(const Scenario& sc, poly::PolyGrains g) {
     PolyParams pp;
     pp.feature_skin = sc.feature_skin;
     pp.refresh_fraction = s.neighbor.refresh_fraction;
-    w.attach_polyhedra(std::make_unique<PolyEngine>(std::move(shapes), pp));
+    w.attach_polyhedra(std::make_unique<PolyContacts>(std::move(shapes), pp));
     w.tube().active = true;
     w.tube().radius = s.column.radius_m;
     w.tube().rim_z = sc.plane_z - 1.0;

@@ -221,7 +221,7 @@ TEST_CASE("damaged and foreign run files are refused by every reader", "[apps][b
         });
     }
     const std::size_t n = rows("good.h5", "/checkpoint/m_kg");
-    const std::size_t np = rows("good.h5", "/checkpoint/pair_fn_N");
+    const std::size_t np = rows("good.h5", "/checkpoint/contacts/fn_N");
     REQUIRE(n > 5);
     REQUIRE(np > 0);
     {
@@ -238,14 +238,14 @@ TEST_CASE("damaged and foreign run files are refused by every reader", "[apps][b
     }
     {
         auto f = copy_for_damage("good.h5", "ck_pairs.h5.ckpt");
-        edit<double>(f, "/checkpoint/pair_xi_m", [](std::vector<double>& v, auto& d) {
+        edit<double>(f, "/checkpoint/contacts/xi_m", [](std::vector<double>& v, auto& d) {
             d[0] += 5; // more tangential springs than pairs
             v.resize(d[0] * d[1]);
         });
     }
     {
         auto f = copy_for_damage("good.h5", "ck_pairid.h5.ckpt");
-        set_first<std::uint32_t>(f, "/checkpoint/pair_ids", 4000000);
+        set_first<std::uint32_t>(f, "/checkpoint/contacts/key", 4000000);
     }
     {
         auto f = copy_for_damage("good.h5", "ck_sp.h5.ckpt");
@@ -283,8 +283,9 @@ TEST_CASE("damaged and foreign run files are refused by every reader", "[apps][b
         {"simulate --resume ck_ke.h5", 2, "/timeseries/ke_mean_J: 1 values, expected"},
         {"simulate --resume ck_mass.h5", 2, "/checkpoint/m_kg: 2 values, expected"},
         {"simulate --resume ck_r.h5", 2, "/checkpoint/r_m:"},
-        {"simulate --resume ck_pairs.h5", 2, "/checkpoint/pair_xi_m:"},
-        {"simulate --resume ck_pairid.h5", 2, "/checkpoint/pair_ids: grain id 4000000 out"},
+        {"simulate --resume ck_pairs.h5", 2, "/checkpoint/contacts/xi_m:"},
+        {"simulate --resume ck_pairid.h5", 2,
+         "/checkpoint/contacts/key: contact 0 names grains 4000000"},
         {"simulate --resume ck_sp.h5", 2, "/checkpoint/species: grain 0 has species 255"},
         {"simulate --resume ck_nan.h5", 2, "/checkpoint/x_m: value 0 is not finite"},
         {"simulate --resume ck_mobile.h5", 2, "/checkpoint/mobile:"},

@@ -115,7 +115,8 @@ TEST_CASE("a run file holds what the run produced", "[data][runfile]") {
     const sim::RunState ck = rd.checkpoint();
     CHECK(ck.world.x == fin.x);
     CHECK(ck.world.v == fin.v);
-    CHECK(ck.world.pairs.size() == fin.pairs.size());
+    CHECK(ck.world.contacts.keys == fin.contacts.keys);
+    CHECK(ck.world.contacts.values == fin.contacts.values);
     CHECK(ck.series.size() == rd.series("time_s").size());
     CHECK_THROWS_AS(rd.snapshot_positions(times.size()), data::H5Error);
 }

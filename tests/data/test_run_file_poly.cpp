@@ -12,7 +12,7 @@
 #include "data/docs.h"
 #include "data/h5.h"
 #include "data/run_file.h"
-#include "sim/poly_engine.h"
+#include "sim/poly_contacts.h"
 
 #include "small_column.h"
 
@@ -147,8 +147,11 @@ TEST_CASE("a resumed Voronoi run equals an uninterrupted one", "[data][poly][res
     data::RunFileWriter writer = data::RunFileWriter::resume(out, st, &warning);
     CHECK(warning.empty());
     REQUIRE(st.world.shapes);
-    CHECK(st.world.poly.pairs.size() > 0); // feature springs in the checkpoint
-    CHECK(st.world.poly.walls.size() > 0); // vertex springs on the base
+    std::size_t feature_springs = 0, vertex_springs = 0;
+    for (const sim::ContactKey& k : st.world.contacts.keys)
+        ++(sim::is_wall_body(k.id_b) ? vertex_springs : feature_springs);
+    CHECK(feature_springs > 0); // feature springs in the checkpoint
+    CHECK(vertex_springs > 0);  // vertex springs on the base
     // the scenario is resolved again from the file, as `pilelab simulate --resume` does
     const sim::Scenario sc =
         sim::resolve_scenario(b.sc.settings, data::RunFileReader(out + ".ckpt").grain_stats());
@@ -173,7 +176,8 @@ TEST_CASE("a resumed Voronoi run equals an uninterrupted one", "[data][poly][res
         same = same && fa.x[i] == fb.x[i] && fa.q[i].coeffs() == fb.q[i].coeffs() &&
                fa.w[i] == fb.w[i] && fa.v[i] == fb.v[i];
     CHECK(same);
-    CHECK(fa.poly.pairs.size() == fb.poly.pairs.size());
+    CHECK(fa.contacts.keys == fb.contacts.keys);
+    CHECK(fa.contacts.values == fb.contacts.values);
     CHECK(data::RunFileReader(out).snapshot_count() ==
           data::RunFileReader(std::string(PILELAB_TEST_TMP) + "/voronoi_full.h5").snapshot_count());
 }

@@ -1,6 +1,7 @@
 pilelab_add_tests(test_sim
   SOURCES
     test_contact_law.cpp
+    test_contact_model.cpp
     test_determinism.cpp
     test_energy.cpp
     test_impacts.cpp

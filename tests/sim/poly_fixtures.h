@@ -8,7 +8,7 @@
 
 #include "sim/contact_law.h"
 #include "sim/poly/voronoi_column.h"
-#include "sim/poly_engine.h"
+#include "sim/poly_contacts.h"
 #include "sim/world.h"
 
 namespace pilelab::test {
@@ -82,7 +82,7 @@ inline sim::World make_poly_world(std::shared_ptr<const sim::poly::ShapeTable> t
     sim::PolyParams pp;
     pp.feature_skin = feature_skin;
     pp.refresh_fraction = refresh_fraction;
-    w.attach_polyhedra(std::make_unique<sim::PolyEngine>(std::move(t), pp));
+    w.attach_polyhedra(std::make_unique<sim::PolyContacts>(std::move(t), pp));
     return w;
 }
 

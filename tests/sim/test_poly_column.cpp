@@ -7,7 +7,7 @@
 #include <catch2/catch.hpp>
 #include <omp.h>
 
-#include "sim/poly_engine.h"
+#include "sim/poly_contacts.h"
 #include "sim/run.h"
 #include "sim/scenario.h"
 
@@ -75,8 +75,9 @@ void same(const Outcome& a, const Outcome& b) {
     CHECK(x_same);
     CHECK(q_same);
     CHECK(w_same);
-    CHECK(a.state.poly.pairs.size() == b.state.poly.pairs.size());
-    CHECK(a.state.poly.walls.size() == b.state.poly.walls.size());
+    // the same contacts with the same history, bitwise (keys and schema-ordered values)
+    CHECK(a.state.contacts.keys == b.state.contacts.keys);
+    CHECK(a.state.contacts.values == b.state.contacts.values);
 }
 
 } // namespace

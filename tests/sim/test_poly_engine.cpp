@@ -345,7 +345,7 @@ TEST_CASE("a ray meets a rounded grain where the exact stadium test says", "[sim
         auto c = test::poly_params(2000, 0.5, 0.4, test::shape_mass(*t, b.shape));
         sim::World w = test::make_poly_world(t, {b}, c, 0.0);
         w.prime();
-        const sim::PolyEngine& e = *w.poly();
+        const sim::PolyContacts& e = *w.poly();
         const double reach = e.grain_ray_reach(0, 1.0, 0.0);
         // brute force: the projected rounded grain contains (s, 0) iff the 2D distance from
         // (s, 0) to the convex hull of the projected vertices is below R_s; sample the far end

@@ -94,7 +94,7 @@ TEST_CASE("contact history lives as long as the contact", "[sim][tangential]") {
     w.prime();
     for (int s = 0; s < 20; ++s) w.step();
     REQUIRE(w.neighbors().size() == 1);
-    CHECK(w.neighbors().xi[0].norm() > 0);
+    CHECK(w.neighbors().contacts.xi[0].norm() > 0);
     CHECK(w.touching_pairs() == 1);
     // lifted off: the history is cleared, and a new contact starts from zero
     auto& p = w.particles();
@@ -102,8 +102,8 @@ TEST_CASE("contact history lives as long as the contact", "[sim][tangential]") {
     p.x[g].z() += 1e-4;
     w.step();
     w.step();
-    CHECK(w.neighbors().xi[0].norm() == 0.0);
-    CHECK(w.neighbors().fn[0] == 0.0);
+    CHECK(w.neighbors().contacts.xi[0].norm() == 0.0);
+    CHECK(w.neighbors().contacts.fn[0] == 0.0);
     CHECK(w.touching_pairs() == 0);
 }
 
@@ -131,9 +131,9 @@ TEST_CASE("a list rebuild carries the history of touching pairs by stable id",
         return t;
     };
     for (std::size_t k = 0; k < nl.size(); ++k) {
-        nl.xi[k] = tag(p.id[nl.first[k]], p.id[nl.second[k]]);
-        nl.fn[k] = 1e-3 * (p.id[nl.first[k]] + 1);
-        nl.active[k] = 2;
+        nl.contacts.xi[k] = tag(p.id[nl.first[k]], p.id[nl.second[k]]);
+        nl.contacts.fn[k] = 1e-3 * (p.id[nl.first[k]] + 1);
+        nl.contacts.active[k] = 2;
     }
     const std::size_t pairs = nl.size();
     nl.rebuild(p, true); // sorts the grains along the cells: storage order changes
@@ -141,7 +141,7 @@ TEST_CASE("a list rebuild carries the history of touching pairs by stable id",
     for (std::size_t k = 0; k < nl.size(); ++k) {
         const std::uint32_t a = p.id[nl.first[k]], b = p.id[nl.second[k]];
         CHECK(a < b);
-        CHECK(nl.xi[k] == tag(a, b));
-        CHECK(nl.fn[k] == 1e-3 * (a + 1));
+        CHECK(nl.contacts.xi[k] == tag(a, b));
+        CHECK(nl.contacts.fn[k] == 1e-3 * (a + 1));
     }
 }

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "sim/poly_engine.h"
+#include "sim/poly_contacts.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,10 +9,9 @@
 
 #include <omp.h>
 
+#include "sim/parallel.h"
 #include "sim/poly/eval.h"
-#include "sim/poly_contacts.h"
 #include "sim/rigid_rotation.h"
-#include "sim/world.h"
 
 namespace pilelab::sim {
 namespace {
@@ -21,19 +20,6 @@ using poly::FeaturePair;
 using poly::GrainView;
 using poly::PairType;
 using poly::WallContact;
-
-/// Scoped accumulation of wall time into one counter.
-class Timer {
-public:
-    explicit Timer(double& acc) : acc_(acc), t0_(omp_get_wtime()) {}
-    ~Timer() { acc_ += omp_get_wtime() - t0_; }
-    Timer(const Timer&) = delete;
-    Timer& operator=(const Timer&) = delete;
-
-private:
-    double& acc_;
-    double t0_;
-};
 
 inline PairType key_type(std::uint32_t k) {
     return static_cast<PairType>(k >> 30);
@@ -96,27 +82,30 @@ double ray_stadium_reach(double ax, double ay, double bx, double by, double R, d
 
 } // namespace
 
-PolyEngine::PolyEngine(std::shared_ptr<const poly::ShapeTable> shapes, const PolyParams& params)
+PolyContacts::PolyContacts(std::shared_ptr<const poly::ShapeTable> shapes, const PolyParams& params)
     : shapes_(std::move(shapes)), prm_(params) {
-    if (!shapes_) throw std::invalid_argument("PolyEngine: no shape table");
+    if (!shapes_) throw std::invalid_argument("PolyContacts: no shape table");
     if (!(prm_.feature_skin > 0))
-        throw std::invalid_argument("PolyEngine: the feature skin must be positive");
+        throw std::invalid_argument("PolyContacts: the feature skin must be positive");
 }
 
-void PolyEngine::attach(World& w) {
-    const Particles& p = w.p_;
+void PolyContacts::attach(StepState& w) {
+    const Particles& p = w.p;
+    if (p.n_mobile != p.size())
+        throw std::invalid_argument("World: a world of polyhedra has no fixed grains");
     for (std::size_t i = 0; i < p.size(); ++i)
         if (p.shape[i] < 0 || static_cast<std::size_t>(p.shape[i]) >= shapes_->size())
-            throw std::invalid_argument("PolyEngine: grain without a valid shape");
+            throw std::invalid_argument("PolyContacts: grain without a valid shape");
     size_wall_history(p);
     wf_.assign(*shapes_, p.shape, false);
     wf_.update(p.x, p.q);
     xr_.clear();
     qr_.clear();
+    w.rebuild_needed = true;
 }
 
-double PolyEngine::speed_bound(const World& w) const {
-    const Particles& p = w.p_;
+double PolyContacts::speed_bound(const StepState& w) const {
+    const Particles& p = w.p;
     double smax = 0;
     for (std::size_t i = 0; i < p.n_mobile; ++i)
         smax = std::max(smax, p.v[i].norm() + p.w[i].norm() * p.r[i]);
@@ -125,13 +114,13 @@ double PolyEngine::speed_bound(const World& w) const {
 
 // ------------------------------------------------------------------ integration
 
-void PolyEngine::kick_drift(World& w) {
-    Timer tt(tm_.integrate);
-    Particles& p = w.p_;
-    const double dt = w.c_.dt, h = 0.5 * dt;
+void PolyContacts::kick_drift(StepState& w) {
+    ScopedTimer tt(tm_.integrate);
+    Particles& p = w.p;
+    const double dt = w.c.dt, h = 0.5 * dt;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.n_mobile);
     const std::ptrdiff_t par_grains = par_grains_;
-    const std::vector<Vec3>& x_nl = w.nl_.reference_positions();
+    const std::vector<Vec3>& x_nl = w.nl.reference_positions();
     const bool have_ref = x_nl.size() == p.n_mobile && xr_.size() == p.n_mobile;
     dcur_.resize(p.n_mobile);
     double smax = 0, dmax = 0, bmax = 0;
@@ -155,25 +144,25 @@ void PolyEngine::kick_drift(World& w) {
         }
     }
     vmax_ = 2.0 * smax;
-    w.vmax_ = vmax_;
+    w.vmax = vmax_;
     const double m = window_margin(vmax_, dt);
     const double lim_f = 0.5 * (prm_.feature_skin - m);
-    const double lim_b = 0.5 * (w.nl_.skin() - std::max(w.nl_.keep_gap(), m));
-    if (!have_ref || dmax > lim_f || std::sqrt(bmax) > lim_b) w.rebuild_needed_ = true;
+    const double lim_b = 0.5 * (w.nl.skin() - std::max(w.nl.keep_gap(), m));
+    if (!have_ref || dmax > lim_f || std::sqrt(bmax) > lim_b) w.rebuild_needed = true;
 }
 
 // ------------------------------------------------------------------ lists
 
-void PolyEngine::broad_phase(World& w) {
-    if (!w.rebuild_needed_) {
-        Timer tt(tm_.features);
-        wf_.update(w.p_.x, w.p_.q);
+void PolyContacts::broad_phase(StepState& w) {
+    if (!w.rebuild_needed) {
+        ScopedTimer tt(tm_.features);
+        wf_.update(w.p.x, w.p.q);
         return;
     }
-    rebuild(w, xr_.size() != w.p_.n_mobile);
+    rebuild(w, xr_.size() != w.p.n_mobile);
 }
 
-void PolyEngine::size_wall_history(const Particles& p) {
+void PolyContacts::size_wall_history(const Particles& p) {
     const std::size_t n = p.size();
     if (wbeg_.size() == n + 1) return;
     wbeg_.assign(n + 1, 0);
@@ -181,29 +170,23 @@ void PolyEngine::size_wall_history(const Particles& p) {
     for (std::size_t i = 0; i < n; ++i) nv[p.id[i]] = shapes_->shapes[p.shape[i]].nv;
     for (std::size_t id = 0; id < n; ++id) wbeg_[id + 1] = wbeg_[id] + nv[id];
     const std::size_t nvt = wbeg_[n];
-    base_xi_.assign(nvt, Vec3::Zero());
-    tube_xi_.assign(nvt, Vec3::Zero());
-    base_fn_.assign(nvt, 0.0);
-    tube_fn_.assign(nvt, 0.0);
-    base_act_.assign(nvt, 0);
-    tube_act_.assign(nvt, 0);
+    wbase_.assign(nvt);
+    wtube_.assign(nvt);
     base_on_.assign(n, 0);
     tube_on_.assign(n, 0);
 }
 
-void PolyEngine::clear_old_lists() {
+void PolyContacts::clear_old_lists() {
     ofbeg_.assign(1, 0);
     okey_.clear();
     onext_.clear();
-    oxi_.clear();
-    ofn_.clear();
-    oact_.clear();
+    ofeat_.assign(0);
     osecond_.clear();
 }
 
-void PolyEngine::save_old_lists(const World& w) {
-    const Particles& p = w.p_;
-    const NeighborList& nl = w.nl_;
+void PolyContacts::save_old_lists(const StepState& w) {
+    const Particles& p = w.p;
+    const NeighborList& nl = w.nl;
     const std::size_t n = p.size();
     orow_b_.assign(n, 0);
     orow_e_.assign(n, 0);
@@ -224,48 +207,43 @@ void PolyEngine::save_old_lists(const World& w) {
     opA_.swap(pA_);
     opd0_.swap(pd0_);
     opr0_.swap(pr0_);
-    oxi_.swap(fxi_);
-    ofn_.swap(ffn_);
-    oact_.swap(fact_);
+    std::swap(ofeat_, feat_);
 }
 
-void PolyEngine::old_lists_from_history(const World& w, const PolyHistory& h) {
-    const std::size_t n = w.p_.size();
+void PolyContacts::old_lists_from_history(const StepState& w, const ContactRecords& h) {
+    const std::size_t n = w.p.size();
     orow_b_.assign(n, 0);
     orow_e_.assign(n, 0);
-    std::vector<PolyPairHistory> hs = h.pairs;
-    std::sort(hs.begin(), hs.end(), [](const PolyPairHistory& a, const PolyPairHistory& b) {
-        if (a.id_a != b.id_a) return a.id_a < b.id_a;
-        if (a.id_b != b.id_b) return a.id_b < b.id_b;
-        return a.key < b.key;
-    });
-    clear_old_lists();
-    for (std::size_t r = 0; r < hs.size(); ++r) {
-        const bool new_pair =
-            r == 0 || hs[r].id_a != hs[r - 1].id_a || hs[r].id_b != hs[r - 1].id_b;
-        if (new_pair) {
-            if (r > 0) ofbeg_.push_back(static_cast<std::uint32_t>(okey_.size()));
+    clear_old_lists(); // h is in canonical order: grain pairs by ids, then feature keys
+    std::size_t rows = 0;
+    const ContactKey* prev = nullptr;
+    for (std::size_t r = 0; r < h.size(); ++r) {
+        const ContactKey& key = h.keys[r];
+        if (is_wall_body(key.id_b)) continue;
+        if (key.id_a >= n || key.id_b >= n)
+            throw std::invalid_argument("PolyContacts::restore: history names a missing grain");
+        if (!prev || key.id_a != prev->id_a || key.id_b != prev->id_b) {
+            if (prev) ofbeg_.push_back(static_cast<std::uint32_t>(okey_.size()));
             const auto k = static_cast<std::uint32_t>(osecond_.size());
-            if (hs[r].id_a >= n || hs[r].id_b >= n)
-                throw std::invalid_argument("PolyEngine::restore: history names a missing grain");
-            if (orow_e_[hs[r].id_a] == 0) orow_b_[hs[r].id_a] = k;
-            orow_e_[hs[r].id_a] = k + 1;
-            osecond_.push_back(hs[r].id_b);
+            if (orow_e_[key.id_a] == 0) orow_b_[key.id_a] = k;
+            orow_e_[key.id_a] = k + 1;
+            osecond_.push_back(key.id_b);
         }
-        okey_.push_back(hs[r].key);
+        prev = &key;
+        okey_.push_back(key.feature);
         onext_.push_back(-inf); // not used: restore enumerates every pair
-        oxi_.push_back(hs[r].xi);
-        ofn_.push_back(hs[r].fn);
-        oact_.push_back(1);
+        ofeat_.resize(rows + 1);
+        h.put(r, ofeat_, rows);
+        ++rows;
     }
-    if (!hs.empty()) ofbeg_.push_back(static_cast<std::uint32_t>(okey_.size()));
+    if (prev) ofbeg_.push_back(static_cast<std::uint32_t>(okey_.size()));
 }
 
-void PolyEngine::rebuild(World& w, bool all) {
-    Particles& p = w.p_;
+void PolyContacts::rebuild(StepState& w, bool all) {
+    Particles& p = w.p;
     const std::size_t n = p.size();
     {
-        Timer tt(tm_.lists);
+        ScopedTimer tt(tm_.lists);
         size_wall_history(p);
         // refresh decision and the new reference poses, by stable id (storage order may change)
         idx_.resize(n);
@@ -293,19 +271,15 @@ void PolyEngine::rebuild(World& w, bool all) {
         save_old_lists(w);
     }
     {
-        Timer tt(tm_.neighbor);
-        const bool sort = w.sort_every_ > 0 &&
-                          w.rebuilds_since_sort_ % static_cast<std::uint64_t>(w.sort_every_) == 0;
-        w.nl_.rebuild(p, sort);
-        ++w.rebuilds_since_sort_;
-        w.rebuild_needed_ = false;
+        ScopedTimer tt(tm_.neighbor);
+        w.rebuild_pair_list();
     }
     {
-        Timer tt(tm_.features);
+        ScopedTimer tt(tm_.features);
         wf_.assign(*shapes_, p.shape, false);
         wf_.update(p.x, p.q);
     }
-    Timer tt(tm_.lists);
+    ScopedTimer tt(tm_.lists);
     xr_.resize(n);
     qr_.resize(n);
     dcur_.resize(n);
@@ -319,9 +293,9 @@ void PolyEngine::rebuild(World& w, bool all) {
     ++cnt_.rebuilds;
 }
 
-void PolyEngine::build_lists(World& w, bool all) {
-    const Particles& p = w.p_;
-    const NeighborList& nl = w.nl_;
+void PolyContacts::build_lists(StepState& w, bool all) {
+    const Particles& p = w.p;
+    const NeighborList& nl = w.nl;
     const std::size_t np = nl.size();
     const int nt = omp_get_max_threads();
     const poly::ShapeTable& T = *shapes_;
@@ -399,9 +373,7 @@ void PolyEngine::build_lists(World& w, bool all) {
     const std::size_t nf = fbeg_[np];
     fkey_.resize(nf);
     fnext_.resize(nf);
-    fxi_.resize(nf);
-    ffn_.resize(nf);
-    fact_.resize(nf);
+    feat_.resize(nf);
     pf_.assign(np, Vec3::Zero());
     ta_.assign(np, Vec3::Zero());
     tb_.assign(np, Vec3::Zero());
@@ -433,10 +405,10 @@ void PolyEngine::build_lists(World& w, bool all) {
                 fkey_[f] = okey_[o];
                 fnext_[f] = onext_[o] - a_now; // a gap bound now (A = 0 from here)
                 ps = std::min(ps, fnext_[f]);
-                fxi_[f] = oxi_[o];
-                ffn_[f] = ofn_[o];
-                fact_[f] = oact_[o];
-                any |= oact_[o];
+                feat_.xi[f] = ofeat_.xi[o];
+                feat_.fn[f] = ofeat_.fn[o];
+                feat_.active[f] = ofeat_.active[o];
+                any |= ofeat_.active[o];
             }
         } else { // enumerated: keys from the thread buffer, history merged by key
             const std::size_t ts = static_cast<std::size_t>(src_[k]);
@@ -452,14 +424,12 @@ void PolyEngine::build_lists(World& w, bool all) {
                 fkey_[f] = key;
                 fnext_[f] = slack[f - f0];
                 ps = std::min(ps, slack[f - f0]);
-                fxi_[f].setZero();
-                ffn_[f] = 0.0;
-                fact_[f] = 0;
+                feat_.clear(f);
                 while (o < oe && okey_[o] < key) ++o; // lists are ascending by key
-                if (o < oe && okey_[o] == key && oact_[o]) {
-                    fxi_[f] = oxi_[o];
-                    ffn_[f] = ofn_[o];
-                    fact_[f] = 1;
+                if (o < oe && okey_[o] == key && ofeat_.active[o]) {
+                    feat_.xi[f] = ofeat_.xi[o];
+                    feat_.fn[f] = ofeat_.fn[o];
+                    feat_.active[f] = 1;
                     any = 1;
                 }
             }
@@ -473,7 +443,7 @@ void PolyEngine::build_lists(World& w, bool all) {
             std::uint8_t ba = 0;
             for (std::uint32_t f = b0; f < b1; ++f) {
                 bm = std::min(bm, fnext_[f]);
-                ba |= fact_[f];
+                ba |= feat_.active[f];
             }
             bmin_[j] = bm;
             bact_[j] = ba;
@@ -483,28 +453,28 @@ void PolyEngine::build_lists(World& w, bool all) {
     cnt_.listed_features = nf;
 }
 
-void PolyEngine::restore(World& w, const PolyHistory& h) {
-    Particles& p = w.p_;
+void PolyContacts::restore(StepState& w, const ContactRecords& h) {
+    Particles& p = w.p;
     size_wall_history(p);
-    std::fill(base_act_.begin(), base_act_.end(), 0);
-    std::fill(tube_act_.begin(), tube_act_.end(), 0);
+    std::fill(wbase_.active.begin(), wbase_.active.end(), 0);
+    std::fill(wtube_.active.begin(), wtube_.active.end(), 0);
     std::fill(base_on_.begin(), base_on_.end(), 0);
     std::fill(tube_on_.begin(), tube_on_.end(), 0);
-    for (const PolyWallHistory& e : h.walls) {
-        if (e.id >= p.size() || wbeg_[e.id] + e.vertex >= wbeg_[e.id + 1])
-            throw std::invalid_argument("PolyEngine::restore: wall history names a missing vertex");
-        const std::uint32_t v = wbeg_[e.id] + e.vertex;
-        if (e.wall == 0) {
-            base_xi_[v] = e.xi;
-            base_fn_[v] = e.fn;
-            base_act_[v] = 1;
-            base_on_[e.id] = 1;
-        } else {
-            tube_xi_[v] = e.xi;
-            tube_fn_[v] = e.fn;
-            tube_act_[v] = 1;
-            tube_on_[e.id] = 1;
+    std::size_t n_pairs = 0;
+    for (std::size_t r = 0; r < h.size(); ++r) {
+        const ContactKey& e = h.keys[r];
+        if (!is_wall_body(e.id_b)) {
+            ++n_pairs;
+            continue;
         }
+        if (e.id_a >= p.size() || wbeg_[e.id_a] + e.feature >= wbeg_[e.id_a + 1] ||
+            (e.id_b != wall_body(Wall::base) && e.id_b != wall_body(Wall::tube)))
+            throw std::invalid_argument(
+                "PolyContacts::restore: wall history names a missing vertex");
+        const std::uint32_t v = wbeg_[e.id_a] + e.feature;
+        const bool base = e.id_b == wall_body(Wall::base);
+        h.put(r, base ? wbase_ : wtube_, v);
+        (base ? base_on_ : tube_on_)[e.id_a] = 1;
     }
     // a complete rebuild for the current poses, the pair history standing in for old lists
     const std::size_t n = p.size();
@@ -517,7 +487,7 @@ void PolyEngine::restore(World& w, const PolyHistory& h) {
         idq_[p.id[i]] = p.q[i];
     }
     old_lists_from_history(w, h);
-    w.nl_.rebuild(p, false);
+    w.nl.rebuild(p, false);
     wf_.assign(*shapes_, p.shape, false);
     wf_.update(p.x, p.q);
     xr_.assign(p.x.begin(), p.x.end());
@@ -528,68 +498,55 @@ void PolyEngine::restore(World& w, const PolyHistory& h) {
     build_lists(w, true);
     // every spring with history must be listed (it touched at the checkpoint)
     std::size_t carried = 0;
-    for (std::uint8_t a : fact_) carried += a;
-    if (carried != h.pairs.size())
-        throw std::runtime_error(
-            "PolyEngine::restore: " + std::to_string(h.pairs.size() - carried) +
-            " feature springs of the checkpoint are not listed");
+    for (std::uint8_t a : feat_.active) carried += a;
+    if (carried != n_pairs)
+        throw std::runtime_error("PolyContacts::restore: " + std::to_string(n_pairs - carried) +
+                                 " feature springs of the checkpoint are not listed");
     vmax_ = speed_bound(w);
+    w.rebuild_needed = false;
 }
 
-PolyHistory PolyEngine::history(const World& w) const {
-    const Particles& p = w.p_;
-    const NeighborList& nl = w.nl_;
-    PolyHistory h;
+ContactRecords PolyContacts::history(const StepState& w) const {
+    const Particles& p = w.p;
+    const NeighborList& nl = w.nl;
+    ContactRecords h;
     for (std::size_t k = 0; k + 1 < fbeg_.size(); ++k) {
         if (!pact_[k]) continue;
         const std::uint32_t ida = p.id[nl.first[k]], idb = p.id[nl.second[k]];
         for (std::uint32_t f = fbeg_[k]; f < fbeg_[k + 1]; ++f)
-            if (fact_[f]) h.pairs.push_back({ida, idb, fkey_[f], fxi_[f], ffn_[f]});
+            if (feat_.active[f]) h.add({ida, idb, fkey_[f]}, feat_, f);
     }
-    std::sort(h.pairs.begin(), h.pairs.end(),
-              [](const PolyPairHistory& a, const PolyPairHistory& b) {
-                  if (a.id_a != b.id_a) return a.id_a < b.id_a;
-                  if (a.id_b != b.id_b) return a.id_b < b.id_b;
-                  return a.key < b.key;
-              });
     for (std::size_t id = 0; id + 1 < wbeg_.size(); ++id) {
-        for (std::uint32_t v = wbeg_[id]; v < wbeg_[id + 1]; ++v)
-            if (base_act_[v])
-                h.walls.push_back({static_cast<std::uint32_t>(id), 0,
-                                   static_cast<std::uint16_t>(v - wbeg_[id]), base_xi_[v],
-                                   base_fn_[v]});
-        for (std::uint32_t v = wbeg_[id]; v < wbeg_[id + 1]; ++v)
-            if (tube_act_[v])
-                h.walls.push_back({static_cast<std::uint32_t>(id), 1,
-                                   static_cast<std::uint16_t>(v - wbeg_[id]), tube_xi_[v],
-                                   tube_fn_[v]});
+        const auto gid = static_cast<std::uint32_t>(id);
+        for (std::uint32_t v = wbeg_[id]; v < wbeg_[id + 1]; ++v) {
+            if (wbase_.active[v]) h.add({gid, wall_body(Wall::base), v - wbeg_[id]}, wbase_, v);
+            if (wtube_.active[v]) h.add({gid, wall_body(Wall::tube), v - wbeg_[id]}, wtube_, v);
+        }
     }
+    h.sort();
     return h;
 }
 
 // ------------------------------------------------------------------ forces
 
-void PolyEngine::narrow_phase(World& w) {
-    Timer tt(tm_.narrow);
-    if (w.c_.damping == DampingModel::restitution)
-        narrow_impl<0>(w);
-    else
-        narrow_impl<1>(w);
+// Rolling resistance is a sphere sub-model (validate() refuses it for polyhedra): the feature
+// and vertex springs use the law's normal, damping and tangential parts.
+
+void PolyContacts::narrow_phase(StepState& w) {
+    ScopedTimer tt(tm_.narrow);
+    with_contact_law(w.c, [&]<class Law>() { narrow_impl<Law>(w); });
 }
 
-void PolyEngine::gather(World& w) {
-    if (w.c_.damping == DampingModel::restitution)
-        gather_impl<0>(w);
-    else
-        gather_impl<1>(w);
+void PolyContacts::gather(StepState& w) {
+    with_contact_law(w.c, [&]<class Law>() { gather_impl<Law>(w); });
 }
 
-template <int DM>
-void PolyEngine::narrow_impl(World& w) {
-    constexpr DampingModel D = DM == 0 ? DampingModel::restitution : DampingModel::gamma;
-    const Particles& p = w.p_;
-    const NeighborList& nl = w.nl_;
-    const ContactParams& c = w.c_;
+template <class Law>
+void PolyContacts::narrow_impl(StepState& w) {
+    constexpr DampingModel D = Law::damping;
+    const Particles& p = w.p;
+    const NeighborList& nl = w.nl;
+    const ContactParams& c = w.c;
     const std::size_t np = nl.size();
     const int nt = omp_get_max_threads();
     tbuf_.resize(static_cast<std::size_t>(nt));
@@ -601,13 +558,7 @@ void PolyEngine::narrow_impl(World& w) {
         if (b.size() < max_list_) b.resize(max_list_);
     for (auto& b : tcand_)
         if (b.size() < max_list_) b.resize(max_list_);
-    SpringParams sp;
-    sp.kn = c.kn;
-    sp.kt = c.kt;
-    sp.zeta = c.zeta;
-    sp.gn = c.gamma_n;
-    sp.gt = c.gamma_t;
-    sp.dt = c.dt;
+    const LawParams sp = law_params(c, false);
     const double margin = D == DampingModel::restitution ? window_margin(vmax_, c.dt) : 0.0;
     const FrictionTable& ftab = c.friction;
     double max_ov = 0;
@@ -629,7 +580,7 @@ void PolyEngine::narrow_impl(World& w) {
             if (kk + 4 < nn) { // the list heads of a pair a few ahead (hides their latency)
                 const std::uint32_t fa4 = fbeg_[k + 4];
                 __builtin_prefetch(&fnext_[fa4]);
-                __builtin_prefetch(&fact_[fa4]);
+                __builtin_prefetch(&feat_.active[fa4]);
                 __builtin_prefetch(&bmin_[bbeg_[k + 4]]);
                 __builtin_prefetch(&pnext_[k + 4]);
             }
@@ -661,10 +612,8 @@ void PolyEngine::narrow_impl(World& w) {
                 const std::uint32_t b0 = f0 + (j - kb0) * block_size;
                 const std::uint32_t b1 = std::min(b0 + block_size, f1);
                 for (std::uint32_t f = b0; f < b1; ++f)
-                    if (fact_[f]) {
-                        fxi_[f].setZero();
-                        ffn_[f] = 0.0;
-                        fact_[f] = 0;
+                    if (feat_.active[f]) {
+                        feat_.clear(f);
                     }
                 bact_[j] = 0;
             };
@@ -717,10 +666,9 @@ void PolyEngine::narrow_impl(World& w) {
                     cand[tested] = f;
                     tested += in ? 1u : 0u;
                     bm = std::min(bm, in ? inf : g);
-                    if ((fact_[f] != 0) & !in) { // had a force, cannot touch now: history ends
-                        fxi_[f].setZero();
-                        ffn_[f] = 0.0;
-                        fact_[f] = 0;
+                    if ((feat_.active[f] != 0) &
+                        !in) { // had a force, cannot touch now: history ends
+                        feat_.clear(f);
                     }
                 }
                 pn = std::min(pn, bm);
@@ -730,8 +678,8 @@ void PolyEngine::narrow_impl(World& w) {
             // their history and keys are scattered through the lists: fetch them ahead of use
             for (std::uint32_t ci = 0; ci < tested; ++ci) {
                 __builtin_prefetch(&fkey_[cand[ci]]);
-                __builtin_prefetch(&ffn_[cand[ci]], 1);
-                __builtin_prefetch(&fxi_[cand[ci]], 1);
+                __builtin_prefetch(&feat_.fn[cand[ci]], 1);
+                __builtin_prefetch(&feat_.xi[cand[ci]], 1);
             }
             // 1b. evaluate them
             for (std::uint32_t ci = 0; ci < tested; ++ci) {
@@ -750,10 +698,8 @@ void PolyEngine::narrow_impl(World& w) {
                     touching += fp.delta > 0 ? 1 : 0;
                     idx[m] = f;
                     ++m;
-                } else if (fact_[f]) {
-                    fxi_[f].setZero();
-                    ffn_[f] = 0.0;
-                    fact_[f] = 0;
+                } else if (feat_.active[f]) {
+                    feat_.clear(f);
                 }
             }
             pnext_[k] = pn;
@@ -771,7 +717,7 @@ void PolyEngine::narrow_impl(World& w) {
             const double m_eff = 1.0 / (p.inv_m_contact[a] + p.inv_m_contact[b]);
             const Vec3 acc = p.inv_m[a] * p.f[a] - p.inv_m[b] * p.f[b];
             const double mu = ftab.mu[p.species[a]][p.species[b]];
-            const SpringPair pq = spring_pair<D>(sp, m_eff, std::max<double>(touching, 1.0));
+            const PairShared pq = Law::shared(sp, m_eff, std::max<double>(touching, 1.0));
             Vec3 F = Vec3::Zero(), TA = Vec3::Zero(), TB = Vec3::Zero();
             std::uint8_t any = 0;
             for (std::uint32_t r = 0; r < m; ++r) {
@@ -779,15 +725,14 @@ void PolyEngine::narrow_impl(World& w) {
                 const std::uint32_t f = idx[r];
                 const Vec3 ra = fp.c - xa, rb = fp.c - xb;
                 const Vec3 vrel = vA + wA.cross(ra) - vB - wB.cross(rb);
-                Vec3 Fs;
-                if (!spring_force<D>(sp, fp.n, fp.delta, vrel, pq, acc.dot(fp.n), mu, fxi_[f],
-                                     ffn_[f], Fs)) {
-                    fxi_[f].setZero();
-                    ffn_[f] = 0.0;
-                    fact_[f] = 0;
+                PointForce pt;
+                if (!Law::force(sp, fp.n, fp.delta, vrel, pq, acc.dot(fp.n), mu, feat_.xi[f],
+                                feat_.fn[f], pt)) {
+                    feat_.clear(f);
                     continue;
                 }
-                fact_[f] = 1;
+                const Vec3 Fs = pt.total(fp.n);
+                feat_.active[f] = 1;
                 bact_[kb0 + ((f - f0) >> block_shift)] = 1;
                 any = 1;
                 F += Fs;
@@ -804,32 +749,26 @@ void PolyEngine::narrow_impl(World& w) {
             springs += touching;
         }
     }
-    w.stats_.max_overlap = std::max(w.stats_.max_overlap, max_ov);
-    w.stats_.max_springs = std::max(w.stats_.max_springs, max_n);
+    w.stats.max_overlap = std::max(w.stats.max_overlap, max_ov);
+    w.stats.max_springs = std::max(w.stats.max_springs, max_n);
     cnt_.evaluated += evaluated;
     cnt_.springs += springs;
     ++cnt_.steps;
 }
 
-template <int DM>
-void PolyEngine::gather_impl(World& w) {
-    constexpr DampingModel D = DM == 0 ? DampingModel::restitution : DampingModel::gamma;
-    Particles& p = w.p_;
-    const NeighborList& nl = w.nl_;
-    const ContactParams& c = w.c_;
+template <class Law>
+void PolyContacts::gather_impl(StepState& w) {
+    constexpr DampingModel D = Law::damping;
+    Particles& p = w.p;
+    const NeighborList& nl = w.nl;
+    const ContactParams& c = w.c;
     const double dt = c.dt, h = 0.5 * dt;
-    SpringParams sp;
-    sp.kn = c.kn;
-    sp.kt = c.kt;
-    sp.zeta = c.zeta;
-    sp.gn = c.wall_gamma_n;
-    sp.gt = c.wall_gamma_t;
-    sp.dt = dt;
+    const LawParams sp = law_params(c, true);
     const FrictionTable& ftab = c.friction;
-    const double plane = w.base_z_;
-    const Tube tube = w.tube_;
-    const double grav = w.gravity_;
-    const bool kick = !w.priming_;
+    const double plane = w.base_z;
+    const Tube tube = w.tube;
+    const double grav = w.gravity;
+    const bool kick = !w.priming;
     const std::uint32_t* row_begin = nl.row_begin.data();
     const std::uint32_t* rev_begin = nl.rev_begin.data();
     const std::uint32_t* rev_pair = nl.rev_pair.data();
@@ -837,7 +776,7 @@ void PolyEngine::gather_impl(World& w) {
     double max_wall_ov = 0;
     std::uint32_t max_wn = 0;
     std::uint64_t bad = 0;
-    Timer tt(tm_.gather);
+    ScopedTimer tt(tm_.gather);
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.n_mobile);
     const std::ptrdiff_t par_grains = par_grains_;
 
@@ -849,18 +788,19 @@ void PolyEngine::gather_impl(World& w) {
         std::uint32_t touching = 0;
         for (std::size_t r = 0; r < nc; ++r) touching += wc[r].delta > 0 ? 1 : 0;
         io_n = std::max(io_n, touching);
-        const SpringPair pq = spring_pair<D>(sp, p.m[i], std::max<double>(touching, 1.0));
+        const PairShared pq = Law::shared(sp, p.m[i], std::max<double>(touching, 1.0));
         bool used[poly::max_shape_features] = {};
         std::uint8_t any = 0;
         for (std::size_t r = 0; r < nc; ++r) {
             const WallContact& ct = wc[r];
             const Vec3 arm = ct.point - g.x;
             const Vec3 vrel = p.v[i] + p.w[i].cross(arm) - v_wall;
-            Vec3 Fs;
+            PointForce pt;
             const std::uint16_t vtx = ct.vertex;
-            if (!spring_force<D>(sp, ct.n, ct.delta, vrel, pq, p.inv_m[i] * f_old.dot(ct.n), mu,
-                                 xi[vtx], fnv[vtx], Fs))
+            if (!Law::force(sp, ct.n, ct.delta, vrel, pq, p.inv_m[i] * f_old.dot(ct.n), mu, xi[vtx],
+                            fnv[vtx], pt))
                 continue;
+            const Vec3 Fs = pt.total(ct.n);
             used[vtx] = true;
             act[vtx] = 1;
             any = 1;
@@ -905,8 +845,8 @@ void PolyEngine::gather_impl(World& w) {
         // flat base plane z = plane, normal +z
         std::size_t nc = poly::base_plane_contacts(g, plane, wmargin, wc, poly::max_shape_features);
         if (nc > 0 || base_on_[id])
-            wall(i, g, wc, nc, Vec3::Zero(), ftab.mu_base[sp_i], &base_xi_[vb], &base_fn_[vb],
-                 &base_act_[vb], base_on_[id], f_old, f, t, max_wall_ov, max_wn);
+            wall(i, g, wc, nc, Vec3::Zero(), ftab.mu_base[sp_i], &wbase_.xi[vb], &wbase_.fn[vb],
+                 &wbase_.active[vb], base_on_[id], f_old, f, t, max_wall_ov, max_wn);
         // tube: as for spheres the centre decides, at or above the rim the inner cylinder (every
         // vertex), below it the rim circle (one spring in the slot of vertex 0)
         nc = !tube.active            ? 0
@@ -914,8 +854,9 @@ void PolyEngine::gather_impl(World& w) {
                                                                poly::max_shape_features)
                                      : poly::rim_contact(g, tube.radius, tube.rim_z, wmargin, wc);
         if (nc > 0 || tube_on_[id])
-            wall(i, g, wc, nc, Vec3(0.0, 0.0, tube.velocity), ftab.mu_tube, &tube_xi_[vb],
-                 &tube_fn_[vb], &tube_act_[vb], tube_on_[id], f_old, f, t, max_wall_ov, max_wn);
+            wall(i, g, wc, nc, Vec3(0.0, 0.0, tube.velocity), ftab.mu_tube, &wtube_.xi[vb],
+                 &wtube_.fn[vb], &wtube_.active[vb], tube_on_[id], f_old, f, t, max_wall_ov,
+                 max_wn);
         f.z() -= p.m[i] * grav;
         p.f[i] = f;
         p.tq[i] = t;
@@ -931,56 +872,52 @@ void PolyEngine::gather_impl(World& w) {
                    ? 0
                    : 1;
     }
-    w.stats_.max_wall_overlap = std::max(w.stats_.max_wall_overlap, max_wall_ov);
-    w.stats_.max_wall_springs = std::max(w.stats_.max_wall_springs, max_wn);
-    w.stats_.non_finite += bad;
+    w.stats.max_wall_overlap = std::max(w.stats.max_wall_overlap, max_wall_ov);
+    w.stats.max_wall_springs = std::max(w.stats.max_wall_springs, max_wn);
+    w.stats.non_finite += bad;
 }
-
-template void PolyEngine::narrow_impl<0>(World&);
-template void PolyEngine::narrow_impl<1>(World&);
-template void PolyEngine::gather_impl<0>(World&);
-template void PolyEngine::gather_impl<1>(World&);
 
 // ------------------------------------------------------------------ measures
 
-std::uint64_t PolyEngine::touching_pairs() const {
+void PolyContacts::remove_mobile(StepState&, const std::vector<char>&) {
+    throw std::logic_error("World::remove_mobile_if: not available for polyhedra (Voronoi columns "
+                           "are carved before the run)");
+}
+
+std::uint64_t PolyContacts::touching_pairs(const StepState&) const {
     std::uint64_t c = 0;
     for (std::uint16_t t : ptouch_) c += t > 0 ? 1 : 0;
     return c;
 }
 
-Energy PolyEngine::energy(const World& w) const {
-    const Particles& p = w.p_;
-    const NeighborList& nl = w.nl_;
-    const ContactParams& c = w.c_;
-    Energy e;
+Energy PolyContacts::energy(const StepState& w) const {
+    const Particles& p = w.p;
+    const NeighborList& nl = w.nl;
+    const ContactParams& c = w.c;
+    Energy e = body_energy(w);
     for (std::size_t i = 0; i < p.n_mobile; ++i) {
-        e.kinetic_translational += 0.5 * p.m[i] * p.v[i].squaredNorm();
-        const Vec3 wb = p.q[i].conjugate() * p.w[i];
-        e.kinetic_rotational += 0.5 * wb.cwiseProduct(wb).dot(p.inertia[i]);
-        e.gravitational += p.m[i] * w.gravity_ * p.x[i].z();
         const GrainView g = wf_.view(i);
         const double R = g.shape->sphero_radius;
         const std::uint32_t vb = wbeg_.empty() ? 0 : wbeg_[p.id[i]];
         for (std::size_t v = 0; v < g.shape->nv; ++v) {
-            const double db = R - (g.v[v].z() - w.base_z_);
+            const double db = R - (g.v[v].z() - w.base_z);
             if (db > 0) {
                 e.elastic += 0.5 * c.kn * db * db;
-                if (!wbeg_.empty()) e.elastic += 0.5 * c.kt * base_xi_[vb + v].squaredNorm();
+                if (!wbeg_.empty()) e.elastic += 0.5 * c.kt * wbase_.xi[vb + v].squaredNorm();
             }
-            if (w.tube_.active && g.x.z() >= w.tube_.rim_z) {
-                const double dc = std::hypot(g.v[v].x(), g.v[v].y()) + R - w.tube_.radius;
+            if (w.tube.active && g.x.z() >= w.tube.rim_z) {
+                const double dc = std::hypot(g.v[v].x(), g.v[v].y()) + R - w.tube.radius;
                 if (dc > 0) {
                     e.elastic += 0.5 * c.kn * dc * dc;
-                    if (!wbeg_.empty()) e.elastic += 0.5 * c.kt * tube_xi_[vb + v].squaredNorm();
+                    if (!wbeg_.empty()) e.elastic += 0.5 * c.kt * wtube_.xi[vb + v].squaredNorm();
                 }
             }
         }
         poly::WallContact rim;
-        if (w.tube_.active && g.x.z() < w.tube_.rim_z &&
-            poly::rim_contact(g, w.tube_.radius, w.tube_.rim_z, 0.0, &rim) && rim.delta > 0) {
+        if (w.tube.active && g.x.z() < w.tube.rim_z &&
+            poly::rim_contact(g, w.tube.radius, w.tube.rim_z, 0.0, &rim) && rim.delta > 0) {
             e.elastic += 0.5 * c.kn * rim.delta * rim.delta;
-            if (!wbeg_.empty()) e.elastic += 0.5 * c.kt * tube_xi_[vb].squaredNorm();
+            if (!wbeg_.empty()) e.elastic += 0.5 * c.kt * wtube_.xi[vb].squaredNorm();
         }
     }
     for (std::size_t k = 0; k + 1 < fbeg_.size(); ++k) {
@@ -989,18 +926,19 @@ Energy PolyEngine::energy(const World& w) const {
             FeaturePair fp;
             const std::uint32_t key = fkey_[f];
             if (poly::feature_pair_geometry(va, vb, key_type(key), key_fa(key), key_fb(key), fp))
-                e.elastic += 0.5 * c.kn * fp.delta * fp.delta + 0.5 * c.kt * fxi_[f].squaredNorm();
+                e.elastic +=
+                    0.5 * c.kn * fp.delta * fp.delta + 0.5 * c.kt * feat_.xi[f].squaredNorm();
         }
     }
     return e;
 }
 
-bool PolyEngine::pair_within(const World& w, std::size_t k, double gap) const {
+bool PolyContacts::pair_within(const StepState& w, std::size_t k, double gap) const {
     if (k < ptouch_.size() && ptouch_[k] > 0) return true;
-    const NeighborList& nl = w.nl_;
+    const NeighborList& nl = w.nl;
     const std::uint32_t a = nl.first[k], b = nl.second[k];
-    const Vec3 d = w.p_.x[a] - w.p_.x[b];
-    const double reach = w.p_.r[a] + w.p_.r[b] + gap;
+    const Vec3 d = w.p.x[a] - w.p.x[b];
+    const double reach = w.p.r[a] + w.p.r[b] + gap;
     if (d.squaredNorm() >= reach * reach) return false;
     const GrainView va = wf_.view(a), vb = wf_.view(b);
     // unlisted feature pairs had gaps >= s_f at the reference poses (now >= s_f - D_A - D_B),
@@ -1024,14 +962,14 @@ bool PolyEngine::pair_within(const World& w, std::size_t k, double gap) const {
     return poly::find_feature_pairs(va, vb, gap, fp, 1) > 0;
 }
 
-double PolyEngine::grain_top(std::size_t i) const {
+double PolyContacts::grain_top(std::size_t i) const {
     const GrainView g = wf_.view(i);
     double top = -inf;
     for (std::size_t v = 0; v < g.shape->nv; ++v) top = std::max(top, g.v[v].z());
     return top + g.shape->sphero_radius;
 }
 
-double PolyEngine::grain_radial_extent(std::size_t i) const {
+double PolyContacts::grain_radial_extent(std::size_t i) const {
     const GrainView g = wf_.view(i);
     double r2 = 0;
     for (std::size_t v = 0; v < g.shape->nv; ++v)
@@ -1039,7 +977,7 @@ double PolyEngine::grain_radial_extent(std::size_t i) const {
     return std::sqrt(r2) + g.shape->sphero_radius;
 }
 
-double PolyEngine::grain_ray_reach(std::size_t i, double c, double s) const {
+double PolyContacts::grain_ray_reach(std::size_t i, double c, double s) const {
     // the projection of core (+) ball(R_s) on the plane is the projected core dilated by R_s;
     // its boundary lies within R_s of projected edges, and every edge's stadium lies inside it,
     // so the far end of the ray is the largest far end over the edges' stadiums

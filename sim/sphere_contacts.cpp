@@ -1,0 +1,465 @@
+// SPDX-License-Identifier: MIT
+// The sphere kind's pipeline (sim/pipeline.h): the Verlet pair list is the broad phase, a sphere
+// pair has one contact point, a sphere on a wall one point per wall (the tube: the inner
+// cylinder above the rim, the rim circle below it). Every point goes through the ContactLaw.
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "sim/parallel.h"
+#include "sim/pipeline.h"
+
+namespace pilelab::sim {
+namespace {
+
+/// Friction of a pair: the species matrix between grains, the base friction when one of the
+/// two is a fixed base grain (it is the base).
+inline double pair_friction(const FrictionTable& ft, const Particles& p, std::uint32_t i,
+                            std::uint32_t j) {
+    if (j >= p.n_mobile) return ft.mu_base[p.species[i]];
+    if (i >= p.n_mobile) return ft.mu_base[p.species[j]];
+    return ft.mu[p.species[i]][p.species[j]];
+}
+
+class SphereContacts final : public ContactPipeline {
+public:
+    void attach(StepState&) override {}
+    void kick_drift(StepState& s) override;
+    void broad_phase(StepState& s) override;
+    void narrow_phase(StepState& s) override {
+        with_contact_law(s.c, [&]<class Law>() {
+            s.c.lever_full_radius ? narrow<Law, true>(s) : narrow<Law, false>(s);
+        });
+    }
+    void gather(StepState& s) override {
+        with_contact_law(s.c, [&]<class Law>() {
+            s.c.lever_full_radius ? gather_impl<Law, true>(s) : gather_impl<Law, false>(s);
+        });
+    }
+    double speed_bound(const StepState& s) const override {
+        double v2max = 0;
+        for (std::size_t i = 0; i < s.p.n_mobile; ++i)
+            v2max = std::max(v2max, s.p.v[i].squaredNorm());
+        return 2.0 * std::sqrt(v2max);
+    }
+    ContactRecords history(const StepState& s) const override;
+    void restore(StepState& s, const ContactRecords& h) override;
+    Energy energy(const StepState& s) const override;
+    std::uint64_t touching_pairs(const StepState& s) const override {
+        std::uint64_t c = 0;
+        for (std::uint8_t t : s.nl.contacts.active) c += t == 2 ? 1 : 0;
+        return c;
+    }
+    void remove_mobile(StepState& s, const std::vector<char>& drop) override;
+
+private:
+    template <class Law, bool FullLever>
+    void narrow(StepState& s);
+    template <class Law, bool FullLever>
+    void gather_impl(StepState& s);
+
+    // Results of narrow_phase. rf_/rt_ (indexed like NeighborList::rev_pair, zero for pairs
+    // without force): the force on the first grain of the pair and the torque on the second;
+    // row_f_/row_t_: each mobile grain's share as first grain, summed over its row.
+    std::vector<Vec3> rf_, rt_, row_f_, row_t_;
+    /// Per-pair constants, computed when the list or the parameters change.
+    struct PairConst {
+        double m_eff; ///< reduced mass as contacts see it (kg)
+        double c_n;   ///< normal damping coefficient (kg/s)
+        double c_t;   ///< tangential damping coefficient, gamma model (kg/s)
+        double mu;    ///< friction (-)
+    };
+    std::vector<PairConst> pair_const_;
+    bool list_changed_ = true;
+};
+
+void SphereContacts::kick_drift(StepState& s) {
+    Particles& p = s.p;
+    const double dt = s.c.dt, h = 0.5 * s.c.dt;
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.n_mobile);
+    const std::vector<Vec3>& x_ref = s.nl.reference_positions();
+    const bool have_ref = x_ref.size() == p.n_mobile;
+    const double lim2 = s.nl.rebuild_displacement2();
+    double v2max = 0;
+    int moved = 0;
+#pragma omp parallel for schedule(static) reduction(max                                            \
+                                                    : v2max) reduction(|                           \
+                                                                       : moved)                    \
+    num_threads(threads_for(p.n_mobile))
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+        p.v[i] += (h * p.inv_m[i]) * p.f[i];
+        p.x[i] += dt * p.v[i];
+        p.w[i] += h * p.tq[i].cwiseProduct(p.inv_inertia[i]);
+        v2max = std::max(v2max, p.v[i].squaredNorm());
+        if (have_ref) moved |= static_cast<int>((p.x[i] - x_ref[i]).squaredNorm() > lim2);
+    }
+    s.vmax = 2.0 * std::sqrt(v2max); // bound on the relative speed of two grains
+    if (moved || !have_ref) s.rebuild_needed = true;
+}
+
+void SphereContacts::broad_phase(StepState& s) {
+    if (!s.rebuild_needed) return; // kick_drift flags grains that moved too far
+    s.rebuild_pair_list();
+    list_changed_ = true;
+}
+
+template <class Law, bool FullLever>
+void SphereContacts::narrow(StepState& s) {
+    constexpr DampingModel D = Law::damping;
+    const Particles& p = s.p;
+    NeighborList& nl = s.nl;
+    const ContactParams& c = s.c;
+    const std::size_t np = nl.size();
+    const std::size_t n_all = p.size();
+    const std::size_t n_mobile = p.n_mobile;
+    const std::uint32_t* row_begin = nl.row_begin.data();
+    const std::uint32_t* second = nl.second.data();
+    const std::uint32_t* rev_slot = nl.rev_slot.data();
+    const double* r = p.r.data();
+    const LawParams lp = law_params(c, false);
+    if (list_changed_ || s.params_changed) { // constants per pair, empty slots
+        pair_const_.resize(np);
+        rf_.assign(np, Vec3::Zero());
+        rt_.assign(np, Vec3::Zero());
+        row_f_.resize(n_mobile);
+        row_t_.resize(n_mobile);
+        const double* inv_mc = p.inv_m_contact.data();
+        const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(n_all);
+#pragma omp parallel for schedule(static) num_threads(threads_for(np))
+        for (std::ptrdiff_t a = 0; a < na; ++a)
+            for (std::uint32_t k = row_begin[a]; k < row_begin[a + 1]; ++k) {
+                const std::uint32_t j = second[k];
+                PairConst& pc = pair_const_[k];
+                const PairShared sh = Law::shared(lp, 1.0 / (inv_mc[a] + inv_mc[j]), 1.0);
+                pc.m_eff = sh.m_eff;
+                pc.c_n = sh.c_n;
+                pc.c_t = sh.c_t;
+                pc.mu = pair_friction(c.friction, p, static_cast<std::uint32_t>(a), j);
+            }
+        list_changed_ = false;
+        s.params_changed = false;
+    }
+    ContactStore& hist = nl.contacts;
+    std::uint8_t* active = hist.active.data();
+    const double dt = c.dt;
+    const PairConst* pcs = pair_const_.data();
+    const Vec3* x = p.x.data();
+    const Vec3* v = p.v.data();
+    const Vec3* w = p.w.data();
+    const Vec3* f = p.f.data();
+    const double* inv_m = p.inv_m.data();
+    Vec3* rf = rf_.data();
+    Vec3* rt = rt_.data();
+    // restitution model: pairs approaching within this gap may touch during the step's window
+    const double margin = D == DampingModel::restitution ? 1.05 * s.vmax * dt : 0.0;
+    double max_ov = 0, max_wall_ov = 0;
+
+    // Rows: grain a and its partners of larger id. The share of grain a is summed here (in
+    // partner-id order); the partner's share goes to its slot in the partner's reverse row, so
+    // gather reads each grain's contacts contiguously. Rows go to the threads in chunks of 256
+    // consecutive rows, handed out dynamically: a touching pair costs several times a listed
+    // one, and once the pile rests on a rough base the rows of the fixed grains (all touching)
+    // made a static split by pair count 1.6x slower. Each row is summed by one thread in a
+    // fixed order, so the results do not depend on the schedule.
+    const int nt = threads_for(np);
+    const std::ptrdiff_t n_rows = static_cast<std::ptrdiff_t>(n_all);
+#pragma omp parallel for schedule(dynamic, 256) num_threads(nt) reduction(max : max_ov, max_wall_ov)
+    for (std::ptrdiff_t a = 0; a < n_rows; ++a) {
+        Vec3 acc_f = Vec3::Zero(), acc_t = Vec3::Zero();
+        const Vec3 xa = x[a], va = v[a], wa = w[a];
+        const double ra = r[a];
+        const bool a_fixed = static_cast<std::size_t>(a) >= n_mobile;
+        for (std::uint32_t k = row_begin[a]; k < row_begin[a + 1]; ++k) {
+            const std::uint32_t j = second[k];
+            const Vec3 d = xa - x[j];
+            const double rsq = d.squaredNorm();
+            const double rs = ra + r[j];
+            const double reach = rs + margin;
+            auto none = [&] { // no force: clear the history and the slot (once)
+                if (active[k]) {
+                    hist.clear(k);
+                    rf[rev_slot[k]].setZero();
+                    rt[rev_slot[k]].setZero();
+                }
+            };
+            if (rsq >= reach * reach) {
+                none();
+                continue;
+            }
+            // the contact point: normal, overlap, lever arms along the normal
+            const PairConst& pc = pcs[k];
+            const double dist = std::sqrt(rsq);
+            const Vec3 nrm = d * (1.0 / dist);
+            const double delta = rs - dist;
+            const double dpos = delta > 0 ? delta : 0.0;
+            const double ai = FullLever ? ra : ra - 0.5 * dpos;
+            const double aj = FullLever ? r[j] : r[j] - 0.5 * dpos;
+            const Vec3 vrel = va - v[j] + nrm.cross(ai * wa + aj * w[j]);
+            const PairShared sh{pc.m_eff, pc.c_n, pc.c_t, pc.m_eff,
+                                dashpot_denominator(pc.c_n, pc.m_eff, dt)};
+            double a_n = 0;
+            if constexpr (D == DampingModel::restitution)
+                a_n = (inv_m[a] * f[a] - inv_m[j] * f[j]).dot(nrm);
+            PointForce pf;
+            if (!Law::force(lp, nrm, delta, vrel, sh, a_n, pc.mu, hist.xi[k], hist.fn[k], pf)) {
+                none();
+                continue;
+            }
+            // force on a; torques (c - x_a) x F = a_a g and (c - x_j) x (-F) = a_j g with
+            // g = -(n x F_t), plus the rolling torque
+            const Vec3 F = pf.total(nrm);
+            const Vec3 g = -nrm.cross(pf.ft);
+            Vec3 ta = ai * g, tj = aj * g;
+            if constexpr (Law::rolling) {
+                Law::roll(lp, hist.mr[k], nrm, wa - w[j], ra * r[j] / rs, std::abs(pf.fn));
+                ta += hist.mr[k];
+                tj -= hist.mr[k];
+            }
+            acc_f += F;
+            acc_t += ta;
+            const std::uint32_t sl = rev_slot[k];
+            rf[sl] = F;
+            rt[sl] = tj;
+            active[k] = delta > 0 ? 2 : 1;
+            if (a_fixed || j >= n_mobile)
+                max_wall_ov = std::max(max_wall_ov, dpos);
+            else
+                max_ov = std::max(max_ov, dpos);
+        }
+        if (!a_fixed) {
+            row_f_[static_cast<std::size_t>(a)] = acc_f;
+            row_t_[static_cast<std::size_t>(a)] = acc_t;
+        }
+    }
+    s.stats.max_overlap = std::max(s.stats.max_overlap, max_ov);
+    s.stats.max_wall_overlap = std::max(s.stats.max_wall_overlap, max_wall_ov);
+}
+
+template <class Law, bool FullLever>
+void SphereContacts::gather_impl(StepState& s) {
+    constexpr DampingModel D = Law::damping;
+    Particles& p = s.p;
+    const ContactParams& c = s.c;
+    const double dt = c.dt;
+    const LawParams lp = law_params(c, true);
+    const FrictionTable& ftab = c.friction;
+    const double plane = s.base_z;
+    const Tube tube = s.tube;
+    const double grav = s.gravity;
+    const std::uint32_t* rev_begin = s.nl.rev_begin.data();
+    const double margin = D == DampingModel::restitution ? 1.05 * s.vmax * 0.5 * dt : 0.0;
+    const double h = 0.5 * dt;
+    const bool kick = !s.priming;
+    double max_wall_ov = 0;
+    std::uint64_t bad = 0;
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.n_mobile);
+
+    // One grain against one wall (a contact point with normal nrm, overlap delta): the
+    // grain-grain law with an infinitely heavy, moving wall. Clears the history (slot i of
+    // store) and returns false when there is no contact in this step.
+    auto wall = [&](std::ptrdiff_t i, const Vec3& nrm, double delta, const Vec3& v_wall, double mu,
+                    ContactStore& store, const Vec3& f_old, Vec3& io_f, Vec3& io_t) {
+        const double ri = p.r[i];
+        const double dpos = delta > 0 ? delta : 0.0;
+        const double a = FullLever ? ri : ri - 0.5 * dpos;
+        const Vec3 vrel = p.v[i] + a * nrm.cross(p.w[i]) - v_wall;
+        const PairShared sh = Law::shared(lp, p.m[i], 1.0);
+        const double a_n = D == DampingModel::restitution ? p.inv_m[i] * f_old.dot(nrm) : 0.0;
+        PointForce pf;
+        const auto k = static_cast<std::size_t>(i);
+        if (!Law::force(lp, nrm, delta, vrel, sh, a_n, mu, store.xi[k], store.fn[k], pf)) {
+            store.clear(k);
+            return false;
+        }
+        io_f += pf.total(nrm);
+        io_t -= a * nrm.cross(pf.ft);
+        if constexpr (Law::rolling) {
+            Law::roll(lp, store.mr[k], nrm, p.w[i], ri, std::abs(pf.fn));
+            io_t += store.mr[k];
+        }
+        store.active[k] = 1;
+        return true;
+    };
+
+#pragma omp parallel for schedule(static) reduction(max : max_wall_ov) reduction(+ : bad)        \
+    num_threads(threads_for(p.n_mobile))
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+        // pairs in which i is second (partners with smaller ids), then first: id order
+        for (std::uint32_t sl = rev_begin[i]; sl < rev_begin[i + 1]; ++sl) {
+            f -= rf_[sl];
+            t += rt_[sl];
+        }
+        f += row_f_[static_cast<std::size_t>(i)];
+        t += row_t_[static_cast<std::size_t>(i)];
+        const Vec3& x = p.x[i];
+        const Vec3 f_old = p.f[i];
+        const double ri = p.r[i];
+        const std::uint8_t sp = p.species[i];
+        // sphere-plane: the flat base z = plane, normal +z
+        const double db = ri - (x.z() - plane);
+        if (db > -margin &&
+            wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[sp], p.base_contact, f_old, f, t))
+            max_wall_ov = std::max(max_wall_ov, db);
+        else
+            p.base_contact.clear(static_cast<std::size_t>(i));
+        // sphere-tube: the inner cylinder above the rim, the rim circle below it
+        bool touching_tube = false;
+        if (tube.active) {
+            const double rho = std::hypot(x.x(), x.y());
+            if (rho > 0) {
+                const Vec3 u(x.x() / rho, x.y() / rho, 0.0);
+                const Vec3 vw(0.0, 0.0, tube.velocity);
+                if (x.z() >= tube.rim_z) {
+                    const double dc = rho + ri - tube.radius;
+                    if (dc > -margin)
+                        touching_tube =
+                            wall(i, -u, dc, vw, ftab.mu_tube, p.tube_contact, f_old, f, t);
+                    if (touching_tube) max_wall_ov = std::max(max_wall_ov, dc);
+                } else {
+                    const Vec3 rim(tube.radius * u.x(), tube.radius * u.y(), tube.rim_z);
+                    const Vec3 dv = x - rim;
+                    const double dist = dv.norm();
+                    if (dist < ri + margin && dist > 0)
+                        touching_tube = wall(i, dv / dist, ri - dist, vw, ftab.mu_tube,
+                                             p.tube_contact, f_old, f, t);
+                    if (touching_tube) max_wall_ov = std::max(max_wall_ov, ri - dist);
+                }
+            }
+        }
+        if (!touching_tube) p.tube_contact.clear(static_cast<std::size_t>(i));
+        f.z() -= p.m[i] * grav;
+        p.f[i] = f;
+        p.tq[i] = t;
+        // second half kick of velocity Verlet (not when priming the forces)
+        if (kick) {
+            p.v[i] += (h * p.inv_m[i]) * f;
+            p.w[i] += h * t.cwiseProduct(p.inv_inertia[i]);
+        }
+        bad += p.x[i].allFinite() && p.v[i].allFinite() && f.allFinite() && t.allFinite() ? 0 : 1;
+    }
+    s.stats.max_wall_overlap = std::max(s.stats.max_wall_overlap, max_wall_ov);
+    s.stats.non_finite += bad;
+}
+
+ContactRecords SphereContacts::history(const StepState& s) const {
+    const Particles& p = s.p;
+    ContactRecords h = s.nl.history(p);
+    for (std::size_t i = 0; i < p.n_mobile; ++i) {
+        if (p.base_contact.active[i]) h.add({p.id[i], wall_body(Wall::base), 0}, p.base_contact, i);
+        if (p.tube_contact.active[i]) h.add({p.id[i], wall_body(Wall::tube), 0}, p.tube_contact, i);
+    }
+    h.sort();
+    return h;
+}
+
+void SphereContacts::restore(StepState& s, const ContactRecords& h) {
+    Particles& p = s.p;
+    p.base_contact.assign(p.size());
+    p.tube_contact.assign(p.size());
+    for (std::size_t r = 0; r < h.size(); ++r) {
+        const ContactKey& k = h.keys[r];
+        if (k.id_a >= p.size() || (!is_wall_body(k.id_b) && k.id_b >= p.size()))
+            throw std::invalid_argument("checkpoint: a contact names a grain id out of range");
+        if (k.id_b == wall_body(Wall::base)) h.put(r, p.base_contact, p.index_of_id[k.id_a]);
+        if (k.id_b == wall_body(Wall::tube)) h.put(r, p.tube_contact, p.index_of_id[k.id_a]);
+    }
+    s.nl.rebuild(p, false);
+    s.nl.set_history(p, h);
+    list_changed_ = true;
+}
+
+Energy SphereContacts::energy(const StepState& s) const {
+    const Particles& p = s.p;
+    const ContactParams& c = s.c;
+    Energy e = body_energy(s);
+    for (std::size_t i = 0; i < p.n_mobile; ++i) {
+        const double db = p.r[i] - (p.x[i].z() - s.base_z);
+        if (db > 0)
+            e.elastic += 0.5 * c.kn * db * db + 0.5 * c.kt * p.base_contact.xi[i].squaredNorm();
+        if (s.tube.active) {
+            const double dc = std::hypot(p.x[i].x(), p.x[i].y()) + p.r[i] - s.tube.radius;
+            if (dc > 0 && p.x[i].z() >= s.tube.rim_z)
+                e.elastic += 0.5 * c.kn * dc * dc + 0.5 * c.kt * p.tube_contact.xi[i].squaredNorm();
+        }
+    }
+    const NeighborList& nl = s.nl;
+    for (std::size_t k = 0; k < nl.size(); ++k) {
+        const std::uint32_t i = nl.first[k], j = nl.second[k];
+        const double delta = p.r[i] + p.r[j] - (p.x[i] - p.x[j]).norm();
+        if (delta > 0)
+            e.elastic += 0.5 * c.kn * delta * delta + 0.5 * c.kt * nl.contacts.xi[k].squaredNorm();
+    }
+    return e;
+}
+
+void SphereContacts::remove_mobile(StepState& s, const std::vector<char>& drop) {
+    Particles& p0 = s.p;
+    ContactRecords hist = s.nl.history(p0);
+    const std::size_t n = p0.size();
+    // survivors keep their relative id order; ids are renumbered 0..n'-1
+    std::vector<std::int64_t> new_id(n, -1);
+    std::vector<std::uint32_t> by_id(n);
+    for (std::size_t k = 0; k < n; ++k) by_id[p0.id[k]] = static_cast<std::uint32_t>(k);
+    std::uint32_t next = 0;
+    for (std::size_t id = 0; id < n; ++id)
+        if (!drop[by_id[id]]) new_id[id] = next++;
+    Particles q;
+    q.resize(next);
+    std::size_t out = 0;
+    auto copy = [&](std::size_t k) {
+        q.x[out] = p0.x[k];
+        q.v[out] = p0.v[k];
+        q.w[out] = p0.w[k];
+        q.f[out] = p0.f[k];
+        q.tq[out] = p0.tq[k];
+        q.r[out] = p0.r[k];
+        q.inv_m[out] = p0.inv_m[k];
+        q.inv_m_contact[out] = p0.inv_m_contact[k];
+        q.inv_inertia[out] = p0.inv_inertia[k];
+        q.q[out] = p0.q[k];
+        q.species[out] = p0.species[k];
+        q.id[out] = static_cast<std::uint32_t>(new_id[p0.id[k]]);
+        q.shape[out] = p0.shape[k];
+        q.m[out] = p0.m[k];
+        q.inertia[out] = p0.inertia[k];
+        q.base_contact.copy(out, p0.base_contact, k);
+        q.tube_contact.copy(out, p0.tube_contact, k);
+        ++out;
+    };
+    std::size_t mobile = 0;
+    for (std::size_t k = 0; k < p0.n_mobile; ++k)
+        if (!drop[k]) {
+            copy(k);
+            ++mobile;
+        }
+    for (std::size_t k = p0.n_mobile; k < n; ++k) copy(k);
+    q.n_mobile = mobile;
+    q.rebuild_index_of_id();
+    ContactRecords kept;
+    for (std::size_t r = 0; r < hist.size(); ++r) {
+        const ContactKey& key = hist.keys[r];
+        if (new_id[key.id_a] < 0 || new_id[key.id_b] < 0) continue;
+        kept.keys.push_back({static_cast<std::uint32_t>(new_id[key.id_a]),
+                             static_cast<std::uint32_t>(new_id[key.id_b]), key.feature});
+        kept.values.insert(
+            kept.values.end(), hist.values.begin() + static_cast<std::ptrdiff_t>(r * history_width),
+            hist.values.begin() + static_cast<std::ptrdiff_t>((r + 1) * history_width));
+    }
+    p0 = std::move(q);
+    const double skin = s.nl.skin(), gap = s.nl.keep_gap();
+    s.nl = NeighborList{};
+    s.nl.configure(skin, gap);
+    s.nl.rebuild(p0, false);
+    s.nl.set_history(p0, kept);
+    list_changed_ = true;
+    s.rebuild_needed = false;
+}
+
+} // namespace
+
+std::unique_ptr<ContactPipeline> make_sphere_pipeline() {
+    return std::make_unique<SphereContacts>();
+}
+
+} // namespace pilelab::sim
