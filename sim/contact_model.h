@@ -105,6 +105,16 @@ struct ContactStore {
         mr.resize(n, Vec3::Zero());
         active.resize(n, 0);
     }
+    /// Zeroes slot k's history values, not its flag (for owners that keep no flag).
+    void clear_values(std::size_t k) {
+        xi[k].setZero();
+        fn[k] = 0.0;
+        mr[k].setZero();
+    }
+    /// True if slot k holds any history (a zero slot is the same as no history).
+    bool has_values(std::size_t k) const {
+        return fn[k] != 0.0 || xi[k] != Vec3::Zero() || mr[k] != Vec3::Zero();
+    }
     /// Forgets slot k's history.
     void clear(std::size_t k) {
         xi[k].setZero();
@@ -199,7 +209,7 @@ struct PairShared {
 /// tangential force (N) on body a.
 struct PointForce {
     double fn = 0;
-    Vec3 ft = Vec3::Zero();
+    Vec3 ft; ///< set by ContactLaw::force
     Vec3 total(const Vec3& n) const { return fn * n + ft; }
 };
 

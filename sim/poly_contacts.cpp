@@ -530,15 +530,23 @@ ContactRecords PolyContacts::history(const StepState& w) const {
 // ------------------------------------------------------------------ forces
 
 // Rolling resistance is a sphere sub-model (validate() refuses it for polyhedra): the feature
-// and vertex springs use the law's normal, damping and tangential parts.
+// and vertex springs use the law without it, so only the two damping models are compiled here
+// (four instantiations of the kernels exceeded GCC's unit growth limit and left the distance
+// kernels' vector operations out of line: +5 % instructions per grain-step, callgrind).
 
 void PolyContacts::narrow_phase(StepState& w) {
     ScopedTimer tt(tm_.narrow);
-    with_contact_law(w.c, [&]<class Law>() { narrow_impl<Law>(w); });
+    if (w.c.damping == DampingModel::restitution)
+        narrow_impl<ContactLaw<DampingModel::restitution, false>>(w);
+    else
+        narrow_impl<ContactLaw<DampingModel::gamma, false>>(w);
 }
 
 void PolyContacts::gather(StepState& w) {
-    with_contact_law(w.c, [&]<class Law>() { gather_impl<Law>(w); });
+    if (w.c.damping == DampingModel::restitution)
+        gather_impl<ContactLaw<DampingModel::restitution, false>>(w);
+    else
+        gather_impl<ContactLaw<DampingModel::gamma, false>>(w);
 }
 
 template <class Law>
@@ -711,39 +719,9 @@ void PolyContacts::narrow_impl(StepState& w) {
                 pact_[k] = 0;
                 continue;
             }
-            // 2. one spring each; all springs of the pair use its reduced mass (MechSys)
-            const Vec3 &xa = p.x[a], &xb = p.x[b], &vA = p.v[a], &vB = p.v[b];
-            const Vec3 &wA = p.w[a], &wB = p.w[b];
-            const double m_eff = 1.0 / (p.inv_m_contact[a] + p.inv_m_contact[b]);
-            const Vec3 acc = p.inv_m[a] * p.f[a] - p.inv_m[b] * p.f[b];
-            const double mu = ftab.mu[p.species[a]][p.species[b]];
-            const PairShared pq = Law::shared(sp, m_eff, std::max<double>(touching, 1.0));
-            Vec3 F = Vec3::Zero(), TA = Vec3::Zero(), TB = Vec3::Zero();
-            std::uint8_t any = 0;
-            for (std::uint32_t r = 0; r < m; ++r) {
-                const FeaturePair& fp = buf[r];
-                const std::uint32_t f = idx[r];
-                const Vec3 ra = fp.c - xa, rb = fp.c - xb;
-                const Vec3 vrel = vA + wA.cross(ra) - vB - wB.cross(rb);
-                PointForce pt;
-                if (!Law::force(sp, fp.n, fp.delta, vrel, pq, acc.dot(fp.n), mu, feat_.xi[f],
-                                feat_.fn[f], pt)) {
-                    feat_.clear(f);
-                    continue;
-                }
-                const Vec3 Fs = pt.total(fp.n);
-                feat_.active[f] = 1;
-                bact_[kb0 + ((f - f0) >> block_shift)] = 1;
-                any = 1;
-                F += Fs;
-                TA += ra.cross(Fs);
-                TB -= rb.cross(Fs);
-                max_ov = std::max(max_ov, fp.delta);
-            }
-            pf_[k] = F;
-            ta_[k] = TA;
-            tb_[k] = TB;
-            pact_[k] = any;
+            // 2. one spring each
+            const SpringSet set{k, a, b, f0, kb0, buf, idx, m, touching};
+            max_ov = std::max(max_ov, pair_springs<Law>(p, sp, ftab, set));
             ptouch_[k] = static_cast<std::uint16_t>(std::min<std::uint32_t>(touching, 65535u));
             max_n = std::max(max_n, touching);
             springs += touching;
@@ -754,6 +732,56 @@ void PolyContacts::narrow_impl(StepState& w) {
     cnt_.evaluated += evaluated;
     cnt_.springs += springs;
     ++cnt_.steps;
+}
+
+/// Step 2 of the narrow phase for one grain pair: one spring for each of its feature pairs
+/// within reach; all springs of the pair use its reduced mass (MechSys). Writes the pair's force
+/// and torques, returns the largest overlap (m). Out of line: it runs once per grain pair with
+/// springs, a few times less often than the distance kernels, which GCC inlines only into a
+/// short enough narrow_impl (callgrind: +7 % instructions per grain-step with it inlined).
+template <class Law>
+[[gnu::noinline]] double PolyContacts::pair_springs(const Particles& p, const LawParams& sp,
+                                                    const FrictionTable& ftab,
+                                                    const SpringSet& set) {
+    const std::uint32_t a = set.a, b = set.b, f0 = set.f0, kb0 = set.kb0, m = set.m;
+    const std::size_t k = set.k;
+    const FeaturePair* buf = set.buf;
+    const std::uint32_t* idx = set.idx;
+    const std::uint32_t touching = set.touching;
+    double max_ov = 0;
+    const Vec3 &xa = p.x[a], &xb = p.x[b], &vA = p.v[a], &vB = p.v[b];
+    const Vec3 &wA = p.w[a], &wB = p.w[b];
+    const double m_eff = 1.0 / (p.inv_m_contact[a] + p.inv_m_contact[b]);
+    const Vec3 acc = p.inv_m[a] * p.f[a] - p.inv_m[b] * p.f[b];
+    const double mu = ftab.mu[p.species[a]][p.species[b]];
+    const PairShared pq = Law::shared(sp, m_eff, std::max<double>(touching, 1.0));
+    Vec3 F = Vec3::Zero(), TA = Vec3::Zero(), TB = Vec3::Zero();
+    std::uint8_t any = 0;
+    for (std::uint32_t r = 0; r < m; ++r) {
+        const FeaturePair& fp = buf[r];
+        const std::uint32_t f = idx[r];
+        const Vec3 ra = fp.c - xa, rb = fp.c - xb;
+        const Vec3 vrel = vA + wA.cross(ra) - vB - wB.cross(rb);
+        PointForce pt;
+        if (!Law::force(sp, fp.n, fp.delta, vrel, pq, acc.dot(fp.n), mu, feat_.xi[f], feat_.fn[f],
+                        pt)) {
+            feat_.clear(f);
+            continue;
+        }
+        const Vec3 Fs = pt.total(fp.n);
+        feat_.active[f] = 1;
+        bact_[kb0 + ((f - f0) >> block_shift)] = 1;
+        any = 1;
+        F += Fs;
+        TA += ra.cross(Fs);
+        TB -= rb.cross(Fs);
+        max_ov = std::max(max_ov, fp.delta);
+    }
+    pf_[k] = F;
+    ta_[k] = TA;
+    tb_[k] = TB;
+    pact_[k] = any;
+    return max_ov;
 }
 
 template <class Law>
@@ -867,8 +895,8 @@ void PolyContacts::gather_impl(StepState& w) {
             const Vec3 L = body_momentum(p.q[i], I, p.w[i]) + h * (p.q[i].conjugate() * t);
             p.w[i] = world_velocity(p.q[i], I, L);
         }
-        bad += p.x[i].allFinite() && p.q[i].coeffs().allFinite() && p.v[i].allFinite() &&
-                       f.allFinite() && t.allFinite()
+        bad += all_finite(p.x[i]) && p.q[i].coeffs().allFinite() && all_finite(p.v[i]) &&
+                       all_finite(f) && all_finite(t)
                    ? 0
                    : 1;
     }

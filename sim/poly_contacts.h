@@ -141,6 +141,18 @@ private:
     void size_wall_history(const Particles& p);
     template <class Law>
     void narrow_impl(StepState& w);
+    /// The feature pairs of grain pair k (grains a, b; list from f0, blocks from kb0) within
+    /// reach: buf[0..m) at list slots idx, `touching` of them overlapping.
+    struct SpringSet {
+        std::size_t k;
+        std::uint32_t a, b, f0, kb0;
+        const poly::FeaturePair* buf;
+        const std::uint32_t* idx;
+        std::uint32_t m, touching;
+    };
+    template <class Law>
+    double pair_springs(const Particles& p, const LawParams& sp, const FrictionTable& ftab,
+                        const SpringSet& set);
     template <class Law>
     void gather_impl(StepState& w);
 

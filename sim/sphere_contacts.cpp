@@ -139,8 +139,13 @@ void SphereContacts::narrow(StepState& s) {
         list_changed_ = false;
         s.params_changed = false;
     }
+    // raw pointers to the pair history: the uint8_t stores below may alias anything, so the
+    // vectors' data pointers are not reloaded from the store in the loop
     ContactStore& hist = nl.contacts;
     std::uint8_t* active = hist.active.data();
+    Vec3* xi = hist.xi.data();
+    Vec3* mr = hist.mr.data();
+    double* fprev = hist.fn.data();
     const double dt = c.dt;
     const PairConst* pcs = pair_const_.data();
     const Vec3* x = p.x.data();
@@ -177,7 +182,10 @@ void SphereContacts::narrow(StepState& s) {
             const double reach = rs + margin;
             auto none = [&] { // no force: clear the history and the slot (once)
                 if (active[k]) {
-                    hist.clear(k);
+                    xi[k].setZero();
+                    if constexpr (Law::rolling) mr[k].setZero();
+                    fprev[k] = 0.0;
+                    active[k] = 0;
                     rf[rev_slot[k]].setZero();
                     rt[rev_slot[k]].setZero();
                 }
@@ -201,7 +209,7 @@ void SphereContacts::narrow(StepState& s) {
             if constexpr (D == DampingModel::restitution)
                 a_n = (inv_m[a] * f[a] - inv_m[j] * f[j]).dot(nrm);
             PointForce pf;
-            if (!Law::force(lp, nrm, delta, vrel, sh, a_n, pc.mu, hist.xi[k], hist.fn[k], pf)) {
+            if (!Law::force(lp, nrm, delta, vrel, sh, a_n, pc.mu, xi[k], fprev[k], pf)) {
                 none();
                 continue;
             }
@@ -211,9 +219,9 @@ void SphereContacts::narrow(StepState& s) {
             const Vec3 g = -nrm.cross(pf.ft);
             Vec3 ta = ai * g, tj = aj * g;
             if constexpr (Law::rolling) {
-                Law::roll(lp, hist.mr[k], nrm, wa - w[j], ra * r[j] / rs, std::abs(pf.fn));
-                ta += hist.mr[k];
-                tj -= hist.mr[k];
+                Law::roll(lp, mr[k], nrm, wa - w[j], ra * r[j] / rs, std::abs(pf.fn));
+                ta += mr[k];
+                tj -= mr[k];
             }
             acc_f += F;
             acc_t += ta;
@@ -255,8 +263,9 @@ void SphereContacts::gather_impl(StepState& s) {
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.n_mobile);
 
     // One grain against one wall (a contact point with normal nrm, overlap delta): the
-    // grain-grain law with an infinitely heavy, moving wall. Clears the history (slot i of
-    // store) and returns false when there is no contact in this step.
+    // grain-grain law with an infinitely heavy, moving wall. Zeroes the history (slot i of
+    // store; no flag: a uint8_t store may alias any array pointer, which GCC would then reload)
+    // and returns false when there is no contact in this step.
     auto wall = [&](std::ptrdiff_t i, const Vec3& nrm, double delta, const Vec3& v_wall, double mu,
                     ContactStore& store, const Vec3& f_old, Vec3& io_f, Vec3& io_t) {
         const double ri = p.r[i];
@@ -268,7 +277,7 @@ void SphereContacts::gather_impl(StepState& s) {
         PointForce pf;
         const auto k = static_cast<std::size_t>(i);
         if (!Law::force(lp, nrm, delta, vrel, sh, a_n, mu, store.xi[k], store.fn[k], pf)) {
-            store.clear(k);
+            store.clear_values(k);
             return false;
         }
         io_f += pf.total(nrm);
@@ -277,7 +286,6 @@ void SphereContacts::gather_impl(StepState& s) {
             Law::roll(lp, store.mr[k], nrm, p.w[i], ri, std::abs(pf.fn));
             io_t += store.mr[k];
         }
-        store.active[k] = 1;
         return true;
     };
 
@@ -302,7 +310,7 @@ void SphereContacts::gather_impl(StepState& s) {
             wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[sp], p.base_contact, f_old, f, t))
             max_wall_ov = std::max(max_wall_ov, db);
         else
-            p.base_contact.clear(static_cast<std::size_t>(i));
+            p.base_contact.clear_values(static_cast<std::size_t>(i));
         // sphere-tube: the inner cylinder above the rim, the rim circle below it
         bool touching_tube = false;
         if (tube.active) {
@@ -327,7 +335,7 @@ void SphereContacts::gather_impl(StepState& s) {
                 }
             }
         }
-        if (!touching_tube) p.tube_contact.clear(static_cast<std::size_t>(i));
+        if (!touching_tube) p.tube_contact.clear_values(static_cast<std::size_t>(i));
         f.z() -= p.m[i] * grav;
         p.f[i] = f;
         p.tq[i] = t;
@@ -336,7 +344,7 @@ void SphereContacts::gather_impl(StepState& s) {
             p.v[i] += (h * p.inv_m[i]) * f;
             p.w[i] += h * t.cwiseProduct(p.inv_inertia[i]);
         }
-        bad += p.x[i].allFinite() && p.v[i].allFinite() && f.allFinite() && t.allFinite() ? 0 : 1;
+        bad += all_finite(p.x[i]) && all_finite(p.v[i]) && all_finite(f) && all_finite(t) ? 0 : 1;
     }
     s.stats.max_wall_overlap = std::max(s.stats.max_wall_overlap, max_wall_ov);
     s.stats.non_finite += bad;
@@ -346,8 +354,11 @@ ContactRecords SphereContacts::history(const StepState& s) const {
     const Particles& p = s.p;
     ContactRecords h = s.nl.history(p);
     for (std::size_t i = 0; i < p.n_mobile; ++i) {
-        if (p.base_contact.active[i]) h.add({p.id[i], wall_body(Wall::base), 0}, p.base_contact, i);
-        if (p.tube_contact.active[i]) h.add({p.id[i], wall_body(Wall::tube), 0}, p.tube_contact, i);
+        // the grains' wall slots keep no flag: a slot of zeros is a slot without history
+        if (p.base_contact.has_values(i))
+            h.add({p.id[i], wall_body(Wall::base), 0}, p.base_contact, i);
+        if (p.tube_contact.has_values(i))
+            h.add({p.id[i], wall_body(Wall::tube), 0}, p.tube_contact, i);
     }
     h.sort();
     return h;

@@ -2,6 +2,7 @@
 // Basic numeric types of the engine. Everything is SI and double precision.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -14,6 +15,12 @@ namespace pilelab::sim {
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 using Quat = Eigen::Quaterniond;
+
+/// True if every component is finite. Written out: Eigen's allFinite() is a comparison
+/// reduction that GCC left out of line in the gather loops (6 % of a sphere step, perf).
+[[gnu::always_inline]] inline bool all_finite(const Vec3& v) {
+    return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
 
 /// Standard gravity used by pilelab (m/s^2); the paper's 981 cm/s^2 in SI.
 inline constexpr double g_earth = 9.81;
