@@ -422,9 +422,10 @@ SegmentResult lda_method(const TopView& v, std::optional<cv::Point2d> seed, doub
 
     // two rounds: seeds (axis disk vs border band), then each class away from the boundary
     cv::Mat p_mask = seed_s, b_mask = band_s & ~seed_s;
-    Discriminant D;
+    Discriminant D, Dt;
     for (int pass = 0; pass < 2; ++pass) {
         const ClassStats P = stats(Fs, p_mask), B = stats(Fs, b_mask);
+        Dt = fisher(P, B, {3});
         if (P.n < 4 || B.n < 4)
             throw VisionError("pile not found (no background visible around it)");
         const Discriminant Di = fisher(P, B, invariant);
@@ -446,6 +447,25 @@ SegmentResult lda_method(const TopView& v, std::optional<cv::Point2d> seed, doub
         throw VisionError("pile not found (pile and background look alike: class separation d' = " +
                           std::to_string(D.dprime) + ")");
     r.score = (project(F, D.w) - D.threshold) * (1.0 / D.sd);
+    // The texture alone, as a second classifier. Where the outermost grains are clear beads
+    // in one layer on white paper, their colour and brightness are the paper's seen through
+    // them and only their rims and highlights (grain texture) tell them from the table: the
+    // discriminant above, fitted on the pile's interior, puts them on the table's side. Where
+    // the texture alone says pile, in regions at least 1.5 grains wide (the body and a band of
+    // beads along its edge; lone stray grains and chains of them one grain wide do not count),
+    // the higher of the two scores is kept. Only when the texture alone separates the classes
+    // (d' >= texture_dprime): on a textured table (wood, cloth) it does not.
+    r.texture = (F[3] * Dt.w[3] - Dt.threshold) * (1.0 / Dt.sd);
+    r.texture_dprime = Dt.dprime;
+    if (s.texture_dprime > 0 && Dt.dprime >= s.texture_dprime) {
+        cv::Mat wide = (r.texture > 0) & valid;
+        cv::morphologyEx(wide, wide, cv::MORPH_OPEN,
+                         disk(static_cast<int>(std::max(3.0, 1.5 * grain_px))));
+        cv::Mat tex = r.texture.clone();
+        tex.setTo(-1e3, ~wide);
+        r.score = cv::max(r.score, tex);
+        r.features += ", texture alone";
+    }
     const cv::Mat bin = (r.score > 0) & valid;
     r.mask = pick_component(clean(bin, grain_px), seed, seed_r, &r.seed_view);
     return r;
@@ -509,6 +529,7 @@ void SegmentSettings::validate() const {
         throw VisionError("--grain-mm must be in (0, 50) mm (got " + std::to_string(grain_mm) +
                           ")");
     if (!(invariant_only_dprime >= 0)) throw VisionError("invariant_only_dprime must be >= 0");
+    if (!(texture_dprime >= 0)) throw VisionError("texture_dprime must be >= 0");
 }
 
 SegmentResult segment_pile(const TopView& v, std::optional<cv::Point2d> seed, double seed_r,

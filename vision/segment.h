@@ -28,6 +28,11 @@ struct SegmentSettings {
     /// the classes by at least this many pooled standard deviations (d'); below, add the
     /// flattened intensity. 0 = always add it.
     double invariant_only_dprime = 3.5;
+    /// lda: where the grain texture alone separates the classes by at least this d', it is a
+    /// second classifier: regions at least 1.5 grains wide that it puts on the pile's side are
+    /// pile (the outermost clear beads on white paper, which look like the paper in colour and
+    /// brightness). 0 = off.
+    double texture_dprime = 3.5;
     void validate() const;
 };
 
@@ -50,6 +55,11 @@ struct SegmentResult {
     /// CV_32F, the view's size: the classifier's score in units of the classes' sd, > 0 on
     /// the pile's side (before morphology); per-direction edge contrast is read from it
     cv::Mat score;
+    /// lda: the grain texture alone (top-hats of the log-grey, over a grain) along its own
+    /// discriminant, in class sd, 0 half-way between table and pile (at -texture_dprime / 2
+    /// on the table, +texture_dprime / 2 inside the pile); empty for the other methods
+    cv::Mat texture;
+    double texture_dprime = 0; ///< class separation of the texture alone (lda), else 0
 };
 
 /// Otsu's threshold (256 bins between the extremes) of a 1-channel 8-bit or float image where
