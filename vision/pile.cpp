@@ -413,7 +413,9 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
         std::optional<std::pair<double, double>> retracted_from; // (t, first exit)
         {
             // an end on a spur narrower than 1.5 grains whose pixels the classifier itself puts
-            // on the table's side (a shadow or a bridge the closing made): the spur is not pile
+            // on the table's side (a shadow or a bridge the closing made): the spur is not pile.
+            // The fitted discriminant decides, not the texture classifier, which adds only
+            // regions wider than such a spur (a stray bead joined to the edge is no band)
             double unused = -1;
             const double t_open = farthest_on_ray(opened, c, d, &unused);
             if (t_open >= 0 && t - t_open > 0.5 * grain_px) {
@@ -421,7 +423,7 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
                 int n = 0;
                 for (double u = t_open + 0.25 * grain_px; u <= t; u += 0.5) {
                     const cv::Point2d p = c + u * d;
-                    sum += sample_bilinear(seg.score, p.x, p.y), ++n;
+                    sum += sample_bilinear(seg.score_fitted, p.x, p.y), ++n;
                 }
                 if (n > 0 && sum / n < 0) {
                     m.warnings.push_back(

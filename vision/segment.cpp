@@ -294,6 +294,7 @@ SegmentResult threshold_method(const TopView& v, std::optional<cv::Point2d> seed
             seed ? cv::countNonZero(bin & (f > t)) > cv::countNonZero(bin & (f <= t)) : bg <= t;
         r.score = (f - t) * ((pile_above ? 1.0 : -1.0) / std::max(1e-6, sd[0]));
     }
+    r.score_fitted = r.score;
     r.features = s.method == SegmentMethod::otsu ? "grey" : "flattened intensity";
     r.mask = pick_component(clean(bin, s.grain_mm * v.px_per_mm), seed, seed_r, &r.seed_view);
     return r;
@@ -453,21 +454,36 @@ SegmentResult lda_method(const TopView& v, std::optional<cv::Point2d> seed, doub
     // discriminant above, fitted on the pile's interior, puts them on the table's side. Where
     // the texture alone says pile, in regions at least 1.5 grains wide (the body and a band of
     // beads along its edge; lone stray grains and chains of them one grain wide do not count),
-    // the higher of the two scores is kept. Only when the texture alone separates the classes
-    // (d' >= texture_dprime): on a textured table (wood, cloth) it does not.
+    // that region is pile, and the higher of the two scores is the score the edges are read
+    // from. Only when the texture alone separates the classes (d' >= texture_dprime): on a
+    // table as textured as the pile it does not.
+    r.score_fitted = r.score;
     r.texture = (F[3] * Dt.w[3] - Dt.threshold) * (1.0 / Dt.sd);
     r.texture_dprime = Dt.dprime;
+    cv::Mat wide;
     if (s.texture_dprime > 0 && Dt.dprime >= s.texture_dprime) {
-        cv::Mat wide = (r.texture > 0) & valid;
+        wide = (r.texture > 0) & valid;
         cv::morphologyEx(wide, wide, cv::MORPH_OPEN,
                          disk(static_cast<int>(std::max(3.0, 1.5 * grain_px))));
         cv::Mat tex = r.texture.clone();
         tex.setTo(-1e3, ~wide);
-        r.score = cv::max(r.score, tex);
+        cv::Mat both; // a new buffer: score_fitted shares the old one
+        cv::max(r.score, tex, both);
+        r.score = both;
         r.features += ", texture alone";
     }
-    const cv::Mat bin = (r.score > 0) & valid;
-    r.mask = pick_component(clean(bin, grain_px), seed, seed_r, &r.seed_view);
+    cv::Mat bin = (r.score_fitted > 0) & valid;
+    if (!wide.empty()) {
+        // what the texture adds to the discriminant's pile where it is at least half a grain
+        // wide (a band of clear beads), not the thin rim by which the texture, averaged over a
+        // grain, reaches beyond any edge (on wood it read glass piles 0.3-0.7 % large)
+        cv::Mat extra = wide & ~bin;
+        cv::morphologyEx(extra, extra, cv::MORPH_OPEN,
+                         disk(static_cast<int>(std::max(3.0, 0.5 * grain_px))));
+        bin |= extra;
+    }
+    bin = clean(bin, grain_px);
+    r.mask = pick_component(bin, seed, seed_r, &r.seed_view);
     return r;
 }
 

@@ -59,6 +59,10 @@ struct SegmentResult {
     /// discriminant, in class sd, 0 half-way between table and pile (at -texture_dprime / 2
     /// on the table, +texture_dprime / 2 inside the pile); empty for the other methods
     cv::Mat texture;
+    /// the fitted discriminant's score alone, without the texture classifier (the same as
+    /// `score` when that is not used): the spur rule of the radii reads it (a spur is narrower
+    /// than the regions the texture classifier may add)
+    cv::Mat score_fitted;
     double texture_dprime = 0; ///< class separation of the texture alone (lda), else 0
 };
 

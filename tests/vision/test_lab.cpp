@@ -2,9 +2,10 @@
 // Issue 15, what a lab films and photographs: plain box carts at 2-15 deg raised at 1-2.5 deg/s
 // (hinge left or right, carts that slide out of the picture), an inclinometer's angle log, clear
 // glass on white paper, glass-sand mixtures on light paper, piles cut by the frame. The cases
-// come from synth::lab_tilt_scene / lab_pile_scene at reduced size (the full-size table is
-// bench_vision lab-tilt / lab-piles, vision/README.md); the bounds are those of the issue:
-// theta_s within 0.3 deg, R_inf within 1 %, every r_k within 1.5 mm, else a clear refusal.
+// come from synth::lab_tilt_scene / lab_pile_scene at reduced size, one clear-glass photo at
+// full size (the full-size table is bench_vision lab-tilt / lab-piles, vision/README.md); the
+// bounds are those of the issue: theta_s within 0.3 deg, R_inf within 1 %, every r_k within
+// 1.5 mm, else a clear refusal.
 #include <algorithm>
 #include <cmath>
 
@@ -39,8 +40,8 @@ PileSettings lab_settings(const synth::PileScene& sc, const synth::SynthPile& sp
     return s;
 }
 
-void check_pile(synth::LabPile c, int i) {
-    const synth::PileScene sc = synth::lab_pile_scene(c, i, false);
+void check_pile(synth::LabPile c, int i, const char* features = nullptr, bool full_size = false) {
+    const synth::PileScene sc = synth::lab_pile_scene(c, i, full_size);
     std::mt19937_64 rng(3000 + 100 * static_cast<unsigned>(c) + static_cast<unsigned>(i));
     const synth::SynthPile sp = synth::make_pile_photo(sc, rng);
     const PileMeasurement m = measure_pile(make_photo(sp.photo, "lab"), lab_settings(sc, sp));
@@ -52,6 +53,7 @@ void check_pile(synth::LabPile c, int i) {
     CHECK(e.max_r_mm <= 1.5);
     CHECK(m.cut_directions.empty());
     for (double conf : m.confidence) CHECK(conf > 0.3); // clear edges are reported as such
+    if (features) CHECK_THAT(m.segmentation, Catch::Contains(features));
 }
 
 } // namespace
@@ -147,6 +149,15 @@ TEST_CASE("tilt videos that cannot be measured say what was not found",
 
 TEST_CASE("clear glass beads on white paper", "[vision][pile][lab]") {
     for (int i : {0, 1}) check_pile(synth::LabPile::glass_on_white, i);
+}
+
+TEST_CASE("clear glass on white paper: the band of clear beads along the edge is pile",
+          "[vision][pile][lab][full]") {
+    // Full size (16.9 px/mm, 18.8 MP): the outermost beads lie in one layer and show the paper
+    // through them; only their rims and highlights (texture) tell them from the paper. With
+    // the discriminant fitted on the pile's interior alone this photo read r5 2.05 mm and r6
+    // 1.75 mm short (R_inf -0.79 %) at full confidence; the texture alone now adds the band.
+    check_pile(synth::LabPile::glass_on_white, 4, "texture alone", true);
 }
 
 TEST_CASE("glass-sand mixture on light paper", "[vision][pile][lab]") {
