@@ -6,7 +6,9 @@
 //   lda   (default) a seeded two-class Fisher discriminant on chromaticity (log R/G, log B/G)
 //         and grain texture (top-hats of the log-grey), which shadows and shading do not
 //         change, plus the flattened log-intensity only when those two do not separate pile
-//         and background; refitted once on its own classification.
+//         and background; refitted once on its own classification. Where the texture alone
+//         separates the classes, bands it puts on the pile's side beyond the discriminant's
+//         pile are added (clear beads in one layer on white paper, paper-coloured).
 #pragma once
 
 #include <optional>
