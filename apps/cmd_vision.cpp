@@ -60,7 +60,7 @@ struct PileOpts {
     std::string marker, checkerboard, tube_points, known_length, scale_json, center, before;
     double R_i_mm = 0, H_i_mm = 0;
     std::string material, base_material = "unspecified", method = "lda";
-    double grain_mm = 2.0, max_radius_mm = 250, view_px_per_mm = 4.0;
+    double grain_mm = 2.0, max_radius_mm = 250, view_px_per_mm = 8.0;
     bool json = false, skip_failed = false, allow_cut = false;
     std::vector<std::string> outputs;
     std::string annotate;

@@ -27,7 +27,7 @@ struct PileSettings {
     double R_i_mm = 0;                    ///< tube radius (mm); 0 = not given
     double H_i_mm = 0;                    ///< initial column height (mm); 0 = not given
     SegmentSettings segment;
-    double view_px_per_mm = 4.0; ///< resolution of the rectified top view (px/mm)
+    double view_px_per_mm = 8.0; ///< resolution of the rectified top view (px/mm)
     double max_radius_mm = 250;  ///< the pile search ends this far from the axis (mm)
     double max_view_mpx = 4.0;   ///< cap on the top view's size (megapixels)
     /// A pile the picture cuts (image border or --max-radius) is refused unless this is set;
