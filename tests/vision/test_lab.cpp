@@ -156,7 +156,8 @@ TEST_CASE("clear glass on white paper: the band of clear beads along the edge is
     // Full size (16.9 px/mm, 18.8 MP): the outermost beads lie in one layer and show the paper
     // through them; only their rims and highlights (texture) tell them from the paper. With
     // the discriminant fitted on the pile's interior alone this photo read r5 2.05 mm and r6
-    // 1.75 mm short (R_inf -0.79 %) at full confidence; the texture alone now adds the band.
+    // 1.75 mm short (R_inf -0.79 %) at full confidence with the 4 px/mm top view, a radius 2.02 mm
+    // short with the 8 px/mm one; the texture alone adds the band.
     check_pile(synth::LabPile::glass_on_white, 4, "texture alone", true);
 }
 
