@@ -6,7 +6,9 @@
 //   lda   (default) a seeded two-class Fisher discriminant on chromaticity (log R/G, log B/G)
 //         and grain texture (top-hats of the log-grey), which shadows and shading do not
 //         change, plus the flattened log-intensity only when those two do not separate pile
-//         and background; refitted once on its own classification.
+//         and background; refitted once on its own classification. Where the texture alone
+//         separates the classes, bands it puts on the pile's side beyond the discriminant's
+//         pile are added (clear beads in one layer on white paper, paper-coloured).
 #pragma once
 
 #include <optional>
@@ -28,6 +30,11 @@ struct SegmentSettings {
     /// the classes by at least this many pooled standard deviations (d'); below, add the
     /// flattened intensity. 0 = always add it.
     double invariant_only_dprime = 3.5;
+    /// lda: where the grain texture alone separates the classes by at least this d', it is a
+    /// second classifier: regions at least 1.5 grains wide that it puts on the pile's side are
+    /// pile (the outermost clear beads on white paper, which look like the paper in colour and
+    /// brightness). 0 = off.
+    double texture_dprime = 3.5;
     void validate() const;
 };
 
@@ -50,6 +57,15 @@ struct SegmentResult {
     /// CV_32F, the view's size: the classifier's score in units of the classes' sd, > 0 on
     /// the pile's side (before morphology); per-direction edge contrast is read from it
     cv::Mat score;
+    /// lda: the grain texture alone (top-hats of the log-grey, over a grain) along its own
+    /// discriminant, in class sd, 0 half-way between table and pile (at -texture_dprime / 2
+    /// on the table, +texture_dprime / 2 inside the pile); empty for the other methods
+    cv::Mat texture;
+    /// the fitted discriminant's score alone, without the texture classifier (the same as
+    /// `score` when that is not used): the spur rule of the radii reads it (a spur is narrower
+    /// than the regions the texture classifier may add)
+    cv::Mat score_fitted;
+    double texture_dprime = 0; ///< class separation of the texture alone (lda), else 0
 };
 
 /// Otsu's threshold (256 bins between the extremes) of a 1-channel 8-bit or float image where
