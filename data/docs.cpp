@@ -77,6 +77,12 @@ const Doc run_docs[] = {
     {"/checkpoint/inertia_kg_m2", "kg m^2", "principal moments of inertia [N,3]"},
     {"/checkpoint/species", "1", "species index (0-based)"},
     {"/checkpoint/shape", "1", "shape row (-1 = sphere)"},
+    {"/xdmf/*/position_m", "m",
+     "snapshot k's positions: a virtual view of row k of /snapshots/position_m (for XDMF readers)"},
+    {"/xdmf/*/velocity_m_s", "m/s",
+     "snapshot k's velocities: a virtual view of row k of /snapshots/velocity_m_s"},
+    {"/xdmf/*/orientation_wxyz", "-",
+     "snapshot k's orientations: a virtual view of row k of /snapshots/orientation_wxyz"},
 };
 
 const Doc res_docs[] = {
@@ -166,9 +172,21 @@ std::span<const Doc> result_docs() {
     return res_docs;
 }
 
+namespace {
+/// name matches pattern, where a "*" component of the pattern stands for any one component.
+bool path_matches(const std::string& pattern, const std::string& name) {
+    const std::size_t star = pattern.find("/*/");
+    if (star == std::string::npos) return pattern == name;
+    if (name.compare(0, star + 1, pattern, 0, star + 1) != 0) return false;
+    const std::size_t next = name.find('/', star + 1);
+    return next != std::string::npos && next > star + 1 &&
+           path_matches(pattern.substr(star + 2), name.substr(next));
+}
+} // namespace
+
 const Doc* find_doc(std::span<const Doc> docs, const std::string& name) {
     for (const Doc& d : docs)
-        if (name == d.name) return &d;
+        if (path_matches(d.name, name)) return &d;
     if (docs.data() == res_docs) {
         static const Doc pij = {"P_ij", "-", "final share of touching pairs between species i, j"};
         static const Doc rk = {"radius_k", "m", "final front radius in direction k 45 deg"};

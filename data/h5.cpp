@@ -146,6 +146,30 @@ std::vector<T> H5File::read(const std::string& dset, std::vector<hsize_t>* out_d
     return v;
 }
 
+void H5File::write_row_view(const std::string& dset, const std::string& src, hsize_t index) {
+    std::vector<hsize_t> dm = dims(src);
+    if (dm.empty() || index >= dm[0]) fail("no such row for a view", src);
+    H5Id sd(H5Dopen2(file_.get(), src.c_str(), H5P_DEFAULT));
+    H5Id type(H5Dget_type(sd.get()));
+    H5Id src_space(H5Screate_simple(static_cast<int>(dm.size()), dm.data(), nullptr));
+    std::vector<hsize_t> start(dm.size(), 0), count = dm;
+    start[0] = index;
+    count[0] = 1;
+    if (H5Sselect_hyperslab(src_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
+                            nullptr) < 0)
+        fail("cannot select the row of", src);
+    const std::vector<hsize_t> row(dm.begin() + 1, dm.end());
+    H5Id vspace(H5Screate_simple(static_cast<int>(row.size()), row.data(), nullptr));
+    H5Id pl(H5Pcreate(H5P_DATASET_CREATE));
+    if (H5Pset_virtual(pl.get(), vspace.get(), ".", src.c_str(), src_space.get()) < 0)
+        fail("cannot map a view of", src);
+    remove(dset);
+    parent_groups(dset);
+    H5Id d(H5Dcreate2(file_.get(), dset.c_str(), type.get(), vspace.get(), H5P_DEFAULT, pl.get(),
+                      H5P_DEFAULT));
+    if (!d.valid()) fail("cannot create the view", dset);
+}
+
 void H5File::write_string(const std::string& dset, const std::string& s) {
     remove(dset);
     parent_groups(dset);

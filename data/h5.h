@@ -99,6 +99,10 @@ public:
     std::vector<std::string> read_strings(const std::string& dset) const;
     std::vector<hsize_t> dims(const std::string& dset) const;
 
+    /// A virtual dataset `dset` that reads row `index` of dataset `src` of this file (dims of
+    /// src without the first): no data copied.
+    void write_row_view(const std::string& dset, const std::string& src, hsize_t index);
+
     /// Creates an empty dataset that grows along dim 0; `row` gives the other dimensions.
     template <class T>
     void create_growing(const std::string& dset, const std::vector<hsize_t>& row,

@@ -649,6 +649,26 @@ void copy_header(const H5File& from, H5File& to) {
     to.attr("/", "units", std::string("SI: m, s, kg, J, N"));
 }
 
+/// The snapshots' per-step views for XDMF readers: /xdmf/sNNNN/<name> is row NNNN of
+/// /snapshots/<name> as an HDF5 virtual dataset (no data copied). ParaView's Xdmf3 readers do
+/// not read XDMF hyperslabs of the snapshot arrays (0 points, "unrecognized array type"), but
+/// read these plain datasets; the XDMF 2 reader reads both.
+std::string snapshot_view(std::size_t s, std::size_t n_snapshots, const std::string& name) {
+    const std::size_t width = std::max<std::size_t>(4, std::to_string(n_snapshots).size());
+    std::string k = std::to_string(s);
+    return "/xdmf/s" + std::string(width - std::min(width, k.size()), '0') + k + "/" + name;
+}
+
+void write_snapshot_views(H5File& f) {
+    if (!f.exists("/snapshots/time_s")) return;
+    const std::size_t S = f.dims("/snapshots/time_s")[0];
+    for (const char* name : {"position_m", "velocity_m_s", "orientation_wxyz"}) {
+        const std::string src = std::string("/snapshots/") + name;
+        if (!f.exists(src)) continue;
+        for (std::size_t s = 0; s < S; ++s) f.write_row_view(snapshot_view(s, S, name), src, s);
+    }
+}
+
 } // namespace
 
 std::string utc_now() {
@@ -794,6 +814,7 @@ void RunFileWriter::finish(const sim::RunResult& r) {
     for (const Doc& d : result_docs())
         units += std::string(d.name) + " [" + d.unit + "]: " + d.description + "\n";
     f.attr("/results", "units", units);
+    write_snapshot_views(f);
     describe_datasets(f, run_file_docs());
     f.attr("/provenance", "finished_utc", utc_now());
     f.attr("/", "status", std::string("complete"));
@@ -1049,49 +1070,57 @@ void write_xdmf(const std::string& h5_path, const std::string& xdmf_out) {
     const std::size_t nf = r.fixed_radii().size();
     const std::size_t S = times.size();
     const std::string h5 = fs::path(h5_path).filename().string();
+    // the species attribute says which number is which species (ParaView shows the name)
+    std::string species = "species";
+    {
+        H5File f(h5_path, H5File::Mode::read);
+        if (f.exists("/static/species/names")) {
+            const auto names = f.read_strings("/static/species/names");
+            species += " (";
+            for (std::size_t k = 0; k < names.size(); ++k)
+                species += (k ? ", " : "") + std::to_string(k) + " = " + names[k];
+            species += ")";
+        }
+        for (std::size_t s = 0; s < S; ++s)
+            if (!f.exists(snapshot_view(s, S, "position_m")))
+                throw H5Error(h5_path + ": no /xdmf snapshot views (a file of an older pilelab)");
+    }
+    auto item = [&](std::size_t rows, int cols, const char* type, int precision,
+                    const std::string& set) {
+        std::ostringstream o;
+        o << "      <DataItem Dimensions=\"" << rows;
+        if (cols > 1) o << " " << cols;
+        o << "\" NumberType=\"" << type << "\" Precision=\"" << precision << "\" Format=\"HDF\">"
+          << h5 << ":" << set << "</DataItem>\n";
+        return o.str();
+    };
     std::ostringstream x;
     x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
       << "<Xdmf Version=\"2.0\">\n <Domain>\n"
       << "  <Grid Name=\"grains\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    auto slab = [&](std::size_t s, const char* set, int cols) {
-        std::ostringstream o;
-        o << "      <DataItem ItemType=\"HyperSlab\" Dimensions=\"" << n << " " << cols
-          << "\" Type=\"HyperSlab\">\n"
-          << "       <DataItem Dimensions=\"3 3\" Format=\"XML\">" << s << " 0 0 1 1 1 1 " << n
-          << " " << cols << "</DataItem>\n"
-          << "       <DataItem Dimensions=\"" << S << " " << n << " " << cols
-          << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ":" << set
-          << "</DataItem>\n      </DataItem>\n";
-        return o.str();
-    };
     for (std::size_t s = 0; s < S; ++s) {
-        x << "   <Grid Name=\"t" << s << "\" GridType=\"Uniform\">\n"
+        const std::string view = snapshot_view(s, S, "");
+        x << "   <Grid Name=\"" << view.substr(6, view.size() - 7) << "\" GridType=\"Uniform\">\n"
           << "    <Time Value=\"" << times[s] << "\" />\n"
           << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" />\n"
           << "    <Geometry GeometryType=\"XYZ\">\n"
-          << slab(s, "/snapshots/position_m", 3) << "    </Geometry>\n"
+          << item(n, 3, "Float", 8, snapshot_view(s, S, "position_m")) << "    </Geometry>\n"
           << "    <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n"
-          << "      <DataItem Dimensions=\"" << n
-          << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5
-          << ":/static/grains/radius_m</DataItem>\n    </Attribute>\n"
-          << "    <Attribute Name=\"species\" AttributeType=\"Scalar\" Center=\"Node\">\n"
-          << "      <DataItem Dimensions=\"" << n
-          << "\" NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">" << h5
-          << ":/static/grains/species</DataItem>\n    </Attribute>\n"
+          << item(n, 1, "Float", 8, "/static/grains/radius_m") << "    </Attribute>\n"
+          << "    <Attribute Name=\"" << species << "\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+          << item(n, 1, "UChar", 1, "/static/grains/species") << "    </Attribute>\n"
           << "    <Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"
-          << slab(s, "/snapshots/velocity_m_s", 3) << "    </Attribute>\n   </Grid>\n";
+          << item(n, 3, "Float", 8, snapshot_view(s, S, "velocity_m_s"))
+          << "    </Attribute>\n   </Grid>\n";
     }
     x << "  </Grid>\n";
     if (nf > 0)
         x << "  <Grid Name=\"base\" GridType=\"Uniform\">\n"
           << "   <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << nf << "\" />\n"
-          << "   <Geometry GeometryType=\"XYZ\">\n    <DataItem Dimensions=\"" << nf
-          << " 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5
-          << ":/static/fixed/position_m</DataItem>\n   </Geometry>\n"
+          << "   <Geometry GeometryType=\"XYZ\">\n"
+          << item(nf, 3, "Float", 8, "/static/fixed/position_m") << "   </Geometry>\n"
           << "   <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n"
-          << "    <DataItem Dimensions=\"" << nf
-          << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5
-          << ":/static/fixed/radius_m</DataItem>\n   </Attribute>\n  </Grid>\n";
+          << item(nf, 1, "Float", 8, "/static/fixed/radius_m") << "   </Attribute>\n  </Grid>\n";
     x << " </Domain>\n</Xdmf>\n";
     write_text_atomic(xdmf_out, x.str());
 }

@@ -6,9 +6,13 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <regex>
+#include <sstream>
+#include <string>
 
 #include <catch2/catch.hpp>
 
+#include "data/h5.h"
 #include "data/run_file.h"
 
 #include "small_column.h"
@@ -235,4 +239,54 @@ TEST_CASE("a run that blows up stops with the step, time and grain, and keeps it
     const sim::RunState ck = data::RunFileReader(out + ".ckpt").checkpoint();
     CHECK(ck.world.steps < step);
     for (const auto& v : ck.world.v) CHECK(v.allFinite());
+}
+
+TEST_CASE("the XDMF of a run names only plain datasets of its file, grids in time order",
+          "[data][runfile][xdmf]") {
+    // ParaView's Xdmf3 readers load no points from XDMF hyperslabs: every DataItem must be a
+    // dataset of the run file with the dimensions it states (the snapshot views /xdmf/sNNNN/)
+    Prepared P = prepare();
+    const std::string out = tmp("xdmf_views.h5");
+    REQUIRE(run(P, out, 0, nullptr) == sim::RunStatus::finished);
+    std::string xml;
+    {
+        std::ifstream in(data::xdmf_path(out));
+        xml.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    CHECK(xml.find("HyperSlab") == std::string::npos);
+    data::H5File f(out, data::H5File::Mode::read);
+    const std::regex item(
+        R"re(<DataItem Dimensions="([0-9 ]+)"[^>]*Format="HDF">([^:<]+):([^<]+)</DataItem>)re");
+    std::size_t items = 0;
+    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), item); it != std::sregex_iterator();
+         ++it) {
+        const std::string dims = (*it)[1], file = (*it)[2], path = (*it)[3];
+        INFO(path);
+        CHECK(file == fs::path(out).filename().string());
+        REQUIRE(f.exists(path));
+        std::ostringstream d;
+        const auto dm = f.dims(path);
+        for (std::size_t k = 0; k < dm.size(); ++k) d << (k ? " " : "") << dm[k];
+        CHECK(d.str() == dims);
+        ++items;
+    }
+    const std::size_t S = f.dims("/snapshots/time_s")[0];
+    CHECK(items >= 3 * S); // positions, radius, species, velocity per snapshot
+    // the views read the snapshots' rows
+    const auto all = f.read<double>("/snapshots/position_m");
+    std::string k = std::to_string(S - 1);
+    k.insert(0, k.size() < 4 ? 4 - k.size() : 0, '0');
+    const auto last = f.read<double>("/xdmf/s" + k + "/position_m");
+    REQUIRE(last.size() * S == all.size());
+    CHECK(
+        std::equal(last.begin(), last.end(), all.end() - static_cast<std::ptrdiff_t>(last.size())));
+    // grid names sort as their times do
+    const std::regex grid(R"re(<Grid Name="(s[0-9]+)" GridType="Uniform">)re");
+    std::vector<std::string> names;
+    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), grid); it != std::sregex_iterator();
+         ++it)
+        names.push_back((*it)[1]);
+    CHECK(names.size() == S);
+    CHECK(std::is_sorted(names.begin(), names.end()));
+    CHECK(xml.find("Name=\"species (0 = ") != std::string::npos);
 }
