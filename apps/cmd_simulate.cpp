@@ -20,6 +20,7 @@
 #include "data/result_file.h"
 #include "data/run_file.h"
 #include "data/version.h"
+#include "data/vtk_export.h"
 #include "sim/run.h"
 #include "sim/scenario.h"
 
@@ -550,6 +551,33 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
     inf->callback([&g, io] {
         apply_threads(g);
         g.exit_code = info(io->path, io->json);
+    });
+
+    // ---- export
+    auto* ex = app.add_subcommand(
+        "export", "Write a run's snapshots for other tools.\n"
+                  "  pilelab export run.h5 --vtk DIR            every snapshot: DIR/run_NNNN.vtu + "
+                  "DIR/run.pvd\n"
+                  "  pilelab export run.h5 --vtk DIR --snapshot 0 --snapshot 26\n"
+                  "Open DIR/run.pvd in ParaView: Voronoi grains as the polygons of their faces "
+                  "(the core,\nwithout the rounding R_s), spheres as points with radius_m (Glyph "
+                  "filter, scale by radius_m);\ncell data grain (stable id), species, radius_m. "
+                  "The .xdmf beside the run file shows the\nsame snapshots as points.");
+    struct ExportOpts {
+        std::string path, vtk;
+        std::vector<std::size_t> snapshots;
+    };
+    auto eo = std::make_shared<ExportOpts>();
+    ex->add_option("run", eo->path, "run file")->required()->check(CLI::ExistingFile);
+    ex->add_option("--vtk", eo->vtk, "folder for the .vtu files and the .pvd collection")
+        ->required();
+    ex->add_option("--snapshot", eo->snapshots, "snapshot index (0 = the release; default: all)");
+    ex->callback([&g, eo] {
+        apply_threads(g);
+        const auto files = data::export_vtk(eo->path, eo->vtk, eo->snapshots);
+        std::printf("pilelab export: %zu files in %s (open %s in ParaView)\n", files.size(),
+                    eo->vtk.c_str(), files.back().c_str());
+        g.exit_code = exit_codes::exit_ok;
     });
 }
 

@@ -30,7 +30,7 @@ struct Globals {
     int exit_code = 0;
 };
 
-void add_simulate_commands(CLI::App& app, Globals& g); // simulate, demo, info
+void add_simulate_commands(CLI::App& app, Globals& g); // simulate, demo, info, export
 void add_bench_command(CLI::App& app, Globals& g);     // bench
 void add_vision_commands(CLI::App& app, Globals& g);   // measure-pile, tilt
 void add_render_command(CLI::App& app, Globals& g);    // render

@@ -8,6 +8,7 @@ add_library(pilelab_data STATIC
   packing_file.cpp
   result_file.cpp
   run_file.cpp
+  vtk_export.cpp
 )
 add_library(pilelab::data ALIAS pilelab_data)
 target_include_directories(pilelab_data PUBLIC ${PROJECT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})

@@ -10,3 +10,7 @@ if(PILELAB_PVBATCH AND PILELAB_XVFB_RUN)
   add_test(NAME paraview_reads_xdmf
     COMMAND bash -c "mkdir -p ${pv_dir} && $<TARGET_FILE:pilelab> demo --shape voronoi -q -o ${pv_dir}/pv.h5 && ${PILELAB_XVFB_RUN} -a ${PILELAB_PVBATCH} ${CMAKE_CURRENT_SOURCE_DIR}/paraview_reads_xdmf.py ${pv_dir}/pv.xdmf 100")
 endif()
+if(PILELAB_PVBATCH AND PILELAB_XVFB_RUN)
+  add_test(NAME paraview_reads_vtk_export
+    COMMAND bash -c "mkdir -p ${pv_dir} && $<TARGET_FILE:pilelab> demo --shape voronoi -q -o ${pv_dir}/pvx.h5 && $<TARGET_FILE:pilelab> export ${pv_dir}/pvx.h5 --vtk ${pv_dir}/vtk && ${PILELAB_XVFB_RUN} -a ${PILELAB_PVBATCH} ${CMAKE_CURRENT_SOURCE_DIR}/paraview_reads_vtk.py ${pv_dir}/vtk/pvx.pvd")
+endif()

@@ -6,12 +6,15 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <regex>
+#include <sstream>
 
 #include <catch2/catch.hpp>
 
 #include "data/docs.h"
 #include "data/h5.h"
 #include "data/run_file.h"
+#include "data/vtk_export.h"
 #include "sim/poly_contacts.h"
 
 #include "small_column.h"
@@ -225,4 +228,49 @@ TEST_CASE("every dataset of a run file carries a unit and a description, all in 
     // the configuration is a scalar string: the text itself (h5py: f[...][()])
     data::H5File f(out, data::H5File::Mode::read);
     CHECK(f.dims("/input/config_toml").empty());
+}
+
+TEST_CASE("export --vtk: every Voronoi grain as its posed faces, one file per snapshot",
+          "[data][vtk]") {
+    sim::VoronoiColumn c = prepared();
+    c.sc.settings.time.t_end_s = 0.004;
+    const std::string out = tmp("voronoi_vtk.h5");
+    REQUIRE(run(c, out, 0, nullptr) == sim::RunStatus::finished);
+    const data::RunFileReader r(out);
+    const std::size_t S = r.snapshot_count();
+    const std::string dir = std::string(PILELAB_TEST_TMP) + "/voronoi_vtk";
+    fs::remove_all(dir);
+    const auto files = data::export_vtk(out, dir, {S - 1});
+    REQUIRE(files.size() == 2); // one .vtu and the .pvd
+    std::string xml;
+    {
+        std::ifstream in(files[0]);
+        xml.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    // the counts: every face of every grain a polygon over the grain's own vertices
+    const auto table = r.shapes();
+    const auto shape = r.grain_shapes();
+    std::size_t nv = 0, nf = 0;
+    for (std::int32_t s : shape) {
+        nv += table->shapes[static_cast<std::size_t>(s)].nv;
+        nf += table->shapes[static_cast<std::size_t>(s)].nf;
+    }
+    std::smatch m;
+    REQUIRE(std::regex_search(xml, m,
+                              std::regex(R"re(NumberOfPoints="(\d+)" NumberOfCells="(\d+)")re")));
+    CHECK(std::stoul(m[1]) == nv);
+    CHECK(std::stoul(m[2]) == nf);
+    // the first point is the first grain's first vertex, posed: x + q v
+    const auto x = r.snapshot_positions(S - 1);
+    const auto q = r.snapshot_orientations(S - 1);
+    const sim::Vec3 v0 =
+        x[0] + q[0] * table->vert[table->shapes[static_cast<std::size_t>(shape[0])].v0];
+    const std::size_t p = xml.find("format=\"ascii\">\n") + 16;
+    std::istringstream first(xml.substr(p, 200));
+    sim::Vec3 got;
+    first >> got.x() >> got.y() >> got.z();
+    CHECK((got - v0).norm() < 1e-10); // 9 significant digits of millimetres
+    // a missing snapshot is refused with the count
+    CHECK_THROWS_WITH(data::export_vtk(out, dir, {S}),
+                      Catch::Contains("does not exist (the file has " + std::to_string(S)));
 }
