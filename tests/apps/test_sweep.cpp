@@ -23,12 +23,17 @@
 #include "render/plots.h"
 
 #include "cli.h"
+#include "sweep_util.h"
 #include "tests/render/pdf_text.h"
 
 namespace fs = std::filesystem;
 using namespace pilelab;
 
 namespace {
+
+using test::have_mpirun;
+using test::physics_cells;
+using test::read_file;
 
 const std::string exe = PILELAB_EXE;
 const std::string tiny = std::string(PILELAB_SOURCE_DIR) + "/examples/sweep_tiny.toml";
@@ -41,25 +46,6 @@ using test::Out;
 
 Out run(const std::string& args, const std::string& prefix = "") {
     return test::run_pilelab_in(dir(), args, prefix);
-}
-
-/// The table's cells without the columns that measure the machine, not the physics (wall time,
-/// threads, and neighbour-list rebuilds, which the engine counts from the last start or resume).
-std::vector<std::vector<std::string>> physics_cells(const std::string& path) {
-    const calib::ResultsTable t = calib::read_table(path);
-    auto cells = calib::table_cells(t);
-    std::vector<std::size_t> keep;
-    for (std::size_t k = 0; k < t.columns.size(); ++k)
-        if (t.columns[k] != "wall_s" && t.columns[k] != "threads" &&
-            t.columns[k] != "neighbor_builds")
-            keep.push_back(k);
-    std::vector<std::vector<std::string>> out;
-    for (const auto& r : cells) {
-        std::vector<std::string> line;
-        for (std::size_t k : keep) line.push_back(r[k]);
-        out.push_back(line);
-    }
-    return out;
 }
 
 /// The serial table of sweep_tiny (DIR/ref), computed once and shared by the test cases: ctest
@@ -92,21 +78,10 @@ std::string copy_of_reference(const std::string& name) {
     return dir() + "/" + name + "/results.csv";
 }
 
-bool have_mpirun() {
-    return std::system("command -v mpirun > /dev/null 2>&1") == 0;
-}
-
 std::string write_file(const std::string& name, const std::string& text) {
     const std::string p = dir() + "/" + name;
     std::ofstream(p) << text;
     return p;
-}
-
-std::string read_file(const std::string& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
 }
 
 } // namespace

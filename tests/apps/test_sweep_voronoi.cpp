@@ -15,11 +15,16 @@
 #include "calib/results_table.h"
 
 #include "cli.h"
+#include "sweep_util.h"
 
 namespace fs = std::filesystem;
 using namespace pilelab;
 
 namespace {
+
+using test::have_mpirun;
+using test::physics_cells;
+using test::read_file;
 
 const std::string vtiny = std::string(PILELAB_SOURCE_DIR) + "/examples/sweep_voronoi_tiny.toml";
 
@@ -29,30 +34,6 @@ std::string dir() {
 
 test::Out run(const std::string& args, const std::string& prefix = "") {
     return test::run_pilelab_in(dir(), args, prefix);
-}
-
-/// Cells of the table without the columns that measure the machine (wall time, threads,
-/// neighbour-list rebuilds counted from the last start).
-std::vector<std::vector<std::string>> physics_cells(const std::string& path) {
-    const calib::ResultsTable t = calib::read_table(path);
-    const auto cells = calib::table_cells(t);
-    std::vector<std::vector<std::string>> out;
-    for (const auto& r : cells) {
-        std::vector<std::string> line;
-        for (std::size_t k = 0; k < t.columns.size(); ++k)
-            if (t.columns[k] != "wall_s" && t.columns[k] != "threads" &&
-                t.columns[k] != "neighbor_builds")
-                line.push_back(r[k]);
-        out.push_back(line);
-    }
-    return out;
-}
-
-std::string read_file(const std::string& p) {
-    std::ifstream in(p);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
 }
 
 } // namespace
@@ -101,7 +82,7 @@ TEST_CASE("a Voronoi sweep runs serially and over MPI to one table", "[apps][swe
     CHECK(rn.code == 0);
     CHECK(fs::exists(dir() + "/pile.png"));
 
-    if (std::system("command -v mpirun > /dev/null 2>&1") != 0) {
+    if (!have_mpirun()) {
         WARN("mpirun not found: the MPI Voronoi sweep is not tested (install openmpi-bin)");
         return;
     }
