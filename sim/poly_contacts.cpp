@@ -37,6 +37,19 @@ inline double window_margin(double vmax, double dt) {
     return 1.05 * vmax * dt;
 }
 
+/// Window margin of the springs of grains a, b that had no force at the last step (m): such a
+/// spring's window force (sim/contact_law.h) is non-zero only if its gap is below dt/2 times the
+/// estimated closing speed v_est = (v_n + dt/2 a_n) / (1 + c dt/2m) (f_prev = 0), and
+/// |v_n| <= |v_a - v_b| + (|w_a| + |w_b|) (r_a + r_b) at any contact point (within r_a + r_b
+/// of both centres), |a_n| <= |a_a - a_b| (the previous forces). 1 % spare for rounding. Slow
+/// pairs in a packing of fast grains thus skip the gaps that the run's margin would test.
+inline double pair_margin(const Particles& p, std::uint32_t a, std::uint32_t b, double dt) {
+    const double h = 0.5 * dt;
+    const double v = (p.v[a] - p.v[b]).norm() + (p.w[a].norm() + p.w[b].norm()) * (p.r[a] + p.r[b]) +
+                     h * (p.inv_m[a] * p.f[a] - p.inv_m[b] * p.f[b]).norm();
+    return 1.01 * h * v;
+}
+
 constexpr double inf = std::numeric_limits<double>::infinity();
 /// Rounding allowance of the slack test (m): far above the rounding of gaps and displacement
 /// bounds of millimetre grains (~1e-19 m), far below any physical length.
@@ -636,8 +649,15 @@ void PolyContacts::narrow_impl(StepState& w) {
             // are skipped unevaluated
             const Vec3 d = p.x[a] - p.x[b];
             const double s_ab = pA_[k] + (d - pd0_[k]).norm() + (R_[a] + R_[b] - pr0_[k]);
-            const double skip = s_ab + margin + slack_eps;
-            if (pnext_[k] > skip) {
+            // springs with history keep the run's window margin; the others can only touch
+            // within the step if they close at this pair's speed (pair_margin): their gaps are
+            // tested against that, which skips what the law would give no force anyway
+            const double m_in = D == DampingModel::restitution && pair_margins_
+                                    ? std::min(margin, pair_margin(p, a, b, c.dt))
+                                    : margin;
+            const double skip = s_ab + margin + slack_eps; // springs with history
+            const double skip_in = s_ab + m_in + slack_eps; // springs without
+            if (pnext_[k] > (pact_[k] ? skip : skip_in)) {
                 clear_all();
                 continue;
             }
@@ -660,7 +680,7 @@ void PolyContacts::narrow_impl(StepState& w) {
             //     no branching on each test (the outcome is data-dependent: mispredicted
             //     branches cost more than the test)
             for (std::uint32_t j = kb0; j < bbeg_[k + 1]; ++j) {
-                if (bmin_[j] > skip) {
+                if (bmin_[j] > (bact_[j] ? skip : skip_in)) {
                     pn = std::min(pn, bmin_[j]);
                     if (bact_[j]) clear_block(j); // had a force, cannot touch now: history ends
                     continue;
@@ -670,7 +690,7 @@ void PolyContacts::narrow_impl(StepState& w) {
                 double bm = inf;
                 for (std::uint32_t f = b0; f < b1; ++f) {
                     const double g = fnext_[f];
-                    const bool in = g <= skip;
+                    const bool in = g <= (feat_.active[f] ? skip : skip_in);
                     cand[tested] = f;
                     tested += in ? 1u : 0u;
                     bm = std::min(bm, in ? inf : g);
@@ -695,8 +715,11 @@ void PolyContacts::narrow_impl(StepState& w) {
                 const std::uint32_t key = fkey_[f];
                 FeaturePair& fp = buf[m];
                 double low = 0;
-                const bool near = poly::eval_feature_pair_inline(va, vb, key_type(key), key_fa(key),
-                                                                 key_fb(key), fp, margin, low);
+                bool near = poly::eval_feature_pair_inline(va, vb, key_type(key), key_fa(key),
+                                                           key_fb(key), fp, margin, low);
+                // a spring without history beyond its pair's margin gets no force: not passed
+                // on (tested on delta, the law's own number, not on the distance test above)
+                near = near && (feat_.active[f] || -fp.delta < m_in);
                 const double gn = low - rs + s_ab;
                 fnext_[f] = gn;
                 pn = std::min(pn, gn);

@@ -37,6 +37,14 @@
 // distance evaluation: exactly what the evaluation would have decided. A feature pair at gap g
 // is evaluated about once per g / (relative speed dt) steps (grains flowing together hardly
 // count), and a grain pair is skipped on the minimum over its list.
+//
+// Window margin per pair. A spring that had no force at the last step (no history, so its
+// previous force is 0) gets a window force only if its gap is below dt/2 times its estimated
+// closing speed (sim/contact_law.h), which is bounded by the pair's speed |v_a - v_b| + (|w_a| +
+// |w_b|)(r_a + r_b) + dt/2 |a_a - a_b|. Such springs are culled and passed to the law against
+// that bound (+1 %) instead of the run's margin (set by the fastest grain): exactly the springs
+// the law would give no force. Springs with history keep the run's margin. Right after the
+// release of a Voronoi column (shared faces at a gap of ~0) this halves the evaluations.
 #pragma once
 
 #include <cstdint>
@@ -127,6 +135,10 @@ public:
         par_grains_ = static_cast<std::ptrdiff_t>(grains);
     }
 
+    /// Per-pair window margins for springs without history (default on; see the culling
+    /// note above): off, every spring uses the run's margin. Results never depend on it.
+    void set_pair_margins(bool on) { pair_margins_ = on; }
+
     const PolyCounters& counters() const { return cnt_; }
     void reset_counters() { cnt_ = {}; }
     const PolyTimes& times() const { return tm_; }
@@ -161,6 +173,7 @@ private:
     poly::WorldFeatures wf_;
     double vmax_ = 0; ///< speed_bound at the last kick (m/s)
     std::ptrdiff_t par_grains_ = 384;
+    bool pair_margins_ = true;
 
     // reference poses (storage order) for the rebuild rule
     std::vector<Vec3> xr_;

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Voronoi columns in the engine: a small collapse is bitwise identical on 1 and 2 threads and
-// whatever the list settings (skins, refresh rule, re-sorting), it collapses to a pile, and the
+// whatever the list settings (skins, refresh rule, re-sorting, per-pair margins), it collapses to a pile, and the
 // time step accounts for the contact multiplicity.
 #include <cmath>
 
@@ -40,10 +40,12 @@ struct Outcome {
     sim::PolyCounters counters;
 };
 
-Outcome collapse(int threads, const sim::Settings& s, bool force_parallel = false) {
+Outcome collapse(int threads, const sim::Settings& s, bool force_parallel = false,
+                 bool pair_margins = true) {
     omp_set_num_threads(threads);
     sim::VoronoiColumn c = sim::build_voronoi_column_world(s);
     if (force_parallel) c.world.poly()->set_parallel_threshold(0); // exercise the threads
+    c.world.poly()->set_pair_margins(pair_margins);
     sim::release_tube(c.world, c.sc);
     sim::RunState st = sim::begin_run(c.world, c.sc);
     Keep k;
@@ -97,6 +99,11 @@ TEST_CASE("a Voronoi collapse is bitwise identical on 1 and 2 threads and for an
     const Outcome c = collapse(2, s2, true);
     same(a, c);
     CHECK(c.counters.enumerated_pairs > a.counters.enumerated_pairs);
+    // nor do the per-pair window margins: every spring at the run's margin, the same run, with
+    // more feature pairs evaluated
+    const Outcome e = collapse(2, s, true, false);
+    same(a, e);
+    CHECK(e.counters.evaluated > a.counters.evaluated);
     CHECK(c.counters.kept_pairs == 0);
     CHECK(a.counters.kept_pairs > 0); // the default rebuilds keep most lists
     CHECK(a.obs.back().ke_mean > 0);  // it moved
