@@ -495,7 +495,7 @@ mu = 0.6                    # mu_22 (mu_12 = harmonic mean = 0.4)
 mu_base = 0.4
 
 [contact]
-kn_N_m = "auto"             # per feature spring: 2500 rho g H_i d
+kn_N_m = "auto"             # per feature spring: 625 rho g H_i d
 restitution = 0.1
 
 [column]

@@ -19,7 +19,7 @@ double auto_kn(double density, double height, double d_mean) {
 }
 
 double auto_kn_poly(double density, double height, double d) {
-    return 2500.0 * density * g_earth * height * d;
+    return poly_kn_kappa * density * g_earth * height * d;
 }
 
 double default_base_half_width(double R_i, double H_i) {
@@ -43,7 +43,8 @@ Scenario resolve_scenario(const Settings& s, const GrainStats& g) {
     if (std::isnan(s.contact.kn_N_m) && poly) {
         c.kn = auto_kn_poly(rho_max, g.height, g.d_mean);
         std::ostringstream os;
-        os << "auto (per feature spring): K_n = 2500 rho g H_i d = 2500 * " << rho_max << " * "
+        os << "auto (per feature spring): K_n = " << poly_kn_kappa
+           << " rho g H_i d = " << poly_kn_kappa << " * " << rho_max << " * "
            << g_earth << " * " << g.height << " * " << g.d_mean;
         sc.kn_rule = os.str();
     } else if (std::isnan(s.contact.kn_N_m)) {

@@ -64,9 +64,12 @@ Scenario resolve_scenario(const Settings& s, const GrainStats& g);
 double auto_kn(double density, double height, double d_mean);
 /// Default half width of the rough base (m): R_i (2 + 2.5 sqrt(alpha)) covers the final pile.
 double default_base_half_width(double R_i, double H_i);
+/// [poly] kappa of the automatic feature-spring stiffness K_n = kappa rho g H d: 625, the
+/// softest of the stiffness study (sim/README.md, "Stiffness") whose run-out stays within its
+/// seed scatter of the 4x stiffer former default (largest overlap 1.6-2.3 % of d, R_s = 5 %).
+inline constexpr double poly_kn_kappa = 625.0;
 /// [poly] The automatic stiffness of one feature spring between sphero-polyhedra (N/m):
-/// K_n = 2500 rho g H d, which keeps the largest overlap below 1 % of the cell size d at
-/// alpha = 2 to 8 with the summed feature-pair model (calibrated, see sim/README.md).
+/// K_n = poly_kn_kappa rho g H d (scales with H so that the largest overlap / d does not).
 double auto_kn_poly(double density, double height, double d);
 /// [poly] Default N of time.dt_multiplicity (see sim/README.md, "time step").
 inline constexpr double default_dt_multiplicity = 4.0;

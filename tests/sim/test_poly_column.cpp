@@ -125,8 +125,9 @@ TEST_CASE("a Voronoi column collapses to a pile", "[sim][poly]") {
     CHECK(r.Rr > 0.3);            // it spread ...
     CHECK(r.H_inf < 0.8 * r.H_i); // ... and lost height
     CHECK(r.H_inf > 2 * 0.002);   // a pile, not a monolayer
-    CHECK(r.max_overlap_over_d < 0.01);
-    CHECK(r.max_wall_overlap_over_d < 0.01);
+    // the rounded shape must carry the overlap: below half the sphero-radius (R_s = 0.05 d)
+    CHECK(r.max_overlap_over_d < 0.025);
+    CHECK(r.max_wall_overlap_over_d < 0.025);
     CHECK(r.phi_i == Approx(0.8).margin(0.02));
     CHECK(r.contact_fraction.size() == 3);
 }
