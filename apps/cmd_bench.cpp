@@ -2,6 +2,7 @@
 // pilelab bench: particle-steps per second and contacts per second of column collapses, for
 // several column sizes and thread counts, with the time per stage and the growth of the cost
 // with N. Columns are poured once and cached as packing files (data/packing_file.h).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -37,6 +38,9 @@ struct BenchOptions {
     std::uint64_t steps = 0, warmup = 500; ///< steps default: 2000 spheres, 500 Voronoi
     double warmup_s = 0;                   ///< Voronoi: simulated warm-up time (s), 0 = steps
     std::string cache, config;
+    std::string job;           ///< "lab" or a configuration file: one whole run, timed
+    double t_end_s = 0;        ///< job: stop at this simulated time (s), 0 = the run's own end
+    double project_to_s = 0.6; ///< job: simulated time the projection extrapolates to (s)
     bool json = false;
 };
 
@@ -320,8 +324,73 @@ int bench_voronoi(const BenchOptions& o) { // [poly]
     return 0;
 }
 
+/// One whole run from the release to rest (or to --t-end), timed: what a user waits for. No run
+/// file is written; the building of the column is timed apart.
+int bench_job(const BenchOptions& o) {
+    sim::Settings s = o.job == "lab" ? bench::lab_column_settings() : load_config_file(o.job).settings;
+    if (o.t_end_s > 0) s.time.t_end_s = o.t_end_s;
+    s.validate();
+    const int threads = *std::max_element(o.threads.begin(), o.threads.end());
+    omp_set_num_threads(threads);
+    Progress prog(o.json);
+    sim::RunControl ctl;
+    ctl.progress = [&](const sim::RunProgress& p) { prog.run(p); };
+    ctl.stop_requested = [] { return stop_requested(); };
+    const double t0 = omp_get_wtime(), c0 = cpu_seconds();
+    sim::RunStatus status = sim::RunStatus::finished;
+    const sim::RunResult r = sim::run_column(s, nullptr, ctl, nullptr, &status);
+    prog.done();
+    const double total_s = omp_get_wtime() - t0, cpu_s = cpu_seconds() - c0;
+    const double gs = static_cast<double>(r.n_grains) * static_cast<double>(r.steps);
+    const double rate = r.wall_s > 0 ? gs / r.wall_s : 0.0;
+    const double per_sim_s = r.t_end > 0 ? r.wall_s / r.t_end : 0.0; // wall s per simulated s
+    const bool rest = r.halted;
+    const double projected = rest ? r.wall_s : per_sim_s * o.project_to_s;
+    if (o.json) {
+        Json j;
+        j.str("job", o.job);
+        j.num("grains", static_cast<double>(r.n_grains));
+        j.num("threads", threads);
+        j.num("steps", static_cast<double>(r.steps));
+        j.num("dt_s", r.dt);
+        j.num("kn_N_m", r.kn);
+        j.num("t_end_s", r.t_end);
+        j.boolean("halted", rest);
+        j.num("t_f_s", r.t_f);
+        j.num("R_inf_m", r.R_inf);
+        j.num("H_inf_m", r.H_inf);
+        j.num("collapse_wall_s", r.wall_s);
+        j.num("total_wall_s", total_s);
+        j.num("build_wall_s", total_s - r.wall_s);
+        j.num("cpu_s", cpu_s);
+        j.num("grain_steps_per_s", rate);
+        j.num("wall_s_per_simulated_s", per_sim_s);
+        j.num("projected_collapse_wall_s", projected);
+        j.num("projected_to_s", rest ? r.t_end : o.project_to_s);
+        std::cout << j.text() << "\n";
+    } else {
+        std::printf("job %s: %llu grains, %d threads, K_n = %.4g N/m, dt = %.3g s\n",
+                    o.job.c_str(), static_cast<unsigned long long>(r.n_grains), threads, r.kn, r.dt);
+        std::printf("  column built in %.1f s wall; collapse %.4f s simulated in %llu steps, %.1f s "
+                    "wall (%.3e grain-steps/s, %.0f s wall per simulated s)\n",
+                    total_s - r.wall_s, r.t_end, static_cast<unsigned long long>(r.steps), r.wall_s,
+                    rate, per_sim_s);
+        if (rest)
+            std::printf("  at rest (t_f = %.3f s): R_inf = %.2f mm, H_inf = %.2f mm; release to rest "
+                        "took %.1f s wall (%.1f min)\n",
+                        r.t_f, 1e3 * r.R_inf, 1e3 * r.H_inf, r.wall_s, r.wall_s / 60);
+        else
+            std::printf("  not at rest by t = %.4f s%s; at this rate %.3f s of collapse would take "
+                        "%.0f s wall (%.1f min)\n",
+                        r.t_end, status == sim::RunStatus::interrupted ? " (interrupted)" : "",
+                        o.project_to_s, projected, projected / 60);
+    }
+    return status == sim::RunStatus::interrupted ? 130 : 0;
+}
+
 int bench(BenchOptions o) {
     install_stop_handlers();
+    if (!o.job.empty()) return bench_job(o);
     if (o.shape == "voronoi" && o.config.empty()) return bench_voronoi(o); // [poly]
     if (o.grains.empty()) o.grains = {5000, 20000, 80000};
     if (o.steps == 0) o.steps = 2000;
@@ -389,6 +458,11 @@ void add_bench_command(CLI::App& app, Globals& g) {
         "  pilelab bench --config examples/peer_lammps_a2r.toml --steps 5000   a given packing\n"
         "  pilelab bench --shape voronoi --alpha 2,8     Voronoi sphero-polyhedra, ~2k/10k/40k\n"
         "                                                grains (CPU time, stage breakdown)\n"
+        "  pilelab bench --job lab                       the lab's column with the paper's grains\n"
+        "                                                (examples/lab_column.toml) from release to\n"
+        "                                                rest: the wall time a user waits\n"
+        "  pilelab bench --job lab --t-end 0.1           its first 0.1 s, projected to 0.6 s\n"
+        "  pilelab bench --job my_column.toml            any configuration, run to rest, no file\n"
         "Columns are poured once and cached (--cache DIR, default ~/.cache/pilelab); Voronoi\n"
         "columns are built each time (seconds).");
     auto o = std::make_shared<BenchOptions>();
@@ -409,6 +483,16 @@ void add_bench_command(CLI::App& app, Globals& g) {
                   "--warmup; e.g. 0.05 to measure the flowing column)");
     b->add_option("--cache", o->cache, "folder for the poured columns");
     b->add_option("--config", o->config, "measure the column of this configuration instead");
+    b->add_option("--job", o->job,
+                  "time one whole run instead: \"lab\" (the lab column) or a configuration file; "
+                  "--threads gives its thread count (the largest listed)");
+    b->add_option("--t-end", o->t_end_s,
+                  "job: stop at this simulated time (s) instead of the run's end, and project")
+        ->check(CLI::PositiveNumber);
+    b->add_option("--project-to", o->project_to_s,
+                  "job: simulated time (s) a run stopped before rest is projected to")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
     b->add_flag("--json", o->json, "print one JSON object");
     b->callback([&g, o] { g.exit_code = bench(*o); });
 }

@@ -82,6 +82,31 @@ TEST_CASE("pilelab --help teaches and bad input exits with 2", "[apps][cli]") {
     CHECK(f.text.find("nope.dump") != std::string::npos);
 }
 
+TEST_CASE("bench --job times one whole run and projects a cut one", "[apps][cli][bench]") {
+    const std::string cfg = std::string(PILELAB_SOURCE_DIR) + "/examples/voronoi_column.toml";
+    const Out o = run("bench --job " + cfg + " --t-end 0.002 --threads 1 --json");
+    INFO(o.text);
+    REQUIRE(o.code == 0);
+    CHECK(json_number(o.text, "grains") > 200);
+    CHECK(json_number(o.text, "threads") == 1);
+    const double steps = json_number(o.text, "steps"), dt = json_number(o.text, "dt_s");
+    const double t = json_number(o.text, "t_end_s");
+    CHECK(t == Approx(0.002).margin(dt));      // stopped at --t-end
+    CHECK(steps * dt == Approx(t).epsilon(1e-9));
+    CHECK(o.text.find("\"halted\": false") != std::string::npos);
+    const double wall = json_number(o.text, "collapse_wall_s");
+    CHECK(json_number(o.text, "grain_steps_per_s") ==
+          Approx(json_number(o.text, "grains") * steps / wall).epsilon(1e-9));
+    // not at rest: the projection is the measured wall time per simulated second times 0.6 s
+    CHECK(json_number(o.text, "projected_collapse_wall_s") ==
+          Approx(wall / t * 0.6).epsilon(1e-9));
+    CHECK(json_number(o.text, "total_wall_s") >= wall);
+    // a missing configuration is refused with its name
+    const Out bad = run("bench --job no_such_column.toml");
+    CHECK(bad.code == 2);
+    CHECK(bad.text.find("no_such_column.toml") != std::string::npos);
+}
+
 TEST_CASE("a killed run resumes to the same results", "[apps][cli][resume]") {
     std::ofstream(dir() + "/tiny.toml") << tiny;
     for (const char* f : {"full.h5", "killed.h5", "killed.h5.part", "killed.h5.ckpt"})

@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include "apps/config.h"
+#include "bench/voronoi_bench.h"
 #include "sim/settings_table.h"
 
 using namespace pilelab;
@@ -107,6 +108,24 @@ mu_12 = 0.5
     CHECK(c.settings.grains.friction_pairs[0].a == 0);
     CHECK(c.settings.grains.friction_pairs[0].b == 1);
     CHECK(c.settings.grains.friction_pairs[0].mu == 0.5);
+}
+
+TEST_CASE("bench --job lab runs examples/lab_column.toml", "[apps][config][poly]") {
+    const sim::Settings file =
+        apps::load_config_file(std::string(PILELAB_SOURCE_DIR) + "/examples/lab_column.toml").settings;
+    const sim::Settings built = bench::lab_column_settings();
+    for (const sim::SettingKey& k : sim::setting_keys()) {
+        INFO(k.name);
+        CHECK(sim::value_text(k, built) == sim::value_text(k, file));
+    }
+    REQUIRE(built.grains.species.size() == file.grains.species.size());
+    for (std::size_t i = 0; i < built.grains.species.size(); ++i)
+        for (const sim::SpeciesKey& k : sim::species_keys()) {
+            INFO("species " << i << " " << k.name);
+            sim::SpeciesSettings a = built.grains.species[i], b = file.grains.species[i];
+            if (k.num) CHECK(k.num(a) == k.num(b));
+            if (k.string) CHECK(k.string(a) == k.string(b));
+        }
 }
 
 TEST_CASE("the Voronoi example and demo are valid Voronoi configurations", "[apps][config][poly]") {
