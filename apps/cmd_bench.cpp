@@ -327,7 +327,8 @@ int bench_voronoi(const BenchOptions& o) { // [poly]
 /// One whole run from the release to rest (or to --t-end), timed: what a user waits for. No run
 /// file is written; the building of the column is timed apart.
 int bench_job(const BenchOptions& o) {
-    sim::Settings s = o.job == "lab" ? bench::lab_column_settings() : load_config_file(o.job).settings;
+    sim::Settings s =
+        o.job == "lab" ? bench::lab_column_settings() : load_config_file(o.job).settings;
     if (o.t_end_s > 0) s.time.t_end_s = o.t_end_s;
     s.validate();
     const int threads = *std::max_element(o.threads.begin(), o.threads.end());
@@ -369,16 +370,18 @@ int bench_job(const BenchOptions& o) {
         j.num("projected_to_s", rest ? r.t_end : o.project_to_s);
         std::cout << j.text() << "\n";
     } else {
-        std::printf("job %s: %llu grains, %d threads, K_n = %.4g N/m, dt = %.3g s\n",
-                    o.job.c_str(), static_cast<unsigned long long>(r.n_grains), threads, r.kn, r.dt);
-        std::printf("  column built in %.1f s wall; collapse %.4f s simulated in %llu steps, %.1f s "
-                    "wall (%.3e grain-steps/s, %.0f s wall per simulated s)\n",
-                    total_s - r.wall_s, r.t_end, static_cast<unsigned long long>(r.steps), r.wall_s,
-                    rate, per_sim_s);
+        std::printf("job %s: %llu grains, %d threads, K_n = %.4g N/m, dt = %.3g s\n", o.job.c_str(),
+                    static_cast<unsigned long long>(r.n_grains), threads, r.kn, r.dt);
+        std::printf(
+            "  column built in %.1f s wall; collapse %.4f s simulated in %llu steps, %.1f s "
+            "wall (%.3e grain-steps/s, %.0f s wall per simulated s)\n",
+            total_s - r.wall_s, r.t_end, static_cast<unsigned long long>(r.steps), r.wall_s, rate,
+            per_sim_s);
         if (rest)
-            std::printf("  at rest (t_f = %.3f s): R_inf = %.2f mm, H_inf = %.2f mm; release to rest "
-                        "took %.1f s wall (%.1f min)\n",
-                        r.t_f, 1e3 * r.R_inf, 1e3 * r.H_inf, r.wall_s, r.wall_s / 60);
+            std::printf(
+                "  at rest (t_f = %.3f s): R_inf = %.2f mm, H_inf = %.2f mm; release to rest "
+                "took %.1f s wall (%.1f min)\n",
+                r.t_f, 1e3 * r.R_inf, 1e3 * r.H_inf, r.wall_s, r.wall_s / 60);
         else
             std::printf("  not at rest by t = %.4f s%s; at this rate %.3f s of collapse would take "
                         "%.0f s wall (%.1f min)\n",
@@ -459,7 +462,8 @@ void add_bench_command(CLI::App& app, Globals& g) {
         "  pilelab bench --shape voronoi --alpha 2,8     Voronoi sphero-polyhedra, ~2k/10k/40k\n"
         "                                                grains (CPU time, stage breakdown)\n"
         "  pilelab bench --job lab                       the lab's column with the paper's grains\n"
-        "                                                (examples/lab_column.toml) from release to\n"
+        "                                                (examples/lab_column.toml) from release "
+        "to\n"
         "                                                rest: the wall time a user waits\n"
         "  pilelab bench --job lab --t-end 0.1           its first 0.1 s, projected to 0.6 s\n"
         "  pilelab bench --job my_column.toml            any configuration, run to rest, no file\n"

@@ -45,7 +45,8 @@ inline double window_margin(double vmax, double dt) {
 /// pairs in a packing of fast grains thus skip the gaps that the run's margin would test.
 inline double pair_margin(const Particles& p, std::uint32_t a, std::uint32_t b, double dt) {
     const double h = 0.5 * dt;
-    const double v = (p.v[a] - p.v[b]).norm() + (p.w[a].norm() + p.w[b].norm()) * (p.r[a] + p.r[b]) +
+    const double v = (p.v[a] - p.v[b]).norm() +
+                     (p.w[a].norm() + p.w[b].norm()) * (p.r[a] + p.r[b]) +
                      h * (p.inv_m[a] * p.f[a] - p.inv_m[b] * p.f[b]).norm();
     return 1.01 * h * v;
 }
@@ -655,7 +656,7 @@ void PolyContacts::narrow_impl(StepState& w) {
             const double m_in = D == DampingModel::restitution && pair_margins_
                                     ? std::min(margin, pair_margin(p, a, b, c.dt))
                                     : margin;
-            const double skip = s_ab + margin + slack_eps; // springs with history
+            const double skip = s_ab + margin + slack_eps;  // springs with history
             const double skip_in = s_ab + m_in + slack_eps; // springs without
             if (pnext_[k] > (pact_[k] ? skip : skip_in)) {
                 clear_all();

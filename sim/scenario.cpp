@@ -44,8 +44,8 @@ Scenario resolve_scenario(const Settings& s, const GrainStats& g) {
         c.kn = auto_kn_poly(rho_max, g.height, g.d_mean);
         std::ostringstream os;
         os << "auto (per feature spring): K_n = " << poly_kn_kappa
-           << " rho g H_i d = " << poly_kn_kappa << " * " << rho_max << " * "
-           << g_earth << " * " << g.height << " * " << g.d_mean;
+           << " rho g H_i d = " << poly_kn_kappa << " * " << rho_max << " * " << g_earth << " * "
+           << g.height << " * " << g.d_mean;
         sc.kn_rule = os.str();
     } else if (std::isnan(s.contact.kn_N_m)) {
         c.kn = auto_kn(rho_max, g.height, g.d_mean);

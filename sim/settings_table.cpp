@@ -131,7 +131,8 @@ const SettingKey table[] = {
     {.name = "contact.kn_N_m",
      .kind = K::number,
      .unit = "N/m",
-     .doc = "normal stiffness; auto = 2000 rho g H_i d for spheres (largest overlap below 1 % of d), 625 rho g H_i d per feature spring for Voronoi grains (sim/README.md, Stiffness)",
+     .doc = "normal stiffness; auto = 2000 rho g H_i d for spheres (largest overlap below 1 % of "
+            "d), 625 rho g H_i d per feature spring for Voronoi grains (sim/README.md, Stiffness)",
      .bounds = positive(1e15),
      .unset = "auto",
      .unset_is_toml = true,

@@ -91,15 +91,14 @@ TEST_CASE("bench --job times one whole run and projects a cut one", "[apps][cli]
     CHECK(json_number(o.text, "threads") == 1);
     const double steps = json_number(o.text, "steps"), dt = json_number(o.text, "dt_s");
     const double t = json_number(o.text, "t_end_s");
-    CHECK(t == Approx(0.002).margin(dt));      // stopped at --t-end
+    CHECK(t == Approx(0.002).margin(dt)); // stopped at --t-end
     CHECK(steps * dt == Approx(t).epsilon(1e-9));
     CHECK(o.text.find("\"halted\": false") != std::string::npos);
     const double wall = json_number(o.text, "collapse_wall_s");
     CHECK(json_number(o.text, "grain_steps_per_s") ==
           Approx(json_number(o.text, "grains") * steps / wall).epsilon(1e-9));
     // not at rest: the projection is the measured wall time per simulated second times 0.6 s
-    CHECK(json_number(o.text, "projected_collapse_wall_s") ==
-          Approx(wall / t * 0.6).epsilon(1e-9));
+    CHECK(json_number(o.text, "projected_collapse_wall_s") == Approx(wall / t * 0.6).epsilon(1e-9));
     CHECK(json_number(o.text, "total_wall_s") >= wall);
     // a missing configuration is refused with its name
     const Out bad = run("bench --job no_such_column.toml");

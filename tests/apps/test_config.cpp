@@ -9,8 +9,9 @@
 #include <catch2/catch.hpp>
 
 #include "apps/config.h"
-#include "bench/voronoi_bench.h"
 #include "sim/settings_table.h"
+
+#include "bench/voronoi_bench.h"
 
 using namespace pilelab;
 using apps::ConfigError;
@@ -112,7 +113,8 @@ mu_12 = 0.5
 
 TEST_CASE("bench --job lab runs examples/lab_column.toml", "[apps][config][poly]") {
     const sim::Settings file =
-        apps::load_config_file(std::string(PILELAB_SOURCE_DIR) + "/examples/lab_column.toml").settings;
+        apps::load_config_file(std::string(PILELAB_SOURCE_DIR) + "/examples/lab_column.toml")
+            .settings;
     const sim::Settings built = bench::lab_column_settings();
     for (const sim::SettingKey& k : sim::setting_keys()) {
         INFO(k.name);

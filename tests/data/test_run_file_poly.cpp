@@ -143,7 +143,9 @@ TEST_CASE("a resumed Voronoi run equals an uninterrupted one", "[data][poly][res
     sim::VoronoiColumn b = prepared();
     const std::string out = tmp("voronoi_stopped.h5");
     sim::RunResult unused;
-    REQUIRE(run(b, out, 2777, &unused) == sim::RunStatus::interrupted);
+    // stopped mid-way (an odd step, between two observations), whatever the run's length
+    REQUIRE(ra.steps > 100);
+    REQUIRE(run(b, out, ra.steps / 2 | 1u, &unused) == sim::RunStatus::interrupted);
     REQUIRE(fs::exists(out + ".ckpt"));
     sim::RunState st;
     std::string warning;

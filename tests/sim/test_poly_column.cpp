@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Voronoi columns in the engine: a small collapse is bitwise identical on 1 and 2 threads and
-// whatever the list settings (skins, refresh rule, re-sorting, per-pair margins), it collapses to a pile, and the
-// time step accounts for the contact multiplicity.
+// whatever the list settings (skins, refresh rule, re-sorting, per-pair margins), it collapses to a
+// pile, and the time step accounts for the contact multiplicity.
 #include <cmath>
 
 #include <catch2/catch.hpp>
