@@ -368,6 +368,12 @@ int bench_job(const BenchOptions& o) {
         j.num("wall_s_per_simulated_s", per_sim_s);
         j.num("projected_collapse_wall_s", projected);
         j.num("projected_to_s", rest ? r.t_end : o.project_to_s);
+        Json st;
+        st.num("kick_drift_s", r.stage_times.kick_drift);
+        st.num("broad_phase_s", r.stage_times.broad_phase);
+        st.num("narrow_phase_s", r.stage_times.narrow_phase);
+        st.num("gather_s", r.stage_times.gather);
+        j.raw("stages", st.text());
         std::cout << j.text() << "\n";
     } else {
         std::printf("job %s: %llu grains, %d threads, K_n = %.4g N/m, dt = %.3g s\n", o.job.c_str(),
@@ -377,6 +383,12 @@ int bench_job(const BenchOptions& o) {
             "wall (%.3e grain-steps/s, %.0f s wall per simulated s)\n",
             total_s - r.wall_s, r.t_end, static_cast<unsigned long long>(r.steps), r.wall_s, rate,
             per_sim_s);
+        const sim::StageTimes& t = r.stage_times;
+        const double tot = std::max(t.total(), 1e-12);
+        std::printf("  stage share: kick-drift %.0f %%, broad phase %.0f %%, narrow phase %.0f %%, "
+                    "gather %.0f %%\n",
+                    100 * t.kick_drift / tot, 100 * t.broad_phase / tot, 100 * t.narrow_phase / tot,
+                    100 * t.gather / tot);
         if (rest)
             std::printf(
                 "  at rest (t_f = %.3f s): R_inf = %.2f mm, H_inf = %.2f mm; release to rest "
