@@ -505,15 +505,77 @@ std::string write_calibrated_toml(const CalibJob& job, const CalibOutcome& out) 
     return path;
 }
 
+// ---------------------------------------------------------------- the work
+
+/// The DEM work a calibration may do, before any column is built: every design column and, for
+/// the DEM stage, dem.max_evals evaluations of every lab point x seed (`evals`; an upper bound:
+/// the cache and the stopping rules make it less). Every column is checked as `simulate` checks
+/// its run (grains, steps, memory; refused with its name unless `force`). Friction does not
+/// change a column's size, so the columns are sized at the fixed values.
+struct CalibWork {
+    double columns = 0, grain_steps = 0, largest = 0; ///< columns, sum grains x steps, grains
+    std::size_t design = 0;
+    std::string text() const {
+        char b[200];
+        std::snprintf(
+            b, sizeof b,
+            "work estimate: up to %.0f DEM columns (%zu design), the largest ~%.0f grains, "
+            "up to %.3g grain-steps in all",
+            columns, design, largest, grain_steps);
+        return b;
+    }
+};
+
+CalibWork calib_work(const CalibJob& job, bool design, int evals, bool predict, bool force) {
+    const auto& S = job.settings;
+    CalibWork w;
+    auto add = [&](const sim::Settings& s, double times, const std::string& what) {
+        const sim::WorkEstimate e = check_work(s, job.path + ": " + what, force);
+        w.columns += times;
+        if (!e.known) return;
+        w.grain_steps += times * e.grains * e.steps;
+        w.largest = std::max(w.largest, e.grains);
+    };
+    if (design) {
+        const double R = std::isnan(S.model.radius_m) ? S.data.front().R_i_m : S.model.radius_m;
+        const auto cases = pc::design_cases(job.design, S.model.base, S.fixed, S.free, R);
+        w.design = cases.size();
+        for (std::size_t i = 0; i < cases.size(); ++i)
+            add(cases[i], 1, "surrogate design column " + std::to_string(i + 1));
+    }
+    if (evals > 0)
+        for (const auto& p : S.data)
+            for (int k = 0; k < S.model.seeds; ++k)
+                add(pc::column_settings(S.model.base, pc::model_column(S.model, p), S.fixed,
+                                        S.model.seed + static_cast<std::uint64_t>(k)),
+                    evals, "the DEM column of point " + p.id);
+    if (predict) // the curves' points (pred.alphas x pred.fractions) at the data's R_i
+        for (double f : job.pred_fractions)
+            for (double a : job.pred_alphas) {
+                pc::DataPoint p = S.data.front();
+                p.alpha = a;
+                p.fraction_1 = f;
+                for (int k = 0; k < S.model.seeds; ++k)
+                    add(pc::column_settings(S.model.base, pc::model_column(S.model, p), S.fixed,
+                                            S.model.seed + static_cast<std::uint64_t>(k)),
+                        1, "the prediction column at alpha " + num(a, "%.3g"));
+            }
+    return w;
+}
+
 // ---------------------------------------------------------------- the run
 
 int run_calibration(const std::string& file, const std::vector<std::string>& sets,
-                    const std::string& out_opt, bool json, bool quiet) {
+                    const std::string& out_opt, bool json, bool quiet, bool force) {
     const double t0 = omp_get_wtime();
     CalibJob job = load_calib_file(file, sets);
     if (!out_opt.empty()) job.out_dir = out_opt;
-    fs::create_directories(job.out_dir);
     auto& S = job.settings;
+    // before any folder or column: the work, and a refusal of columns above the limits
+    const CalibWork work =
+        calib_work(job, S.use_surrogate && job.surrogate_table == "design",
+                   S.use_dem ? S.dem_opt.max_evals : 0, S.use_dem && job.predict_dem, force);
+    fs::create_directories(job.out_dir);
     if (S.model.runner.cache_dir.empty())
         S.model.runner.cache_dir = (fs::path(job.out_dir) / "cache").string();
     install_stop_handlers();
@@ -527,6 +589,7 @@ int run_calibration(const std::string& file, const std::vector<std::string>& set
                             ": a reduced model; run-out depends on R_i/d (Warnett et al. 2014), "
                             "so the friction calibrated here is that of this model");
     for (const auto& n : out.notes) prog.line("note: " + n);
+    prog.line(work.text());
     prog.line("calibrating " + std::to_string(S.free.size()) + " parameter(s) on " +
               std::to_string(pc::fit_points(S.data)) + " data point(s) of " + job.runout_path +
               "; DEM cache " + S.model.runner.cache_dir);
@@ -674,7 +737,7 @@ int run_calibration(const std::string& file, const std::vector<std::string>& set
 /// friction, to see what a calibration on such points can recover before the lab spends time
 /// on them. `--set model.seed=101` makes a fraternal twin (other packings than the calibration).
 int run_twin(const std::string& file, const std::vector<std::string>& sets,
-             const std::string& out_opt, const std::string& spec, bool quiet) {
+             const std::string& out_opt, const std::string& spec, bool quiet, bool force) {
     CalibJob job = load_calib_file(file, sets);
     if (!out_opt.empty()) job.out_dir = out_opt;
     auto& S = job.settings;
@@ -703,11 +766,13 @@ int run_twin(const std::string& file, const std::vector<std::string>& sets,
     }
     if (shown.empty())
         throw InputError("--twin: give the true values, e.g. --twin mu_11=0.2,mu_22=0.6");
+    const CalibWork work = calib_work(job, false, 1, false, force); // before any folder
     fs::create_directories(job.out_dir);
     if (S.model.runner.cache_dir.empty())
         S.model.runner.cache_dir = (fs::path(job.out_dir) / "cache").string();
     install_stop_handlers();
     CalibProgress prog(quiet);
+    prog.line(work.text());
     std::vector<pc::ModelColumn> cols;
     for (const auto& p : S.data) cols.push_back(pc::model_column(S.model, p));
     prog.line("twin: " + std::to_string(cols.size()) + " point(s) of " + job.runout_path +
@@ -839,7 +904,7 @@ void add_calibrate_command(CLI::App& app, Globals& g) {
         std::string file, out;
         std::vector<std::string> sets;
         std::string twin;
-        bool json = false, quiet = false, example = false;
+        bool json = false, quiet = false, example = false, force = false;
     };
     auto o = std::make_shared<Opts>();
     c->add_option("calib", o->file, "calibration file (TOML)");
@@ -850,6 +915,8 @@ void add_calibrate_command(CLI::App& app, Globals& g) {
     c->add_flag("--json", o->json,
                 "print one JSON object (parameters, uncertainties, objective, evaluations)");
     c->add_flag("-q,--quiet", o->quiet, "no progress output");
+    c->add_flag("--force", o->force,
+                "run DEM columns above the work limits (grains, steps, free memory)");
     c->add_flag("--print-example", o->example, "print an example calibration file and exit");
     c->add_option("--twin", o->twin,
                   "instead of calibrating, run the model at known values (e.g.\n"
@@ -865,8 +932,9 @@ void add_calibrate_command(CLI::App& app, Globals& g) {
             throw InputError(
                 "calibrate: give a calibration file (pilelab calibrate --print-example "
                 "shows one); see pilelab calibrate --help");
-        g.exit_code = o->twin.empty() ? run_calibration(o->file, o->sets, o->out, o->json, o->quiet)
-                                      : run_twin(o->file, o->sets, o->out, o->twin, o->quiet);
+        g.exit_code = o->twin.empty()
+                          ? run_calibration(o->file, o->sets, o->out, o->json, o->quiet, o->force)
+                          : run_twin(o->file, o->sets, o->out, o->twin, o->quiet, o->force);
     });
 }
 

@@ -139,6 +139,21 @@ TEST_CASE("bad calibration files name the key and exit with code 2", "[calib][cl
     }
 }
 
+TEST_CASE("a calibration whose columns exceed the work limits is refused before any work",
+          "[calib][cli]") {
+    for (const std::string args : {"--set model.radius_m=0.6", "--set model.radius_m=0.6 --twin "
+                                                               "mu_11=0.2"}) {
+        const auto r = calibrate_with("huge", good_table, "", args);
+        INFO(args << ": " << r.err);
+        CHECK(r.code == 2);
+        CHECK(r.err.find("calib.toml") != std::string::npos);
+        CHECK(r.err.find("DEM column of point g1") != std::string::npos);
+        CHECK(r.err.find("refusing a run of more than") != std::string::npos);
+        CHECK(r.err.find("--force") != std::string::npos);
+        CHECK_FALSE(std::filesystem::exists(std::string(PILELAB_TEST_TMP) + "/bad/huge/out"));
+    }
+}
+
 TEST_CASE("bad --twin values name the item and exit with code 2 before any column runs",
           "[calib][cli][twin]") {
     const std::vector<std::pair<std::string, std::string>> bad = {
