@@ -241,6 +241,16 @@ double growth_exponent(const std::vector<BenchResult>& rs, int threads) {
     return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
 
+/// World's stage times as a JSON object (s).
+std::string stages_json(const sim::StageTimes& t) {
+    Json st;
+    st.num("kick_drift_s", t.kick_drift);
+    st.num("broad_phase_s", t.broad_phase);
+    st.num("narrow_phase_s", t.narrow_phase);
+    st.num("gather_s", t.gather);
+    return st.text();
+}
+
 std::string result_json(const BenchResult& r) {
     Json j;
     j.str("shape", r.shape);
@@ -253,12 +263,7 @@ std::string result_json(const BenchResult& r) {
     j.num("contacts_per_s", r.contacts_per_s);
     j.num("mean_contacts", r.mean_contacts);
     j.num("neighbor_builds", static_cast<double>(r.builds));
-    Json st;
-    st.num("kick_drift_s", r.stages.kick_drift);
-    st.num("broad_phase_s", r.stages.broad_phase);
-    st.num("narrow_phase_s", r.stages.narrow_phase);
-    st.num("gather_s", r.stages.gather);
-    j.raw("stages", st.text());
+    j.raw("stages", stages_json(r.stages));
     if (r.shape == "voronoi") { // [poly]
         j.num("alpha", r.alpha);
         j.num("cpu_s", r.cpu_s);
@@ -368,12 +373,7 @@ int bench_job(const BenchOptions& o) {
         j.num("wall_s_per_simulated_s", per_sim_s);
         j.num("projected_collapse_wall_s", projected);
         j.num("projected_to_s", rest ? r.t_end : o.project_to_s);
-        Json st;
-        st.num("kick_drift_s", r.stage_times.kick_drift);
-        st.num("broad_phase_s", r.stage_times.broad_phase);
-        st.num("narrow_phase_s", r.stage_times.narrow_phase);
-        st.num("gather_s", r.stage_times.gather);
-        j.raw("stages", st.text());
+        j.raw("stages", stages_json(r.stage_times));
         std::cout << j.text() << "\n";
     } else {
         std::printf("job %s: %llu grains, %d threads, K_n = %.4g N/m, dt = %.3g s\n", o.job.c_str(),
