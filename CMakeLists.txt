@@ -27,7 +27,9 @@ if(PILELAB_NATIVE)
   add_compile_options(-march=native)
 endif()
 if(PILELAB_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  # every report is an error: UBSan stops the program (exit code non-zero) instead of going on
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -3,6 +3,9 @@
 #   ./setup.sh            install the Debian packages pilelab uses (if missing), configure and build
 #                         a Release build in build/ (warnings are errors)
 #   ./setup.sh --no-build only install the packages
+#   ./setup.sh --sanitize install the packages, then build pilelab and its command-line tests
+#                         (tests/apps) with AddressSanitizer and UBSan (-O1) in build-asan/: the
+#                         second half of the README's test command (ctest --test-dir build-asan)
 # Idempotent: packages already installed are not touched, and a configured build/ is reused.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -40,6 +43,13 @@ fi
 # ccache, if the machine has it, makes rebuilds of unchanged files free (not installed by this script)
 LAUNCHER=()
 command -v ccache >/dev/null 2>&1 && LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+if [ "${1:-}" = "--sanitize" ]; then
+  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE=-O1 \
+    -DPILELAB_SANITIZE=ON -DPILELAB_TEST_DIRS=apps "${LAUNCHER[@]}" >/dev/null
+  cmake --build build-asan -j"$(nproc)" --target pilelab test_apps
+  echo "setup.sh: built build-asan/bin/pilelab and tests/apps with AddressSanitizer + UBSan"
+  exit 0
+fi
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPILELAB_WERROR=ON "${LAUNCHER[@]}" >/dev/null
 cmake --build build -j"$(nproc)"
 echo "setup.sh: built build/bin/pilelab"

@@ -24,15 +24,26 @@ function(pilelab_add_tests name)
   # the sanitizer build (-DPILELAB_SANITIZE=ON, CI's second job) registers only the fast tests:
   # a test tagged [slow] runs in the normal build only
   set(spec "")
+  set(env "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive")
   if(PILELAB_SANITIZE)
     set(spec "~[slow]")
+    list(APPEND env "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp")
   endif()
   catch_discover_tests(${name} TEST_SPEC ${spec} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-                       PROPERTIES TIMEOUT 900 COST ${A_COST}
-                                  ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive")
+                       PROPERTIES TIMEOUT 900 COST ${A_COST})
+  # The environment is set by a script that ctest runs after the discovered tests' own file:
+  # Catch2 2.13's PROPERTIES would split "A=1;B=2" into separate arguments, so only A reached
+  # the tests.
+  set(env_script ${CMAKE_CURRENT_BINARY_DIR}/${name}_environment.cmake)
+  file(WRITE ${env_script}
+       "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES ENVIRONMENT \"${env}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${env_script})
 endfunction()
 
-foreach(dir sim data apps calib vision render)
+# The test folders to build and register; the sanitizer job (./setup.sh --sanitize) takes apps.
+set(PILELAB_TEST_DIRS "sim;data;apps;calib;vision;render" CACHE STRING
+    "test folders under tests/ to build and register with ctest")
+foreach(dir ${PILELAB_TEST_DIRS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
