@@ -113,8 +113,7 @@ void PolyContacts::attach(StepState& w) {
     size_wall_history(p);
     wf_.assign(*shapes_, p.shape, false);
     wf_.update(p.x, p.q);
-    xr_.clear();
-    qr_.clear();
+    lists_ready_ = false;
     w.rebuild_needed = true;
 }
 
@@ -135,10 +134,9 @@ void PolyContacts::kick_drift(StepState& w) {
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.n_mobile);
     const std::ptrdiff_t par_grains = par_grains_;
     const std::vector<Vec3>& x_nl = w.nl.reference_positions();
-    const bool have_ref = x_nl.size() == p.n_mobile && xr_.size() == p.n_mobile;
-    dcur_.resize(p.n_mobile);
-    double smax = 0, dmax = 0, bmax = 0;
-#pragma omp parallel for schedule(static) reduction(max : smax, dmax, bmax) if (n > par_grains)
+    const bool have_ref = x_nl.size() == p.n_mobile && lists_ready_;
+    double smax = 0, bmax = 0, dmax = 0;
+#pragma omp parallel for schedule(static) reduction(max : smax, bmax, dmax) if (n > par_grains)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
         p.v[i] += (h * p.inv_m[i]) * p.f[i];
         p.x[i] += dt * p.v[i];
@@ -151,18 +149,17 @@ void PolyContacts::kick_drift(StepState& w) {
         if (!R_.empty()) // rotation chord path of the culling, 2 r sin(dtheta/2) per step
             R_[i] += 2.0 * p.r[i] * (q0.conjugate() * p.q[i]).vec().norm();
         if (have_ref) {
-            const double D = pose_displacement_bound(p.x[i], p.q[i], xr_[i], qr_[i], p.r[i]);
-            dcur_[i] = D;
-            dmax = std::max(dmax, D);
-            bmax = std::max(bmax, (p.x[i] - x_nl[i]).squaredNorm());
+            const double b2 = (p.x[i] - x_nl[i]).squaredNorm();
+            bmax = std::max(bmax, b2);
+            dmax = std::max(dmax, std::sqrt(b2) + R_[i]); // D_i: any point's path since then
         }
     }
+    dmax_ = dmax;
     vmax_ = 2.0 * smax;
     w.vmax = vmax_;
     const double m = window_margin(vmax_, dt);
-    const double lim_f = 0.5 * (prm_.feature_skin - m);
     const double lim_b = 0.5 * (w.nl.skin() - std::max(w.nl.keep_gap(), m));
-    if (!have_ref || dmax > lim_f || std::sqrt(bmax) > lim_b) w.rebuild_needed = true;
+    if (!have_ref || std::sqrt(bmax) > lim_b) w.rebuild_needed = true;
 }
 
 // ------------------------------------------------------------------ lists
@@ -170,10 +167,29 @@ void PolyContacts::kick_drift(StepState& w) {
 void PolyContacts::broad_phase(StepState& w) {
     if (!w.rebuild_needed) {
         ScopedTimer tt(tm_.features);
-        wf_.update(w.p.x, w.p.q);
-        return;
+        // the smallest allowance U_k - N_k of a feature list; N_k <= D_A + D_B (kick_drift)
+        // spares the pass over the pairs while no grain moved far (a packing at rest)
+        const Particles& p = w.p;
+        const NeighborList& nl = w.nl;
+        const double m = window_margin(vmax_, w.c.dt) + slack_eps;
+        double amin = umin_ - 2.0 * dmax_;
+        if (!(amin > m)) {
+            const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(nl.size());
+            amin = inf;
+#pragma omp parallel for schedule(static) reduction(min : amin) if (nn > 8 * par_grains_)
+            for (std::ptrdiff_t kk = 0; kk < nn; ++kk) {
+                const auto k = static_cast<std::size_t>(kk);
+                const std::uint32_t a = nl.first[k], b = nl.second[k];
+                const Vec3 d = p.x[a] - p.x[b];
+                amin = std::min(amin, pU_[k] - ((d - pE_[k]).norm() + (R_[a] + R_[b])));
+            }
+        }
+        if (amin > m) {
+            wf_.update(p.x, p.q);
+            return;
+        }
     }
-    rebuild(w, xr_.size() != w.p.n_mobile);
+    rebuild(w, !lists_ready_);
 }
 
 void PolyContacts::size_wall_history(const Particles& p) {
@@ -219,6 +235,8 @@ void PolyContacts::save_old_lists(const StepState& w) {
     okey_.swap(fkey_);
     onext_.swap(fnext_);
     opA_.swap(pA_);
+    opU_.swap(pU_);
+    opE_.swap(pE_);
     opd0_.swap(pd0_);
     opr0_.swap(pr0_);
     std::swap(ofeat_, feat_);
@@ -259,29 +277,10 @@ void PolyContacts::rebuild(StepState& w, bool all) {
     {
         ScopedTimer tt(tm_.lists);
         size_wall_history(p);
-        // refresh decision and the new reference poses, by stable id (storage order may change)
-        idx_.resize(n);
-        idq_.resize(n);
-        idd_.resize(n);
-        idr_.resize(n);
-        const double tau = prm_.refresh_fraction * 0.5 * prm_.feature_skin;
-        const bool have_ref = xr_.size() == n && !all;
-        std::uint64_t refreshed = 0;
-        for (std::size_t i = 0; i < n; ++i) {
-            const std::uint32_t id = p.id[i];
-            const double D =
-                have_ref ? pose_displacement_bound(p.x[i], p.q[i], xr_[i], qr_[i], p.r[i]) : inf;
-            const bool fresh = !have_ref || D > tau;
-            idr_[id] = fresh ? 1 : 0;
-            idx_[id] = fresh ? p.x[i] : xr_[i];
-            idq_[id] = fresh ? p.q[i] : qr_[i];
-            idd_[id] = fresh ? 0.0 : D;
-            refreshed += fresh ? 1 : 0;
-        }
+        // rotation chord paths by stable id (storage order may change)
         ids_.assign(n, 0.0);
         if (R_.size() == n)
             for (std::size_t i = 0; i < n; ++i) ids_[p.id[i]] = R_[i];
-        cnt_.refreshed_grains += refreshed;
         save_old_lists(w);
     }
     {
@@ -294,15 +293,7 @@ void PolyContacts::rebuild(StepState& w, bool all) {
         wf_.update(p.x, p.q);
     }
     ScopedTimer tt(tm_.lists);
-    xr_.resize(n);
-    qr_.resize(n);
-    dcur_.resize(n);
     R_.assign(n, 0.0); // thresholds are made relative to now below
-    for (std::size_t i = 0; i < n; ++i) {
-        xr_[i] = idx_[p.id[i]];
-        qr_[i] = idq_[p.id[i]];
-        dcur_[i] = idd_[p.id[i]];
-    }
     build_lists(w, all);
     ++cnt_.rebuilds;
 }
@@ -320,10 +311,16 @@ void PolyContacts::build_lists(StepState& w, bool all) {
     for (auto& b : tbuf_)
         if (b.size() < cap) b.resize(cap);
     old_of_new_.resize(np);
+    anow_.resize(np);
+    nnow_.resize(np);
     src_.resize(np);
     soff_.resize(np);
     scnt_.resize(np);
     const double sf = prm_.feature_skin;
+    // a kept list must stay complete now (allowance above the window margin) and have used at
+    // most refresh_fraction of the skin
+    const double keep_min =
+        std::max(window_margin(vmax_, w.c.dt) + slack_eps, (1.0 - prm_.refresh_fraction) * sf);
     std::uint64_t enumerated = 0, kept = 0;
     const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(np);
     const std::ptrdiff_t par_pairs = 8 * par_grains_;
@@ -350,18 +347,27 @@ void PolyContacts::build_lists(StepState& w, bool all) {
                 if (it != e && *it == idb) old = it - osecond_.data();
             }
             old_of_new_[k] = old;
-            if (old >= 0 && !all && !idr_[ida] && !idr_[idb]) {
+            double a_now = 0, n_now = 0;
+            if (old >= 0 && !all) {
+                const auto ok = static_cast<std::size_t>(old);
+                const Vec3 dnow = p.x[ia] - p.x[ib];
+                // relative path of the pair up to now (culling): at its last visit + since
+                a_now = opA_[ok] + (dnow - opd0_[ok]).norm() + (ids_[ida] + ids_[idb] - opr0_[ok]);
+                // what its unlisted gaps may have lost since the last rebuild
+                n_now = (dnow - opE_[ok]).norm() + (ids_[ida] + ids_[idb]);
+            }
+            anow_[k] = a_now;
+            nnow_[k] = n_now;
+            if (old >= 0 && !all && opU_[static_cast<std::size_t>(old)] - n_now > keep_min) {
                 src_[k] = -1;
                 scnt_[k] = ofbeg_[static_cast<std::size_t>(old) + 1] -
                            ofbeg_[static_cast<std::size_t>(old)];
                 ++kept;
                 continue;
             }
-            const double dab = idd_[ida] + idd_[idb];
             const GrainView va = wf_.view(ia), vb = wf_.view(ib);
             // cap >= max_feature_pairs(A, B), so the count never exceeds it
-            const std::size_t c =
-                std::min(poly::find_feature_pairs(va, vb, sf + dab, buf, cap), cap);
+            const std::size_t c = std::min(poly::find_feature_pairs(va, vb, sf, buf, cap), cap);
             src_[k] = t;
             soff_[k] = static_cast<std::uint32_t>(keys.size());
             scnt_[k] = static_cast<std::uint32_t>(c);
@@ -395,6 +401,8 @@ void PolyContacts::build_lists(StepState& w, bool all) {
     ptouch_.assign(np, 0);
     pnext_.assign(np, inf);
     pA_.assign(np, 0.0);
+    pU_.resize(np);
+    pE_.resize(np);
     pd0_.resize(np);
     pr0_.assign(np, 0.0);
     std::uint32_t longest = 0;
@@ -406,14 +414,14 @@ void PolyContacts::build_lists(StepState& w, bool all) {
         const std::int64_t old = old_of_new_[k];
         const Vec3 dnow = p.x[nl.first[k]] - p.x[nl.second[k]];
         pd0_[k] = dnow; // the pair's culling reference: now, with A = 0 and R = 0
+        pE_[k] = dnow;
         std::uint8_t any = 0;
         double ps = inf;
         if (src_[k] < 0) { // kept: copy the list with its history
             const auto ok = static_cast<std::size_t>(old);
             const std::uint32_t o0 = ofbeg_[ok];
-            // relative path of the pair up to now: at its last visit, plus the motion since
-            const double a_now = opA_[ok] + (dnow - opd0_[ok]).norm() +
-                                 (ids_[p.id[nl.first[k]]] + ids_[p.id[nl.second[k]]] - opr0_[ok]);
+            const double a_now = anow_[k];
+            pU_[k] = opU_[ok] - nnow_[k]; // unlisted gaps now
             for (std::uint32_t f = f0; f < f1; ++f) {
                 const std::uint32_t o = o0 + (f - f0);
                 fkey_[f] = okey_[o];
@@ -424,7 +432,8 @@ void PolyContacts::build_lists(StepState& w, bool all) {
                 feat_.active[f] = ofeat_.active[o];
                 any |= ofeat_.active[o];
             }
-        } else { // enumerated: keys from the thread buffer, history merged by key
+        } else {         // enumerated: keys from the thread buffer, history merged by key
+            pU_[k] = sf; // every feature pair closer than s_f now is listed
             const std::size_t ts = static_cast<std::size_t>(src_[k]);
             const std::uint32_t* keys = tkeys_[ts].data() + soff_[k];
             const double* slack = tgap_[ts].data() + soff_[k];
@@ -465,6 +474,8 @@ void PolyContacts::build_lists(StepState& w, bool all) {
     }
     max_list_ = longest;
     cnt_.listed_features = nf;
+    umin_ = np > 0 ? *std::min_element(pU_.begin(), pU_.end()) : inf;
+    lists_ready_ = true;
 }
 
 void PolyContacts::restore(StepState& w, const ContactRecords& h) {
@@ -492,21 +503,10 @@ void PolyContacts::restore(StepState& w, const ContactRecords& h) {
     }
     // a complete rebuild for the current poses, the pair history standing in for old lists
     const std::size_t n = p.size();
-    idx_.resize(n);
-    idq_.resize(n);
-    idd_.assign(n, 0.0);
-    idr_.assign(n, 1);
-    for (std::size_t i = 0; i < n; ++i) {
-        idx_[p.id[i]] = p.x[i];
-        idq_[p.id[i]] = p.q[i];
-    }
     old_lists_from_history(w, h);
     w.nl.rebuild(p, false);
     wf_.assign(*shapes_, p.shape, false);
     wf_.update(p.x, p.q);
-    xr_.assign(p.x.begin(), p.x.end());
-    qr_.assign(p.q.begin(), p.q.end());
-    dcur_.assign(n, 0.0);
     R_.assign(n, 0.0);
     ids_.assign(n, 0.0);
     build_lists(w, true);
@@ -993,13 +993,12 @@ bool PolyContacts::pair_within(const StepState& w, std::size_t k, double gap) co
     const double reach = w.p.r[a] + w.p.r[b] + gap;
     if (d.squaredNorm() >= reach * reach) return false;
     const GrainView va = wf_.view(a), vb = wf_.view(b);
-    // unlisted feature pairs had gaps >= s_f at the reference poses (now >= s_f - D_A - D_B),
-    // listed ones have gaps >= their threshold - A_k(now)
-    const double dab = dcur_[a] + dcur_[b] + slack_eps;
+    // unlisted feature pairs have gaps >= U_k - N_k(now), listed ones >= their bound - A_k(now)
     const double sab = pA_[k] + (d - pd0_[k]).norm() + (R_[a] + R_[b] - pr0_[k]) + slack_eps;
-    const double sf = prm_.feature_skin;
-    if (pnext_[k] - sab > gap && sf - dab > gap) return false;
-    if (sf - dab > gap) { // only listed pairs can be this close
+    const double nab = (d - pE_[k]).norm() + (R_[a] + R_[b]) + slack_eps;
+    const bool listed_only = pU_[k] - nab > gap;
+    if (pnext_[k] - sab > gap && listed_only) return false;
+    if (listed_only) { // only listed pairs can be this close
         const double rs = va.shape->sphero_radius + vb.shape->sphero_radius;
         for (std::uint32_t f = fbeg_[k]; f < fbeg_[k + 1]; ++f) {
             if (fnext_[f] - sab > gap) continue;

@@ -4,9 +4,10 @@
 // Voronoi sphero-polyhedra; the geometry comes from sim/poly, the law from contact_model.h.
 //
 //   kick_drift    v += dt/2 a; x += dt v; body angular momentum L += dt/2 R^T T, free rotation
-//                 over dt (sim/rigid_rotation.h); rebuild test on vertex displacements
-//   broad_phase   world vertices x + R(q) v_body (poly::WorldFeatures::update, never
-//                 accumulated); at a rebuild: the bounding-sphere Verlet list (NeighborList) and
+//                 over dt (sim/rigid_rotation.h); rebuild test of the bounding-sphere list
+//   broad_phase   every pair's relative path and the rebuild test of its feature list; world
+//                 vertices x + R(q) v_body (poly::WorldFeatures::update, never accumulated); at a
+//                 rebuild: the bounding-sphere Verlet list (NeighborList) and
 //                 the per-grain-pair feature lists (poly::find_feature_pairs, margin = feature
 //                 skin) in CSR form, with the spring history carried by (ids, feature_key)
 //   narrow_phase  every listed feature pair: poly::eval_feature_pair, then one spring each
@@ -16,21 +17,26 @@
 //                 on any number of threads), vertex springs on the base plane and the tube,
 //                 gravity, second half kick
 //
-// Rebuild rule. Every point of a rigid grain moved at most D_i = |x - x_ref| + 2 r sin(theta/2)
-// since its reference pose (r the bounding radius, theta the rotation angle). A grain pair's
-// feature list holds every feature pair whose distance at the two reference poses is below
-// R_sA + R_sB + s_f (s_f = feature skin; it is enumerated at the current poses with margin
-// s_f + D_A + D_B), so it stays complete while max D_i <= (s_f - m)/2, m the contact window
-// margin. When that fails (or a centre moved beyond the bounding-sphere list's allowance) the
-// lists are rebuilt: the bounding-sphere list entirely, the feature lists only for pairs with a
-// grain whose D_i exceeds refresh_fraction * s_f/2 (those grains get a new reference pose);
-// the other pairs keep their lists. Which lists exist never changes a force: a step's result is
-// the same whatever the skins and the refresh rule, bitwise.
-//
-// Culling. Any point of A moves relative to any point of B by at most |d(t) - d(t0)| +
+// Relative path. Any point of A moves relative to any point of B by at most |d(t) - d(t0)| +
 // chord_A + chord_B (d = x_A - x_B; chord = 2 r sin(dtheta/2) summed over steps, R_i). Each
 // grain pair accumulates A_k, this relative path since the last rebuild, updated whenever the
-// pair is visited; each listed feature pair keeps g_f + A_k from its last evaluation, g_f a
+// pair is visited (and computed for every pair at every step by the broad phase, S_k).
+//
+// Rebuild rule, per pair. A grain pair's feature list is enumerated at the poses of that moment
+// with every feature pair whose gap is below s_f (the feature skin); the pair keeps U_k, a lower
+// bound of the gap of every feature pair not listed at the last rebuild (U_k = s_f when
+// enumerated), and e_k = x_A - x_B then. Since that rebuild the gap of an unlisted feature pair
+// fell by at most N_k = |d - e_k| + R_A + R_B (net displacement, rotation chord paths), so the
+// list is complete while U_k - N_k exceeds the contact window margin m: what moves together (a
+// flowing column) keeps its lists however far it moves, and contacts that rattle in place do not
+// use up their skin. When some pair's allowance U_k - N_k falls to m (or a centre moved beyond
+// the bounding-sphere list's allowance) the lists are
+// rebuilt: the bounding-sphere list entirely, the feature lists only for new pairs and for
+// pairs that used more than refresh_fraction * s_f of their allowance; the other pairs keep
+// their lists with their bounds. Which lists exist never changes a force: a step's result is
+// the same whatever the skins and the refresh rule, bitwise.
+//
+// Culling. Each listed feature pair keeps g_f + A_k from its last evaluation, g_f a
 // lower bound of its surface gap then (the gap, or the bound of eval_feature_pair's early
 // rejection). Its gap now is at least that minus A_k(now), so while it exceeds the window
 // margin m (+1e-12 m for rounding) the feature pair cannot touch and is skipped without a
@@ -60,14 +66,15 @@
 namespace pilelab::sim {
 
 struct PolyParams {
-    double feature_skin = 0;       ///< s_f: margin of the per-pair feature lists (m)
-    double refresh_fraction = 0.5; ///< grains with D_i > this * s_f/2 get new lists (-); 0 = all
+    double feature_skin = 0; ///< s_f: margin of the per-pair feature lists (m)
+    /// pairs whose relative path used more than this * s_f of their allowance get new lists at
+    /// a rebuild (-); 0 = all
+    double refresh_fraction = 0.5;
 };
 
 /// Counters of the list maintenance (accumulated until reset_counters()).
 struct PolyCounters {
     std::uint64_t rebuilds = 0;         ///< list rebuilds
-    std::uint64_t refreshed_grains = 0; ///< grains given a new reference pose
     std::uint64_t enumerated_pairs = 0; ///< grain pairs whose feature list was enumerated
     std::uint64_t kept_pairs = 0;       ///< grain pairs whose feature list was kept
     std::uint64_t listed_features = 0;  ///< feature pairs listed after the last rebuild
@@ -78,8 +85,8 @@ struct PolyCounters {
 
 /// Wall-clock seconds per engine stage (accumulated until reset_times()).
 struct PolyTimes {
-    double integrate = 0; ///< kicks, drift, rotation, rebuild test
-    double features = 0;  ///< world vertices and face planes
+    double integrate = 0; ///< kicks, drift, rotation, rebuild test of the bounding spheres
+    double features = 0;  ///< world vertices and face planes, per-pair paths and rebuild test
     double neighbor = 0;  ///< bounding-sphere list (incl. spatial sort)
     double lists = 0;     ///< feature-pair enumeration and history carry-over
     double narrow = 0;    ///< feature pairs: distances and spring law
@@ -175,10 +182,9 @@ private:
     std::ptrdiff_t par_grains_ = 384;
     bool pair_margins_ = true;
 
-    // reference poses (storage order) for the rebuild rule
-    std::vector<Vec3> xr_;
-    std::vector<Quat> qr_;
-    std::vector<double> dcur_; ///< D_i now (storage order) (m)
+    bool lists_ready_ = false; ///< the lists were built for these grains
+    double umin_ = 0;          ///< min_k U_k at the last rebuild (m)
+    double dmax_ = 0;          ///< max_i D_i = |x_i - x_i(last rebuild)| + R_i (m)
     std::vector<double> R_;    ///< rotation chord path since the last rebuild (storage order) (m)
 
     // per neighbour-list pair k
@@ -188,6 +194,8 @@ private:
     std::vector<std::uint16_t> ptouch_; ///< touching springs (delta > 0)
     std::vector<double> pnext_;         ///< lower bound of min_f (gap_f + A_k) (m)
     std::vector<double> pA_;            ///< A_k: relative path at the last visit (m)
+    std::vector<double> pU_;            ///< U_k: gap bound of unlisted features, last rebuild (m)
+    std::vector<Vec3> pE_;              ///< e_k: x_A - x_B at the last rebuild (m)
     std::vector<Vec3> pd0_;             ///< x_A - x_B at the last visit (m)
     std::vector<double> pr0_;           ///< R_A + R_B at the last visit (m)
     // per listed feature pair
@@ -206,14 +214,12 @@ private:
     std::vector<std::uint8_t> base_on_, tube_on_; ///< per grain: some vertex has history
 
     // rebuild scratch (kept to avoid allocations)
-    std::vector<Vec3> idx_;         ///< new reference position by id
-    std::vector<Quat> idq_;         ///< new reference orientation by id
-    std::vector<double> idd_;       ///< D_i after the refresh, by id
-    std::vector<std::uint8_t> idr_; ///< refreshed, by id
     std::vector<std::uint32_t> orow_b_, orow_e_, osecond_, ofbeg_, okey_;
     std::vector<double> onext_;
     std::vector<double> ids_; ///< R_i at the rebuild, by id
-    std::vector<double> opA_, opr0_;
+    std::vector<double> opA_, opr0_, opU_;
+    std::vector<Vec3> opE_;
+    std::vector<double> anow_, nnow_; ///< A_k and N_k of the old pair at the rebuild, per new pair
     std::vector<Vec3> opd0_;
     ContactStore ofeat_;
     std::vector<std::int64_t> old_of_new_; ///< old pair of each new pair (-1 none)

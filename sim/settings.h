@@ -144,8 +144,8 @@ struct NeighborSettings {
     int sort_every = 20;      ///< spatially re-sort the grains every this many list rebuilds
     /// [poly] margin of the per-pair feature lists / d (-); at most skin_over_d
     double feature_skin_over_d = 0.05;
-    /// [poly] at a rebuild, grains that moved more than this fraction of half the feature skin
-    /// get new feature lists; the others keep theirs (-); 0 = all
+    /// [poly] at a rebuild, grain pairs whose relative motion used more than this fraction of
+    /// the feature skin get new feature lists; the others keep theirs (-); 0 = all
     double refresh_fraction = 0.5;
 };
 

@@ -393,7 +393,8 @@ const SettingKey table[] = {
     {.name = "neighbor.refresh_fraction",
      .kind = K::number,
      .unit = "-",
-     .doc = "Voronoi: grains that moved more than this fraction of half the skin get new lists",
+     .doc = "Voronoi: pairs whose relative motion used more than this fraction of the skin get new "
+            "lists",
      .bounds = {0, 1, false, true},
      .applies = &voronoi_column,
      .cache = CacheKey::voronoi,

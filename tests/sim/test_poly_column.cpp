@@ -111,6 +111,23 @@ TEST_CASE("a Voronoi collapse is bitwise identical on 1 and 2 threads and for an
     CHECK(a.result.max_overlap_over_d > 0);
 }
 
+TEST_CASE("a flowing Voronoi column keeps its feature lists and misses no contact", "[sim][poly]") {
+    // the per-pair rebuild rule (sim/poly_contacts.h): in the flow after the release the
+    // default lists are kept across many steps; a feature skin of 0.006 d re-enumerates them
+    // every few steps, close to an exact search at every step. The same run, bitwise.
+    sim::Settings s = small_voronoi();
+    s.time.t_end_s = 0.03;
+    const Outcome a = collapse(2, s, true);
+    sim::Settings s3 = s;
+    s3.neighbor.feature_skin_over_d = 0.006;
+    const Outcome t = collapse(2, s3, true);
+    same(a, t);
+    INFO("rebuilds: default " << a.counters.rebuilds << ", fine skin " << t.counters.rebuilds);
+    CHECK(t.counters.rebuilds > 4 * a.counters.rebuilds);
+    CHECK(a.counters.kept_pairs > a.counters.enumerated_pairs); // most lists are kept
+    CHECK(a.obs.back().ke_mean > 0);
+}
+
 TEST_CASE("a Voronoi column collapses to a pile", "[sim][poly]") {
     sim::Settings s = small_voronoi();
     s.column.radius_m = 0.005;

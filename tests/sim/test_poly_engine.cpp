@@ -285,6 +285,66 @@ TEST_CASE("e = 1, mu = 0: the energy of colliding polyhedra does not drift", "[s
     CHECK(excursion[1] < excursion[0] / 3); // second order: ~1/4
 }
 
+TEST_CASE("a gas of polyhedra collides the same whatever the feature skin", "[sim][poly]") {
+    // 12 Voronoi grains flying at up to 0.5 m/s and 90 rad/s, gaps of ~d/2: every contact
+    // starts from a feature pair that was not listed when its pair's list was made. The per-pair
+    // rebuild rule (sim/poly_contacts.h) must re-enumerate each pair before any unlisted feature
+    // pair can touch: a 0.3 mm skin (lists kept for hundreds of steps; with refresh fraction 1
+    // kept until their allowance is used up) and a 0.02 mm one (every few steps) give the same
+    // run, bitwise.
+    sim::poly::VoronoiColumnSettings vs;
+    vs.radius_m = 0.004;
+    vs.height_m = 0.004;
+    vs.seed = 11;
+    sim::poly::PolyGrains g = sim::poly::build_voronoi_column(vs);
+    auto t = std::make_shared<const sim::poly::ShapeTable>(g.shapes);
+    sim::Rng rng(7);
+    std::vector<PolyBody> bodies;
+    double m_min = 1e300;
+    for (std::size_t k = 0; k < g.size() && bodies.size() < 12; ++k) {
+        PolyBody b;
+        b.shape = g.shape[k];
+        b.q = g.q[k];
+        b.x = 1.5 * g.x[k] + Vec3(0, 0, 1e-3);
+        b.v = Vec3(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
+        b.w = Vec3(rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-50, 50));
+        bodies.push_back(b);
+        m_min = std::min(m_min, test::shape_mass(*t, b.shape));
+    }
+    auto c = test::poly_params(2000, 0.5, 0.4, m_min);
+    std::vector<sim::Particles> end;
+    std::vector<std::uint64_t> rebuilds, touched;
+    for (const auto& [fskin, refresh] : {std::pair{3e-4, 0.5}, {2e-5, 0.5}, {3e-4, 1.0}}) {
+        sim::World w = test::make_poly_world(t, bodies, c, 0.0, 4e-4, fskin, refresh);
+        w.tube().active = true;
+        w.tube().radius = 0.009;
+        w.tube().rim_z = -1;
+        w.prime();
+        std::uint64_t steps_touching = 0;
+        for (int k = 0; k < 12000; ++k) {
+            w.step();
+            steps_touching += w.touching_pairs() > 0 ? 1 : 0;
+        }
+        end.push_back(w.particles());
+        rebuilds.push_back(w.poly()->counters().rebuilds);
+        touched.push_back(steps_touching);
+    }
+    INFO("rebuilds " << rebuilds[0] << ", " << rebuilds[1] << ", " << rebuilds[2]
+                     << ", steps with contacts " << touched[0]);
+    REQUIRE(touched[0] > 1000); // many collisions
+    CHECK(rebuilds[2] > 5 * rebuilds[0]);
+    for (std::size_t r = 1; r < 3; ++r) {
+        CHECK(touched[0] == touched[r]);
+        bool same = true; // by stable id: the storage order follows the list rebuilds
+        for (std::size_t id = 0; id < end[0].size(); ++id) {
+            const std::size_t i = end[0].index_of_id[id], j = end[r].index_of_id[id];
+            same = same && end[0].x[i] == end[r].x[j] && end[0].v[i] == end[r].v[j] &&
+                   end[0].q[i].coeffs() == end[r].q[j].coeffs() && end[0].w[i] == end[r].w[j];
+        }
+        CHECK(same);
+    }
+}
+
 TEST_CASE("observables of polyhedra: exact fronts, surface gaps, pairs counted once",
           "[sim][poly]") {
     auto t = std::make_shared<sim::poly::ShapeTable>();
