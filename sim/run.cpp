@@ -256,7 +256,33 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
     std::vector<Vec3> sx, sv, sw;
     std::vector<Quat> sq;
 
+    // sphero-polyhedra: an overlap that reaches the sum of two sphero-radii means the cores
+    // interpenetrate; past it a vertex can cross a face, the springs weaken again and grains
+    // pass through each other. Such a run is a failure, not a result (5 % spare).
+    double core_overlap = std::numeric_limits<double>::infinity();
+    if (const PolyContacts* pc = w.poly()) {
+        double rs = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < pc->shapes().size(); ++k)
+            rs = std::min(rs, pc->shapes()[k].sphero_radius);
+        core_overlap = 0.95 * 2.0 * rs;
+    }
     auto record = [&](const Observation& o) {
+        if (o.max_overlap >= core_overlap) {
+            RunFailure f;
+            f.step = w.step_count();
+            f.t = o.t;
+            char buf[400];
+            std::snprintf(buf, sizeof buf,
+                          "grains interpenetrate by t = %.6g s (an overlap of "
+                          "%.3g mm reached the two sphero-radii, %.3g mm, where the contact "
+                          "geometry ends); the time step %.3g s is too large for contacts of many "
+                          "feature springs or K_n too soft: raise time.dt_multiplicity (dt = t_c / "
+                          "(20 sqrt(N))) or contact.kn_N_m",
+                          o.t, 1e3 * o.max_overlap, 1e3 * core_overlap / 0.95, dt);
+            f.what = buf;
+            sink.fail(f);
+            throw RunFailed(f);
+        }
         st.series.push_back(o);
         st.max_overlap = std::max(st.max_overlap, o.max_overlap);
         st.max_wall_overlap = std::max(st.max_wall_overlap, o.max_wall_overlap);
