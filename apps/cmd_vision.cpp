@@ -115,6 +115,10 @@ std::string pile_json(const vision::PileMeasurement& m) {
     j.str("segmentation", m.segmentation);
     j.nums("confidence", std::vector<double>(m.confidence.begin(), m.confidence.end()));
     j.nums("edge_contrast", std::vector<double>(m.edge_contrast.begin(), m.edge_contrast.end()));
+    j.nums("unreliable_directions",
+           std::vector<double>(m.unreliable_directions.begin(), m.unreliable_directions.end()));
+    j.nums("see_through", std::vector<double>(m.see_through.begin(), m.see_through.end()));
+    j.boolean("translucent_edge", m.translucent_edge);
     j.nums("cut_directions", std::vector<double>(m.cut_directions.begin(), m.cut_directions.end()));
     j.raw("cut_reason", json_strings(m.cut_reason));
     j.boolean("touches_border", m.touches_border);
@@ -130,6 +134,11 @@ void print_pile(const vision::PileMeasurement& m) {
     for (double r : m.radii_mm) s += " " + (std::isfinite(r) ? num("%.1f", r) : "cut");
     s += "\n  confidence:";
     for (double c : m.confidence) s += " " + num("%.2f", c);
+    if (!m.unreliable_directions.empty()) {
+        s += "\n  UNRELIABLE (confidence < 0.3):";
+        for (int k : m.unreliable_directions) s += " r" + std::to_string(k);
+        if (m.translucent_edge) s += " (the edge shows the table through it: see the warning)";
+    }
     s += "\n  axis " + num("%.1f", m.center_px.x) + "," + num("%.1f", m.center_px.y) + " px (" +
          m.center_source + (m.center_source == "centroid" ? ": a weaker estimate" : "") + "), " +
          "scale " + num("%.3f", m.px_per_mm) + " px/mm (" + m.scale_source + "), " +

@@ -15,6 +15,8 @@ namespace pilelab::vision {
 namespace {
 
 constexpr double pi = 3.14159265358979323846;
+/// the confidence every direction gets at most when the pile's edge shows the table through it
+constexpr double translucent_confidence = 0.25;
 
 std::string fmt(const char* f, double v) {
     char b[64];
@@ -152,6 +154,74 @@ double farthest_on_ray(const cv::Mat& mask, cv::Point2d c, cv::Point2d d, double
     return last_in < 0 ? -1 : std::max(crossing, last_in);
 }
 
+/// Per direction k (the sector within 22.5 deg of it, seen from `c`; plane angle phi0 + k
+/// pi/4, view y down): the fraction of the pile's outer band (up to 1.5 grains inside the
+/// outline) whose pixels have the table's own colour, the table taken 1.5-4 grains outside the
+/// outline in the same sector (per channel: median, and 3 robust sd but at least 4 levels as
+/// the tolerance). Clear grains lying in one layer at the edge show the table through them;
+/// -1 for a sector with fewer than 50 samples on either side.
+std::array<double, 8> see_through(const cv::Mat& bgr_full, const cv::Mat& mask_full,
+                                  const cv::Mat& valid_full, cv::Point2d c_full, double phi0,
+                                  double grain_px) {
+    // only the pile and 4 grains around it matter
+    const int pad = static_cast<int>(std::ceil(4 * grain_px)) + 2;
+    const cv::Rect box = cv::boundingRect(mask_full);
+    const cv::Rect roi =
+        cv::Rect(box.x - pad, box.y - pad, box.width + 2 * pad, box.height + 2 * pad) &
+        cv::Rect(0, 0, mask_full.cols, mask_full.rows);
+    const cv::Mat bgr = bgr_full(roi), mask = mask_full(roi), valid = valid_full(roi);
+    const cv::Point2d c = c_full - cv::Point2d(roi.tl());
+    cv::Mat din, dout; // the same as on the whole view: every mask pixel is inside the box
+    cv::distanceTransform(mask, din, cv::DIST_L2, 3);
+    cv::distanceTransform(~mask, dout, cv::DIST_L2, 3);
+    auto sector = [&](int x, int y) {
+        const double u = (std::atan2(c.y - y, x - c.x) - phi0) / (pi / 4) + 0.5;
+        return static_cast<std::size_t>(((static_cast<long>(std::floor(u)) % 8) + 8) % 8);
+    };
+    std::array<std::array<std::vector<int>, 3>, 8> table;
+    for (int y = 0; y < mask.rows; ++y) {
+        const float* o = dout.ptr<float>(y);
+        const unsigned char* va = valid.ptr<unsigned char>(y);
+        const unsigned char* p = bgr.ptr<unsigned char>(y);
+        for (int x = 0; x < mask.cols; ++x)
+            if (va[x] && o[x] > 1.5 * grain_px && o[x] < 4 * grain_px) {
+                auto& t = table[sector(x, y)];
+                for (std::size_t ch = 0; ch < 3; ++ch) t[ch].push_back(p[3 * x + ch]);
+            }
+    }
+    std::array<std::array<int, 3>, 8> med{}, tol{};
+    auto median = [](std::vector<int>& v) {
+        std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+        return v[v.size() / 2];
+    };
+    for (std::size_t k = 0; k < 8; ++k)
+        for (std::size_t ch = 0; ch < 3 && table[k][0].size() >= 50; ++ch) {
+            auto& v = table[k][ch];
+            med[k][ch] = median(v);
+            for (auto& q : v) q = std::abs(q - med[k][ch]);
+            tol[k][ch] = std::max(4, static_cast<int>(std::lround(3 * 1.4826 * median(v))));
+        }
+    std::array<int, 8> n{}, like{};
+    for (int y = 0; y < mask.rows; ++y) {
+        const float* i = din.ptr<float>(y);
+        const unsigned char* p = bgr.ptr<unsigned char>(y);
+        for (int x = 0; x < mask.cols; ++x) {
+            if (!(i[x] > 0 && i[x] <= 1.5 * grain_px)) continue;
+            const std::size_t k = sector(x, y);
+            if (table[k][0].size() < 50) continue;
+            ++n[k];
+            bool same = true;
+            for (std::size_t ch = 0; ch < 3; ++ch)
+                same = same && std::abs(p[3 * x + ch] - med[k][ch]) <= tol[k][ch];
+            like[k] += same;
+        }
+    }
+    std::array<double, 8> out;
+    for (std::size_t k = 0; k < 8; ++k)
+        out[k] = n[k] >= 50 ? static_cast<double>(like[k]) / n[k] : -1.0;
+    return out;
+}
+
 PlaneMap map_for(const Photo& photo, const PileSettings& s, RenderSidecar* sidecar) {
     if (!s.sidecar.empty()) {
         *sidecar = read_render_sidecar(s.sidecar);
@@ -182,6 +252,8 @@ void PileSettings::validate() const {
         throw VisionError("view resolution must be in (0.2, 50] px/mm");
     if (!(max_radius_mm > 5)) throw VisionError("--max-radius must be > 5 mm");
     if (!(max_view_mpx > 0.05)) throw VisionError("max_view_mpx must be > 0.05");
+    if (!(see_through_limit >= 0 && see_through_limit <= 1))
+        throw VisionError("see_through_limit must be in [0, 1]");
     if (center_px && !(std::isfinite(center_px->x) && std::isfinite(center_px->y)))
         throw VisionError("--center must be two finite pixel coordinates");
 }
@@ -515,9 +587,45 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
                               " sd (the pile and the table look alike there, or the outline "
                               "leaks into a shadow or stray grains): see the overlay");
     }
+    // ---- an edge that shows the table through it (clear grains in one layer): the outermost
+    // of them can look like the table to every classifier, and the outline then lies a grain or
+    // two inside with a clear edge; the edge's own contrast cannot tell, so no direction is
+    // reported as reliable
+    const std::array<double, 8> seen =
+        see_through(v.bgr, mask, v.footprint & ~v.target, c, phi0, grain_px);
+    {
+        double sum_seen = 0;
+        int n_seen = 0;
+        for (std::size_t k = 0; k < 8; ++k) {
+            m.see_through[k] = std::max(0.0, seen[k]);
+            if (seen[k] >= 0) sum_seen += seen[k], ++n_seen;
+        }
+        m.see_through_mean = n_seen > 0 ? sum_seen / n_seen : 0.0;
+    }
+    m.translucent_edge = m.see_through_mean > s.see_through_limit;
+    std::array<bool, 8> capped{};
+    if (m.translucent_edge) {
+        for (std::size_t k = 0; k < 8; ++k)
+            if (std::isfinite(m.radii_mm[k]) && m.confidence[k] > translucent_confidence)
+                m.confidence[k] = translucent_confidence, capped[k] = true;
+        m.warnings.push_back(
+            fmt("%.0f", 100 * m.see_through_mean) +
+            " % of the pile's outer band has the table's colour (limit " +
+            fmt("%.0f", 100 * s.see_through_limit) +
+            " %): its edge grains show the table through them (clear grains in one layer), and "
+            "the outermost of them can look like the table to every classifier, the outline "
+            "then a grain or two inside: every radius is unreliable (confidence at most " +
+            fmt("%.2f", translucent_confidence) +
+            "); photograph such grains on dark or coloured paper");
+    }
+    for (int k = 0; k < 8; ++k) {
+        const auto kk = static_cast<std::size_t>(k);
+        if (std::isfinite(m.radii_mm[kk]) && m.confidence[kk] < 0.3)
+            m.unreliable_directions.push_back(k);
+    }
     for (int k = 0; k < 8; ++k)
         if (std::isfinite(m.radii_mm[static_cast<std::size_t>(k)]) &&
-            m.confidence[static_cast<std::size_t>(k)] < 0.3)
+            m.confidence[static_cast<std::size_t>(k)] < 0.3 && !capped[static_cast<std::size_t>(k)])
             m.warnings.push_back(
                 "r" + std::to_string(k) + " (" + std::to_string(45 * k) + " deg): low confidence " +
                 fmt("%.2f", m.confidence[static_cast<std::size_t>(k)]) + " (edge contrast " +
@@ -631,9 +739,13 @@ cv::Mat annotate(const Photo& photo, const PileMeasurement& m) {
         head += " | scale: " + m.scale_source + " " + fmt("%.2f", m.px_per_mm) + " px/mm";
         if (!m.cut_directions.empty())
             head += " | " + std::to_string(m.cut_directions.size()) + " directions cut";
+        if (!m.unreliable_directions.empty())
+            head += " | " + std::to_string(m.unreliable_directions.size()) + " unreliable" +
+                    (m.translucent_edge ? " (see-through edge)" : "");
         lines.push_back(head);
         if (m.center_source == "centroid") head_col = cv::Scalar(0, 160, 255);
-        if (!m.cut_directions.empty()) head_col = cv::Scalar(0, 160, 255);
+        if (!m.cut_directions.empty() || !m.unreliable_directions.empty())
+            head_col = cv::Scalar(0, 160, 255);
     }
     int y = 10;
     for (const auto& ln : lines) {

@@ -33,6 +33,11 @@ struct PileSettings {
     /// A pile the picture cuts (image border or --max-radius) is refused unless this is set;
     /// then the radii along the cut directions are NaN and R_inf is over the whole ones.
     bool allow_cut = false;
+    /// When more than this fraction of the pile's outer band (1.5 grains inside its outline)
+    /// has the colour of the table just outside, the edge grains are taken as clear grains
+    /// showing the table through them: every radius is unreliable (confidence <= 0.25).
+    /// 1 = never.
+    double see_through_limit = 0.05;
     /// Throws VisionError naming the bad option.
     void validate() const;
 };
@@ -60,7 +65,13 @@ struct PileMeasurement {
     std::vector<int> cut_directions;       ///< k whose edge the picture cuts (radius NaN)
     std::vector<std::string> cut_reason;   ///< per cut direction: image border | max radius
     bool touches_border = false;           ///< the outline reaches the picture's edge somewhere
-    std::string error;                     ///< why the measurement failed (overlay of a failure)
+    /// per direction: the fraction of the pile's outer band (1.5 grains) in the sector within
+    /// 22.5 deg of it whose pixels have the colour of the table just outside (0 when unknown)
+    std::array<double, 8> see_through{};
+    double see_through_mean = 0;   ///< over the sectors where it is known
+    bool translucent_edge = false; ///< see_through_mean > see_through_limit: radii unreliable
+    std::vector<int> unreliable_directions; ///< whole directions with confidence < 0.3
+    std::string error;                      ///< why the measurement failed (overlay of a failure)
     // for drawing
     std::vector<cv::Point2d> outline_px;     ///< the pile's outline in the photo (px)
     std::array<cv::Point2d, 8> ray_end_px{}; ///< end of each radius in the photo (px)

@@ -40,7 +40,10 @@ PileSettings lab_settings(const synth::PileScene& sc, const synth::SynthPile& sp
     return s;
 }
 
-void check_pile(synth::LabPile c, int i, const char* features = nullptr, bool full_size = false) {
+/// Within the bounds; `flagged`: reported as unreliable (the edge shows the table through it),
+/// else every direction with a clear edge.
+void check_pile(synth::LabPile c, int i, bool flagged, const char* features = nullptr,
+                bool full_size = false) {
     const synth::PileScene sc = synth::lab_pile_scene(c, i, full_size);
     std::mt19937_64 rng(3000 + 100 * static_cast<unsigned>(c) + static_cast<unsigned>(i));
     const synth::SynthPile sp = synth::make_pile_photo(sc, rng);
@@ -52,7 +55,14 @@ void check_pile(synth::LabPile c, int i, const char* features = nullptr, bool fu
     CHECK(std::abs(e.R_inf_pct) <= 1.0);
     CHECK(e.max_r_mm <= 1.5);
     CHECK(m.cut_directions.empty());
-    for (double conf : m.confidence) CHECK(conf > 0.3); // clear edges are reported as such
+    CHECK(m.translucent_edge == flagged);
+    if (flagged) {
+        for (double conf : m.confidence) CHECK(conf <= 0.25);
+        CHECK(m.unreliable_directions.size() == 8);
+    } else {
+        for (double conf : m.confidence) CHECK(conf > 0.3); // clear edges are reported as such
+        CHECK(m.unreliable_directions.empty());
+    }
     if (features) CHECK_THAT(m.segmentation, Catch::Contains(features));
 }
 
@@ -148,7 +158,50 @@ TEST_CASE("tilt videos that cannot be measured say what was not found",
 }
 
 TEST_CASE("clear glass beads on white paper", "[vision][pile][lab]") {
-    for (int i : {0, 1}) check_pile(synth::LabPile::glass_on_white, i);
+    // measured within the bounds, but reported as unreliable: the outer band shows the paper
+    for (int i : {0, 1}) check_pile(synth::LabPile::glass_on_white, i, true);
+}
+
+TEST_CASE("an edge that shows the table through it: no radius is reported as reliable",
+          "[vision][pile][lab]") {
+    // Reduced size (5 px/mm), clear beads on light paper: the outermost beads of one layer
+    // look like the paper to every classifier, and the outline lies a grain or two inside with
+    // a clear edge. These directions were reported at confidence 1.00: glass case 6 r5 3.9 mm
+    // short, mixture case 10 r5 2.7 mm short, cut case 22 r1 2.5 mm short.
+    struct Case {
+        synth::LabPile c;
+        int i;
+        std::size_t k;
+    };
+    for (const Case& t :
+         {Case{synth::LabPile::glass_on_white, 6, 5}, Case{synth::LabPile::mixture_on_light, 10, 5},
+          Case{synth::LabPile::cut_by_frame, 22, 1}}) {
+        const synth::PileScene sc = synth::lab_pile_scene(t.c, t.i, false);
+        std::mt19937_64 rng(3000 + 100 * static_cast<unsigned>(t.c) + static_cast<unsigned>(t.i));
+        const synth::SynthPile sp = synth::make_pile_photo(sc, rng);
+        PileSettings s = lab_settings(sc, sp);
+        s.allow_cut = t.c == synth::LabPile::cut_by_frame;
+        const PileMeasurement m = measure_pile(make_photo(sp.photo, "lab"), s);
+        const double err = m.radii_mm[t.k] - sp.truth.radii_mm[t.k];
+        INFO("case " << t.i << " r" << t.k << ": error " << err << " mm, confidence "
+                     << m.confidence[t.k] << ", see-through " << m.see_through_mean);
+        REQUIRE(std::abs(err) > 1.5); // the wrong number this test is about
+        CHECK(m.translucent_edge);
+        CHECK(m.confidence[t.k] < 0.3);
+        CHECK(std::find(m.unreliable_directions.begin(), m.unreliable_directions.end(),
+                        static_cast<int>(t.k)) != m.unreliable_directions.end());
+        CHECK(std::any_of(m.warnings.begin(), m.warnings.end(), [](const std::string& w) {
+            return w.find("show the table through them") != std::string::npos;
+        }));
+    }
+    // sand on the same paper: opaque grains, nothing flagged
+    const synth::PileScene sc = synth::lab_pile_scene(synth::LabPile::sand_on_light, 0, false);
+    std::mt19937_64 rng(3200);
+    const synth::SynthPile sp = synth::make_pile_photo(sc, rng);
+    const PileMeasurement m = measure_pile(make_photo(sp.photo, "sand"), lab_settings(sc, sp));
+    CHECK_FALSE(m.translucent_edge);
+    CHECK(m.see_through_mean < 0.05);
+    CHECK(m.unreliable_directions.empty());
 }
 
 TEST_CASE("clear glass on white paper: the band of clear beads along the edge is pile",
@@ -158,15 +211,20 @@ TEST_CASE("clear glass on white paper: the band of clear beads along the edge is
     // the discriminant fitted on the pile's interior alone this photo read r5 2.05 mm and r6
     // 1.75 mm short (R_inf -0.79 %) at full confidence with the 4 px/mm top view, a radius 2.02 mm
     // short with the 8 px/mm one; the texture alone adds the band.
-    check_pile(synth::LabPile::glass_on_white, 4, "texture alone", true);
+    check_pile(synth::LabPile::glass_on_white, 4, true, "texture alone", true);
 }
 
 TEST_CASE("glass-sand mixture on light paper", "[vision][pile][lab]") {
-    for (int i : {0, 2}) check_pile(synth::LabPile::mixture_on_light, i);
+    check_pile(synth::LabPile::mixture_on_light, 0, false);
+    check_pile(synth::LabPile::mixture_on_light, 2, true); // clear beads at the edge
 }
 
 TEST_CASE("sand on light paper", "[vision][pile][lab]") {
-    check_pile(synth::LabPile::sand_on_light, 1);
+    check_pile(synth::LabPile::sand_on_light, 0, false);
+    // a large soft shadow over a quarter of the scene: the table just outside the edge varies
+    // so much there that part of the sand's outer band falls within its colour spread, and
+    // the photo is flagged although its radii are within the bounds (a false alarm)
+    check_pile(synth::LabPile::sand_on_light, 1, true);
 }
 
 TEST_CASE("a pile cut by the frame: refused, or measured where whole", "[vision][pile][lab][cut]") {
