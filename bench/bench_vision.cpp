@@ -6,9 +6,12 @@
 //   bench_vision accuracy [--cases N] [--method otsu|flat|lda|all]
 //                                                  R_inf and r_k errors on generated photos
 //   bench_vision tilt [--cases N]                  theta_s errors on generated tilt videos
-//   bench_vision lab-piles [--cases N] [--size full|small] [--condition NAME] [--save DIR]
+//   bench_vision lab-piles [--cases N] [--first I] [--size full|small] [--px-per-mm S]
+//                          [--condition NAME] [--save DIR] [--verbose 1]
 //                                                  glass on white, mixture on light paper, sand,
-//                                                  piles cut by the frame (12-20 px/mm)
+//                                                  piles cut by the frame (12-20 px/mm; small:
+//                                                  5 px/mm, or S): within the bounds, wrong but
+//                                                  flagged, or silent wrong numbers
 //   bench_vision lab-tilt [--cases N] [--size full|small]
 //                                                  plain carts, 2-15 deg, 1-2.5 deg/s, PNG folders
 #include <algorithm>
@@ -307,14 +310,24 @@ int lab_piles(int argc, char** argv) {
     const std::string only = arg(argc, argv, "--condition", "");
     const int first = std::atoi(arg(argc, argv, "--first", "0"));
     const std::string save = arg(argc, argv, "--save", "");
+    const double res = std::atof(arg(argc, argv, "--px-per-mm", "0"));
+    const bool verbose = std::string(arg(argc, argv, "--verbose", "0")) == "1";
     const char* names[] = {"glass_on_white", "mixture_on_light", "sand_on_light", "cut_by_frame"};
     std::printf("condition         case px/mm  MP   R_inf  dR%%    max|dr|  min conf  result\n");
     for (int ci = 0; ci < 4; ++ci) {
         if (!only.empty() && only != names[ci]) continue;
-        int ok = 0;
+        int ok = 0, n_flagged = 0, n_good_flagged = 0;
         double worst_R = 0, worst_r = 0;
         for (int i = first; i < first + n; ++i) {
-            const ps::PileScene sc = ps::lab_pile_scene(static_cast<ps::LabPile>(ci), i, !small);
+            ps::PileScene sc = ps::lab_pile_scene(static_cast<ps::LabPile>(ci), i, !small);
+            if (res > 0) {
+                // the reduced-size scene at another resolution (same field, grains and light)
+                sc.image_size =
+                    cv::Size(static_cast<int>(sc.image_size.width * res / sc.px_per_mm),
+                             static_cast<int>(sc.image_size.height * res / sc.px_per_mm));
+                sc.axis_offset_px *= res / sc.px_per_mm;
+                sc.px_per_mm = res;
+            }
             std::mt19937_64 rng(3000 + 100 * static_cast<unsigned>(ci) + static_cast<unsigned>(i));
             const ps::SynthPile sp = ps::make_pile_photo(sc, rng);
             const pv::Photo ph = pv::make_photo(sp.photo, names[ci] + std::to_string(i));
@@ -335,27 +348,75 @@ int lab_piles(int argc, char** argv) {
                 }
                 const double dR = 100 * (m.R_inf_mm / (sum / nw) - 1);
                 const bool good = std::abs(dR) <= 1.0 && mx <= 1.5;
+                // a wrong number is flagged when every radius more than 1.5 mm off has a
+                // confidence below 0.3, and R_inf more than 1 % off comes with every radius
+                // flagged or is within 1 % over the directions not flagged
+                bool flagged = !good;
+                double sum_m = 0, sum_t = 0;
+                for (std::size_t k = 0; k < 8; ++k) {
+                    if (!std::isfinite(m.radii_mm[k])) continue;
+                    if (std::abs(m.radii_mm[k] - sp.truth.radii_mm[k]) > 1.5 &&
+                        m.confidence[k] >= 0.3)
+                        flagged = false;
+                    if (m.confidence[k] >= 0.3)
+                        sum_m += m.radii_mm[k], sum_t += sp.truth.radii_mm[k];
+                }
+                if (std::abs(dR) > 1.0 && sum_t > 0 && std::abs(sum_m / sum_t - 1) > 0.01)
+                    flagged = false;
                 ok += good;
-                worst_R = std::max(worst_R, std::abs(dR)), worst_r = std::max(worst_r, mx);
+                n_flagged += flagged;
+                n_good_flagged += good && !m.unreliable_directions.empty();
+                if (!good && !flagged)
+                    worst_R = std::max(worst_R, std::abs(dR)), worst_r = std::max(worst_r, mx);
                 std::printf(
                     "%6.1f %+6.2f %7.2f %8.2f  %s%s\n", m.R_inf_mm, dR, mx, conf,
-                    good ? "ok" : "FAIL",
+                    good ? (m.unreliable_directions.empty() ? "ok" : "ok, flagged")
+                         : (flagged ? "wrong, flagged" : "FAIL"),
                     m.cut_directions.empty()
                         ? ""
                         : (" (" + std::to_string(m.cut_directions.size()) + " directions cut)")
                               .c_str());
-                if (!good)
+                if (!good && verbose)
                     for (const auto& w : m.warnings) std::printf("    warning: %s\n", w.c_str());
-                if (!good)
+                if (!good && verbose)
                     for (std::size_t k = 0; k < 8; ++k)
                         std::printf(
                             "    r%zu %7.2f truth %7.2f err %+6.2f conf %.2f contrast %.1f\n", k,
                             m.radii_mm[k], sp.truth.radii_mm[k],
                             m.radii_mm[k] - sp.truth.radii_mm[k], m.confidence[k],
                             m.edge_contrast[k]);
-                if (!save.empty())
+                if (!save.empty()) {
                     cv::imwrite(save + "/" + names[ci] + std::to_string(i) + ".png",
                                 pv::annotate(ph, m));
+                    // each direction more than 1.5 mm off: the photo around both ends, 4x,
+                    // the measured end red, the true one blue
+                    for (std::size_t k = 0; k < 8; ++k) {
+                        const double err = m.radii_mm[k] - sp.truth.radii_mm[k];
+                        if (!std::isfinite(err) || std::abs(err) <= 1.5) continue;
+                        const cv::Point2d d = (m.ray_end_px[k] - m.center_px) *
+                                              (1.0 / cv::norm(m.ray_end_px[k] - m.center_px));
+                        const cv::Point2d te =
+                            m.center_px + sp.truth.radii_mm[k] * sp.truth.px_per_mm * d;
+                        const cv::Point2d mid = 0.5 * (te + m.ray_end_px[k]);
+                        const int h = 40;
+                        const cv::Rect box = cv::Rect(static_cast<int>(mid.x) - h,
+                                                      static_cast<int>(mid.y) - h, 2 * h, 2 * h) &
+                                             cv::Rect(0, 0, ph.image.cols, ph.image.rows);
+                        cv::Mat crop;
+                        cv::resize(ph.image(box), crop, cv::Size(), 6, 6, cv::INTER_NEAREST);
+                        auto at = [&](cv::Point2d q) {
+                            return cv::Point(static_cast<int>((q.x - box.x + 0.5) * 6),
+                                             static_cast<int>((q.y - box.y + 0.5) * 6));
+                        };
+                        cv::line(crop, at(m.center_px), at(m.ray_end_px[k]),
+                                 cv::Scalar(0, 200, 255), 1);
+                        cv::circle(crop, at(m.ray_end_px[k]), 5, cv::Scalar(0, 0, 255), 2);
+                        cv::circle(crop, at(te), 5, cv::Scalar(255, 0, 0), 2);
+                        cv::imwrite(save + "/" + names[ci] + std::to_string(i) + "_r" +
+                                        std::to_string(k) + ".png",
+                                    crop);
+                    }
+                }
             } catch (const pv::PileFailure& e) {
                 const bool refusal_ok =
                     ci == 3 && std::string(e.what()).find("image border") != std::string::npos;
@@ -369,8 +430,10 @@ int lab_piles(int argc, char** argv) {
             std::fflush(stdout);
         }
         std::printf("%s: %d/%d within (|dR| <= 1 %%, every r_k <= 1.5 mm) or refused with the "
-                    "reason; worst |dR| %.2f %%, worst |dr| %.2f mm\n",
-                    names[ci], ok, n, worst_R, worst_r);
+                    "reason (%d of them flagged); %d wrong and flagged (confidence < 0.3); %d "
+                    "silent wrong numbers, worst |dR| %.2f %%, worst |dr| %.2f mm\n",
+                    names[ci], ok, n, n_good_flagged, n_flagged, n - ok - n_flagged, worst_R,
+                    worst_r);
     }
     return 0;
 }
