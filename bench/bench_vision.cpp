@@ -334,6 +334,8 @@ int lab_piles(int argc, char** argv) {
             pv::PileSettings s = settings_for(sc);
             s.center_px = sp.truth.center_px;
             s.allow_cut = ci == 3;
+            if (!save.empty()) // the photo itself, for `pilelab measure-pile`
+                cv::imwrite(save + "/" + names[ci] + std::to_string(i) + "_photo.png", sp.photo);
             std::printf("%-17s %4d %5.1f %4.1f ", names[ci], i, sc.px_per_mm,
                         sc.image_size.area() / 1e6);
             try {
@@ -376,6 +378,9 @@ int lab_piles(int argc, char** argv) {
                         ? ""
                         : (" (" + std::to_string(m.cut_directions.size()) + " directions cut)")
                               .c_str());
+                if (verbose)
+                    std::printf("    axis %.2f,%.2f px\n", sp.truth.center_px.x,
+                                sp.truth.center_px.y);
                 if (!good && verbose)
                     for (const auto& w : m.warnings) std::printf("    warning: %s\n", w.c_str());
                 if (!good && verbose)
