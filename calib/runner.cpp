@@ -202,9 +202,14 @@ std::vector<CaseOutcome> run_cases(const std::vector<sim::Settings>& cases,
             std::lock_guard<std::mutex> l(mu);
             out[*k] = std::move(c);
             --prog.running;
-            ++prog.done;
-            prog.cached += out[*k].cached ? 1 : 0;
-            prog.failed += out[*k].ok ? 0 : 1;
+            // a case stopped by a signal is neither finished nor failed: it resumes next time
+            if (!out[*k].ok && out[*k].error == "interrupted") {
+                ++prog.interrupted;
+            } else {
+                ++prog.done;
+                prog.cached += out[*k].cached ? 1 : 0;
+                prog.failed += out[*k].ok ? 0 : 1;
+            }
             prog.wall_s = omp_get_wtime() - t0;
             if (o.case_done) o.case_done(*k, out[*k]);
             if (o.progress) o.progress(prog);

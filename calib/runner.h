@@ -23,7 +23,8 @@ namespace pilelab::calib {
 
 struct RunnerProgress {
     std::size_t done = 0, total = 0, cached = 0, failed = 0, running = 0;
-    double wall_s = 0; ///< wall time since the start (s)
+    std::size_t interrupted = 0; ///< stopped by stop_requested (neither done nor failed)
+    double wall_s = 0;           ///< wall time since the start (s)
 };
 
 struct CaseOutcome {

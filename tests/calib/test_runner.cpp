@@ -54,6 +54,25 @@ TEST_CASE("cases run concurrently, deterministically, and come back from the cac
     CHECK(c[0].result.H_inf == a[1].result.H_inf);
 }
 
+TEST_CASE("cases stopped by a signal are counted as interrupted, not failed", "[calib][runner]") {
+    calib::RunnerOptions o;
+    o.parallel = 1;
+    o.stop_requested = [] { return true; }; // a SIGTERM before the first case
+    calib::RunnerProgress last;
+    int reports = 0;
+    o.progress = [&](const calib::RunnerProgress& p) {
+        last = p;
+        ++reports;
+    };
+    const auto r = calib::run_cases({small(0.3, 1), small(0.3, 2)}, o);
+    REQUIRE(reports == 2);
+    CHECK_FALSE(r[0].ok);
+    CHECK(r[0].error == "interrupted");
+    CHECK(last.interrupted == 2);
+    CHECK(last.failed == 0);
+    CHECK(last.done == 0);
+}
+
 TEST_CASE("a bad case fails alone", "[calib][runner]") {
     sim::Settings bad = small(0.3, 1);
     bad.contact.restitution = 2.0;
