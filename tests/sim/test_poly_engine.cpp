@@ -66,6 +66,35 @@ double kinetic(const sim::Particles& p, std::size_t i) {
     return 0.5 * p.m[i] * p.v[i].squaredNorm() + 0.5 * wb.cwiseProduct(wb).dot(p.inertia[i]);
 }
 
+/// 12 grains of a small Voronoi column, its packing opened 1.5x (gaps of ~d/2), at random
+/// velocities (|v_i| < 0.3 m/s) and spins (|w_i| < 50 rad/s): a gas of polyhedra.
+struct Gas {
+    std::shared_ptr<const sim::poly::ShapeTable> shapes;
+    std::vector<PolyBody> bodies;
+    double m_min = 1e300; ///< lightest grain (kg)
+};
+Gas gas_of_grains(std::uint64_t column_seed, std::uint64_t rng_seed) {
+    sim::poly::VoronoiColumnSettings vs;
+    vs.radius_m = 0.004;
+    vs.height_m = 0.004;
+    vs.seed = column_seed;
+    sim::poly::PolyGrains g = sim::poly::build_voronoi_column(vs);
+    Gas gas;
+    gas.shapes = std::make_shared<const sim::poly::ShapeTable>(g.shapes);
+    sim::Rng rng(rng_seed);
+    for (std::size_t k = 0; k < g.size() && gas.bodies.size() < 12; ++k) {
+        PolyBody b;
+        b.shape = g.shape[k];
+        b.q = g.q[k];
+        b.x = 1.5 * g.x[k] + Vec3(0, 0, 1e-3);
+        b.v = Vec3(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
+        b.w = Vec3(rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-50, 50));
+        gas.bodies.push_back(b);
+        gas.m_min = std::min(gas.m_min, test::shape_mass(*gas.shapes, b.shape));
+    }
+    return gas;
+}
+
 } // namespace
 
 TEST_CASE("a grain resting on one face on the base stays at rest", "[sim][poly]") {
@@ -231,25 +260,10 @@ TEST_CASE("e = 1, mu = 0: the energy of colliding polyhedra does not drift", "[s
     // sqrt(N) faster than one spring (N = 15 here), so at the default dt = t_c/40 a collision
     // changes the energy by up to ~N (omega dt)^2 of its own: measured 1.8e-5 over this run
     // (0.5e-6 at t_c/80); the tolerance is 5e-5, and the excursion must be second order.
-    sim::poly::VoronoiColumnSettings vs;
-    vs.radius_m = 0.004;
-    vs.height_m = 0.004;
-    vs.seed = 9;
-    sim::poly::PolyGrains g = sim::poly::build_voronoi_column(vs);
-    auto t = std::make_shared<const sim::poly::ShapeTable>(g.shapes);
-    sim::Rng rng(4);
-    std::vector<PolyBody> bodies;
-    double m_min = 1e300;
-    for (std::size_t k = 0; k < g.size() && bodies.size() < 12; ++k) {
-        PolyBody b;
-        b.shape = g.shape[k];
-        b.q = g.q[k];
-        b.x = 1.5 * g.x[k] + Vec3(0, 0, 1e-3); // open the packing: gaps of ~d/2
-        b.v = Vec3(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
-        b.w = Vec3(rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-50, 50));
-        bodies.push_back(b);
-        m_min = std::min(m_min, test::shape_mass(*t, b.shape));
-    }
+    const Gas gas = gas_of_grains(9, 4);
+    const auto& t = gas.shapes;
+    const auto& bodies = gas.bodies;
+    const double m_min = gas.m_min;
     double excursion[2] = {0, 0};
     for (int run = 0; run < 2; ++run) {
         const double dtd = run == 0 ? 40.0 : 80.0;
@@ -292,25 +306,10 @@ TEST_CASE("a gas of polyhedra collides the same whatever the feature skin", "[si
     // pair can touch: a 0.3 mm skin (lists kept for hundreds of steps; with refresh fraction 1
     // kept until their allowance is used up) and a 0.02 mm one (every few steps) give the same
     // run, bitwise.
-    sim::poly::VoronoiColumnSettings vs;
-    vs.radius_m = 0.004;
-    vs.height_m = 0.004;
-    vs.seed = 11;
-    sim::poly::PolyGrains g = sim::poly::build_voronoi_column(vs);
-    auto t = std::make_shared<const sim::poly::ShapeTable>(g.shapes);
-    sim::Rng rng(7);
-    std::vector<PolyBody> bodies;
-    double m_min = 1e300;
-    for (std::size_t k = 0; k < g.size() && bodies.size() < 12; ++k) {
-        PolyBody b;
-        b.shape = g.shape[k];
-        b.q = g.q[k];
-        b.x = 1.5 * g.x[k] + Vec3(0, 0, 1e-3);
-        b.v = Vec3(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
-        b.w = Vec3(rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-50, 50));
-        bodies.push_back(b);
-        m_min = std::min(m_min, test::shape_mass(*t, b.shape));
-    }
+    const Gas gas = gas_of_grains(11, 7);
+    const auto& t = gas.shapes;
+    const auto& bodies = gas.bodies;
+    const double m_min = gas.m_min;
     auto c = test::poly_params(2000, 0.5, 0.4, m_min);
     std::vector<sim::Particles> end;
     std::vector<std::uint64_t> rebuilds, touched;
