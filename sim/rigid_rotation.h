@@ -59,14 +59,4 @@ inline Vec3 world_velocity(const Quat& q, const Vec3& I, const Vec3& L_body) {
     return q * L_body.cwiseQuotient(I);
 }
 
-/// Upper bound on how far any point of a body within distance r (m) of its centre moved when its
-/// pose went from (x_ref, q_ref) to (x, q): |x - x_ref| + 2 r sin(theta/2), theta the rotation
-/// angle (the chord of a point at distance r turned by theta). sin(theta/2) is the length of the
-/// vector part of q_ref^* q for unit quaternions, whatever their signs.
-inline double pose_displacement_bound(const Vec3& x, const Quat& q, const Vec3& x_ref,
-                                      const Quat& q_ref, double r) {
-    const Quat rel = q_ref.conjugate() * q;
-    return (x - x_ref).norm() + 2.0 * r * rel.vec().norm();
-}
-
 } // namespace pilelab::sim
