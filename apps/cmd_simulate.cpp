@@ -21,6 +21,8 @@
 #include "data/run_file.h"
 #include "data/version.h"
 #include "data/vtk_export.h"
+#include "render/run_data.h"
+#include "render/sphero_mesh.h"
 #include "sim/run.h"
 #include "sim/scenario.h"
 
@@ -559,22 +561,40 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
                   "  pilelab export run.h5 --vtk DIR            every snapshot: DIR/run_NNNN.vtu + "
                   "DIR/run.pvd\n"
                   "  pilelab export run.h5 --vtk DIR --snapshot 0 --snapshot 26\n"
+                  "  pilelab export run.h5 --vtk DIR --rounded --snapshot 26   the grains' true "
+                  "surfaces\n"
                   "Open DIR/run.pvd in ParaView: Voronoi grains as the polygons of their faces "
-                  "(the core,\nwithout the rounding R_s), spheres as points with radius_m (Glyph "
-                  "filter, scale by radius_m);\ncell data grain (stable id), species, radius_m. "
-                  "The .xdmf beside the run file shows the\nsame snapshots as points.");
+                  "(the core,\nwithout the rounding R_s), or with --rounded as triangles of the "
+                  "rounded surface (core\ndilated by R_s, with point Normals for smooth shading; "
+                  "about 10x larger files); spheres\nas points with radius_m (Glyph filter, scale "
+                  "by radius_m); cell data grain (stable id),\nspecies (0-based), radius_m. The "
+                  ".xdmf beside the run file shows the same snapshots as\npoints.");
     struct ExportOpts {
         std::string path, vtk;
         std::vector<std::size_t> snapshots;
+        bool rounded = false;
+        double segment_deg = 45;
     };
     auto eo = std::make_shared<ExportOpts>();
     ex->add_option("run", eo->path, "run file")->required()->check(CLI::ExistingFile);
     ex->add_option("--vtk", eo->vtk, "folder for the .vtu files and the .pvd collection")
         ->required();
     ex->add_option("--snapshot", eo->snapshots, "snapshot index (0 = the release; default: all)");
+    ex->add_flag("--rounded", eo->rounded,
+                 "Voronoi grains as their rounded surfaces (triangles), not their core faces");
+    ex->add_option("--segment-deg", eo->segment_deg,
+                   "with --rounded: the largest angle one flat segment of a rounded edge spans")
+        ->check(CLI::Range(5.0, 180.0));
     ex->callback([&g, eo] {
         apply_threads(g);
-        const auto files = data::export_vtk(eo->path, eo->vtk, eo->snapshots);
+        std::vector<data::BodyMesh> meshes;
+        if (eo->rounded) {
+            data::H5File f(eo->path, data::H5File::Mode::read);
+            meshes = render::rounded_body_meshes(render::read_shapes(f),
+                                                 eo->segment_deg * 3.14159265358979323846 / 180);
+        }
+        const auto files = data::export_vtk(eo->path, eo->vtk, eo->snapshots,
+                                            eo->rounded ? &meshes : nullptr);
         std::printf("pilelab export: %zu files in %s (open %s in ParaView)\n", files.size(),
                     eo->vtk.c_str(), files.back().c_str());
         g.exit_code = exit_codes::exit_ok;

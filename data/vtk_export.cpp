@@ -20,20 +20,25 @@ std::string numbered(std::size_t k) {
 }
 
 /// One snapshot as a VTK unstructured grid (ASCII XML).
-std::string vtu(const RunFileReader& r, std::size_t k) {
+std::string vtu(const RunFileReader& r, std::size_t k, const std::vector<BodyMesh>* meshes) {
     const auto x = r.snapshot_positions(k);
     const auto q = r.snapshot_orientations(k);
     const auto species = r.grain_species();
     const auto shape = r.grain_shapes();
     const auto radius = r.grain_radii();
     const auto table = r.shapes();
-    std::ostringstream pts, conn, offs, types, gid, spc, rad;
+    if (meshes && table && meshes->size() != table->shapes.size())
+        throw H5Error("export --vtk: " + std::to_string(meshes->size()) + " meshes for " +
+                      std::to_string(table->shapes.size()) + " shapes");
+    std::ostringstream pts, nrm, conn, offs, types, gid, spc, rad;
     pts.precision(9);
+    nrm.precision(6);
     rad.precision(9);
     std::size_t n_points = 0, n_cells = 0, offset = 0;
     for (std::size_t i = 0; i < x.size(); ++i) {
         if (!table || shape[i] < 0) { // a sphere: one point (VTK_VERTEX)
             pts << x[i].x() << ' ' << x[i].y() << ' ' << x[i].z() << '\n';
+            if (meshes) nrm << "0 0 1\n"; // a point: no surface
             conn << n_points << '\n';
             offs << ++offset << '\n';
             types << "1\n";
@@ -45,6 +50,28 @@ std::string vtu(const RunFileReader& r, std::size_t k) {
             continue;
         }
         const sim::poly::ShapeRecord& s = table->shapes[static_cast<std::size_t>(shape[i])];
+        if (meshes) { // the rounded surface: its triangles (VTK_TRIANGLE), posed
+            const BodyMesh& bm = (*meshes)[static_cast<std::size_t>(shape[i])];
+            for (std::size_t v = 0; v < bm.position_m.size(); ++v) {
+                const sim::Vec3 w = x[i] + q[i] * bm.position_m[v];
+                const sim::Vec3 nv = q[i] * bm.normal[v];
+                pts << w.x() << ' ' << w.y() << ' ' << w.z() << '\n';
+                nrm << nv.x() << ' ' << nv.y() << ' ' << nv.z() << '\n';
+            }
+            for (std::size_t t = 0; t + 2 < bm.triangles.size(); t += 3) {
+                conn << n_points + bm.triangles[t] << ' ' << n_points + bm.triangles[t + 1] << ' '
+                     << n_points + bm.triangles[t + 2] << '\n';
+                offset += 3;
+                offs << offset << '\n';
+                types << "5\n";
+                gid << i << '\n';
+                spc << int(species[i]) << '\n';
+                rad << s.bound_radius << '\n';
+                ++n_cells;
+            }
+            n_points += bm.position_m.size();
+            continue;
+        }
         for (std::uint32_t v = 0; v < s.nv; ++v) {
             const sim::Vec3 w = x[i] + q[i] * table->vert[s.v0 + v];
             pts << w.x() << ' ' << w.y() << ' ' << w.z() << '\n';
@@ -69,7 +96,12 @@ std::string vtu(const RunFileReader& r, std::size_t k) {
       << " <UnstructuredGrid>\n  <Piece NumberOfPoints=\"" << n_points << "\" NumberOfCells=\""
       << n_cells << "\">\n"
       << "   <Points>\n    <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"
-      << pts.str() << "    </DataArray>\n   </Points>\n   <Cells>\n"
+      << pts.str() << "    </DataArray>\n   </Points>\n";
+    if (meshes)
+        o << "   <PointData Normals=\"Normals\">\n    <DataArray type=\"Float64\" "
+             "Name=\"Normals\" NumberOfComponents=\"3\" format=\"ascii\">\n"
+          << nrm.str() << "    </DataArray>\n   </PointData>\n";
+    o << "   <Cells>\n"
       << "    <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n"
       << conn.str() << "    </DataArray>\n"
       << "    <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n"
@@ -89,7 +121,8 @@ std::string vtu(const RunFileReader& r, std::size_t k) {
 } // namespace
 
 std::vector<std::string> export_vtk(const std::string& run, const std::string& dir,
-                                    const std::vector<std::size_t>& which) {
+                                    const std::vector<std::size_t>& which,
+                                    const std::vector<BodyMesh>* meshes) {
     const RunFileReader r(run);
     const auto times = r.snapshot_times();
     std::vector<std::size_t> ks = which;
@@ -111,7 +144,7 @@ std::vector<std::string> export_vtk(const std::string& run, const std::string& d
            "<Collection>\n";
     for (std::size_t k : ks) {
         const std::string name = stem + "_" + numbered(k) + ".vtu";
-        write_text_atomic((fs::path(dir) / name).string(), vtu(r, k));
+        write_text_atomic((fs::path(dir) / name).string(), vtu(r, k, meshes));
         written.push_back((fs::path(dir) / name).string());
         pvd << "  <DataSet timestep=\"" << times[k] << "\" file=\"" << name << "\"/>\n";
     }

@@ -26,6 +26,9 @@ Vec3 slerp_unit(const Vec3& a, const Vec3& b, double t) {
 class ShapeBuilder {
 public:
     void build(const ShapeTable& t, std::size_t s, double max_seg, Mesh& m);
+    /// The last built shape's mesh vertices in double precision (positions m, unit normals).
+    const std::vector<Vec3>& positions() const { return pos_; }
+    const std::vector<Vec3>& normals() const { return nrm_; }
 
 private:
     std::uint32_t vertex(Mesh& m, const Vec3& p, const Vec3& n) {
@@ -263,6 +266,19 @@ void append_sphero_polyhedron(const ShapeTable& table, std::size_t s, double max
         io.vertices.push_back(v);
     }
     for (std::uint32_t i : one.indices) io.indices.push_back(base + i);
+}
+
+std::vector<data::BodyMesh> rounded_body_meshes(const ShapeTable& table, double max_segment_rad) {
+    std::vector<data::BodyMesh> out(table.size());
+    Mesh one;
+    ShapeBuilder b;
+    for (std::size_t s = 0; s < table.size(); ++s) {
+        b.build(table, s, max_segment_rad, one);
+        out[s].position_m = b.positions();
+        out[s].normal = b.normals();
+        out[s].triangles = one.indices;
+    }
+    return out;
 }
 
 void append_sharp_polyhedron(const ShapeTable& t, std::size_t s, std::uint32_t instance, Mesh& io) {

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "data/vtk_export.h"
 #include "render/scene_data.h"
 
 namespace pilelab::render {
@@ -52,6 +53,11 @@ void append_sphero_polyhedron(const ShapeTable& table, std::size_t s, double max
 /// corners: the cheap stand-in for shadow casting (about a third of the triangles).
 void append_sharp_polyhedron(const ShapeTable& table, std::size_t s, std::uint32_t instance,
                              Mesh& io_mesh);
+
+/// Every shape of `table` as its rounded surface in double precision, for `pilelab export --vtk
+/// --rounded` (data::export_vtk): the mesh of append_sphero_polyhedron (strip segments of at
+/// most `max_segment_rad`), positions in the body frame and unit normals.
+std::vector<data::BodyMesh> rounded_body_meshes(const ShapeTable& table, double max_segment_rad);
 
 /// A run of indices in a mesh's index buffer.
 struct IndexRange {

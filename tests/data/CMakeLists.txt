@@ -12,5 +12,5 @@ if(PILELAB_PVBATCH AND PILELAB_XVFB_RUN)
 endif()
 if(PILELAB_PVBATCH AND PILELAB_XVFB_RUN)
   add_test(NAME paraview_reads_vtk_export
-    COMMAND bash -c "mkdir -p ${pv_dir} && $<TARGET_FILE:pilelab> demo --shape voronoi -q -o ${pv_dir}/pvx.h5 && $<TARGET_FILE:pilelab> export ${pv_dir}/pvx.h5 --vtk ${pv_dir}/vtk && ${PILELAB_XVFB_RUN} -a ${PILELAB_PVBATCH} ${CMAKE_CURRENT_SOURCE_DIR}/paraview_reads_vtk.py ${pv_dir}/vtk/pvx.pvd")
+    COMMAND bash -c "mkdir -p ${pv_dir} && $<TARGET_FILE:pilelab> demo --shape voronoi -q -o ${pv_dir}/pvx.h5 && $<TARGET_FILE:pilelab> export ${pv_dir}/pvx.h5 --vtk ${pv_dir}/vtk && ${PILELAB_XVFB_RUN} -a ${PILELAB_PVBATCH} ${CMAKE_CURRENT_SOURCE_DIR}/paraview_reads_vtk.py ${pv_dir}/vtk/pvx.pvd && $<TARGET_FILE:pilelab> export ${pv_dir}/pvx.h5 --vtk ${pv_dir}/vtk_rounded --rounded --snapshot 0 && ${PILELAB_XVFB_RUN} -a ${PILELAB_PVBATCH} ${CMAKE_CURRENT_SOURCE_DIR}/paraview_reads_vtk.py ${pv_dir}/vtk_rounded/pvx.pvd --normals")
 endif()

@@ -275,4 +275,41 @@ TEST_CASE("export --vtk: every Voronoi grain as its posed faces, one file per sn
     // a missing snapshot is refused with the count
     CHECK_THROWS_WITH(data::export_vtk(out, dir, {S}),
                       Catch::Contains("does not exist (the file has " + std::to_string(S)));
+
+    // with meshes (--rounded): each grain is its shape's mesh, posed, with rotated normals
+    std::vector<data::BodyMesh> meshes(table->shapes.size());
+    for (std::size_t s = 0; s < meshes.size(); ++s) { // a stand-in mesh: two triangles per shape
+        const auto& rec = table->shapes[s];
+        for (std::uint32_t v = 0; v < 4; ++v) {
+            meshes[s].position_m.push_back(table->vert[rec.v0 + v]);
+            meshes[s].normal.push_back(table->vert[rec.v0 + v].normalized());
+        }
+        meshes[s].triangles = {0, 1, 2, 0, 2, 3};
+    }
+    const auto rounded = data::export_vtk(out, dir + "_rounded", {S - 1}, &meshes);
+    std::string rx;
+    {
+        std::ifstream in(rounded[0]);
+        rx.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    REQUIRE(std::regex_search(rx, m,
+                              std::regex(R"re(NumberOfPoints="(\d+)" NumberOfCells="(\d+)")re")));
+    CHECK(std::stoul(m[1]) == 4 * shape.size());
+    CHECK(std::stoul(m[2]) == 2 * shape.size());
+    CHECK(rx.find("<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n5\n5\n") !=
+          std::string::npos); // VTK_TRIANGLE
+    const std::size_t pn = rx.find("Name=\"Normals\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    REQUIRE(pn != std::string::npos);
+    std::istringstream nin(rx.substr(pn + 54, 200));
+    sim::Vec3 n0;
+    nin >> n0.x() >> n0.y() >> n0.z();
+    CHECK((n0 - q[0] * meshes[static_cast<std::size_t>(shape[0])].normal[0]).norm() < 1e-5);
+    const std::size_t pp = rx.find("format=\"ascii\">\n") + 16;
+    std::istringstream rin(rx.substr(pp, 200));
+    rin >> got.x() >> got.y() >> got.z();
+    CHECK((got - v0).norm() < 1e-10);
+    // meshes that do not match the file's shapes are refused
+    meshes.pop_back();
+    CHECK_THROWS_WITH(data::export_vtk(out, dir + "_rounded", {S - 1}, &meshes),
+                      Catch::Contains("meshes for"));
 }

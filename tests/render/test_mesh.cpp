@@ -152,3 +152,32 @@ TEST_CASE("instance meshes: one copy per grain, shared shapes built once", "[ren
     CHECK(per_instance.size() == 4);
     CHECK(per_instance.count(3) == 0);
 }
+
+TEST_CASE("rounded body meshes for the VTK export: the render mesh in double precision",
+          "[render][mesh]") {
+    const double a = 0.002, R = 0.0005;
+    ShapeTable t;
+    test::add_box_shape(t, a, a, a, R);
+    test::add_box_shape(t, a, 2 * a, a, 0.25 * R);
+    const auto meshes = rounded_body_meshes(t, 0.3);
+    REQUIRE(meshes.size() == 2);
+    for (std::size_t s = 0; s < 2; ++s) {
+        Mesh m;
+        append_sphero_polyhedron(t, s, 0.3, 0, m);
+        const auto& b = meshes[s];
+        REQUIRE(b.position_m.size() == m.vertices.size());
+        REQUIRE(b.normal.size() == m.vertices.size());
+        CHECK(b.triangles == m.indices);
+        const double Rs = t.sphero_radius_m[s];
+        const Vec3 half(a, s ? 2 * a : a, a); // add_box_shape takes half sizes
+        for (std::size_t v = 0; v < b.position_m.size(); ++v) {
+            // on the dilated box to double precision: distance to the core box is R_s
+            const Vec3 p = b.position_m[v];
+            const Vec3 out = p - p.cwiseMax(-half).cwiseMin(half); // from the nearest core point
+            CHECK(std::abs(out.norm() - Rs) < 1e-12);
+            CHECK(std::abs(b.normal[v].norm() - 1) < 1e-12);
+            CHECK(b.normal[v].dot(out / out.norm()) > 1 - 1e-9); // outward, along the dilation
+            CHECK((p - pos(m.vertices[v])).norm() < 1e-9);       // the float mesh's vertex
+        }
+    }
+}
