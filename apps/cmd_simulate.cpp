@@ -593,8 +593,8 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
             meshes = render::rounded_body_meshes(render::read_shapes(f),
                                                  eo->segment_deg * 3.14159265358979323846 / 180);
         }
-        const auto files = data::export_vtk(eo->path, eo->vtk, eo->snapshots,
-                                            eo->rounded ? &meshes : nullptr);
+        const auto files =
+            data::export_vtk(eo->path, eo->vtk, eo->snapshots, eo->rounded ? &meshes : nullptr);
         std::printf("pilelab export: %zu files in %s (open %s in ParaView)\n", files.size(),
                     eo->vtk.c_str(), files.back().c_str());
         g.exit_code = exit_codes::exit_ok;
