@@ -484,7 +484,6 @@ poly::VoronoiColumnSettings voronoi_builder_settings(const Settings& s) {
     v.removal = s.voronoi.removal == VoronoiRemoval::target_volume
                     ? poly::RemovalRule::target_volume
                     : poly::RemovalRule::bernoulli;
-    v.small_first_fraction = s.voronoi.small_first_fraction;
     const bool inside = s.voronoi.carve == VoronoiCarve::inside ||
                         (s.voronoi.carve == VoronoiCarve::automatic && s.tube.lift_speed_m_s > 0);
     v.carve = inside ? poly::CarveRule::inside : poly::CarveRule::centroid;

@@ -108,10 +108,6 @@ struct VoronoiSettings {
     VoronoiRemoval removal = VoronoiRemoval::target_volume;
     VoronoiCarve carve = VoronoiCarve::automatic;
     VoronoiMass mass_model = VoronoiMass::exact;
-    /// removal = target_volume: this fraction of the carved cells, the smallest by volume, is
-    /// removed before the random ones (0 = all at random, as MechSys). 0.03: the lightest grain
-    /// sets the time step; sim/README.md, "Time step" (-)
-    double small_first_fraction = 0.03;
 };
 
 struct BaseSettings {

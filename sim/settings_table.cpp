@@ -432,15 +432,6 @@ const SettingKey table[] = {
      .cache = CacheKey::voronoi,
      .get_choice = &get_enum<&S::voronoi, &VoronoiSettings::mass_model>,
      .set_choice = &set_enum<&S::voronoi, &VoronoiSettings::mass_model>},
-    {.name = "voronoi.small_first_fraction",
-     .kind = K::number,
-     .unit = "-",
-     .doc = "removal = target_volume: this fraction of the cells, the smallest, is removed first "
-            "(then at random)",
-     .bounds = {0, 1},
-     .applies = &voronoi_column,
-     .cache = CacheKey::voronoi,
-     .num = &at<&S::voronoi, &VoronoiSettings::small_first_fraction>},
 };
 
 const SpeciesKey species_table[] = {

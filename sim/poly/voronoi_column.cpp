@@ -172,10 +172,6 @@ void VoronoiColumnSettings::validate() const {
     require(std::isfinite(base_z_m), "voronoi.base_z_m", "must be finite (m)");
     require(jitter_q >= 0 && jitter_q <= 1, "voronoi.jitter_q",
             "must be in [0, 1], got " + num(jitter_q));
-    require(small_first_fraction >= 0 && small_first_fraction <= 1, "voronoi.small_first_fraction",
-            "must be in [0, 1], got " + num(small_first_fraction));
-    require(small_first_fraction == 0 || removal == RemovalRule::target_volume,
-            "voronoi.small_first_fraction", "needs voronoi.removal = \"target_volume\"");
     require(solid_fraction > 0 && solid_fraction <= 1, "column.solid_fraction",
             "must be in (0, 1], got " + num(solid_fraction));
     require(!species_fraction.empty() && species_fraction.size() <= 255, "species",
@@ -339,26 +335,6 @@ PolyGrains build_voronoi_column(const VoronoiColumnSettings& s, VoronoiColumnRep
             std::vector<std::size_t> order(ok.size());
             for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
             rng.shuffle(order);
-            // the smallest cells first (ascending volume, ties by index), then the others in
-            // the shuffled order: the smallest set the time step (t_c ~ sqrt(m_min)) and hold
-            // little of the volume
-            const auto n_small = static_cast<std::size_t>(
-                std::llround(s.small_first_fraction * static_cast<double>(order.size())));
-            if (n_small > 0) {
-                std::vector<std::size_t> by_volume(ok.size());
-                for (std::size_t i = 0; i < by_volume.size(); ++i) by_volume[i] = i;
-                std::stable_sort(by_volume.begin(), by_volume.end(),
-                                 [&](std::size_t a, std::size_t b) {
-                                     return grains[ok[a]].volume < grains[ok[b]].volume;
-                                 });
-                std::vector<std::uint8_t> small(ok.size(), 0);
-                std::vector<std::size_t> first(
-                    by_volume.begin(), by_volume.begin() + static_cast<std::ptrdiff_t>(n_small));
-                for (std::size_t i : first) small[i] = 1;
-                for (std::size_t i : order)
-                    if (!small[i]) first.push_back(i);
-                order = std::move(first);
-            }
             double v = v_all;
             for (std::size_t i : order) {
                 const double vi = grains[ok[i]].volume;

@@ -45,10 +45,6 @@ struct VoronoiColumnSettings {
     double jitter_q = 0.0; ///< MechSys q in [0,1]: seed = corner + q d/2 + (1 - q) d U[0,1) (-)
     double solid_fraction = 0.8; ///< target sum V_grain / (pi R_i^2 H_i) in (0, 1] (-)
     RemovalRule removal = RemovalRule::target_volume;
-    /// target_volume: this fraction of the eroded cells, the smallest by volume, comes first in
-    /// the removal order (then the others in random order); 0 = all in random order, MechSys'
-    /// rule and this builder's default (a run's default is voronoi.small_first_fraction's) (-)
-    double small_first_fraction = 0.0;
     CarveRule carve = CarveRule::centroid;
     MassModel mass = MassModel::exact;
     std::vector<double> species_fraction{1.0};   ///< number fractions, normalised (-)

@@ -210,9 +210,6 @@ TEST_CASE("a run reports the worst multiplicity against its time step", "[sim][p
     sim::Settings s = small_voronoi();
     s.time.t_end_s = 0.01;
     s.time.dt_multiplicity = 1;
-    // every cell removed at random keeps this column's lightest grains: with the small cells
-    // removed first, dt = t_c/20 grows with the lightest mass and the run blows up by 3 ms
-    s.voronoi.small_first_fraction = 0;
     const Outcome o = collapse(2, s);
     const sim::RunResult& r = o.result;
     INFO("max springs " << r.max_springs << ", wall " << r.max_wall_springs);

@@ -1,11 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The Voronoi column builder: reproducibility, solid fraction, geometry of the column, zero
 // overlap at t = 0, species counts and the report.
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <set>
 
 #include <catch2/catch.hpp>
 #include <omp.h>
@@ -173,48 +171,6 @@ TEST_CASE("Voronoi column: solid fraction 0.8 and 0.55, removal rules, carve rul
     build_voronoi_column(s, &r);
     CHECK(r.carved_out_inside > 0);
     CHECK(r.max_radial_extent <= s.radius_m * (1 + 1e-12));
-}
-
-TEST_CASE("Voronoi column: the smallest cells can be removed first, the rest at random",
-          "[sim][poly]") {
-    VoronoiColumnSettings s = small_column();
-    s.solid_fraction = 1.0; // every eroded cell, to rank them by volume
-    VoronoiColumnReport all_r;
-    const PolyGrains all = build_voronoi_column(s, &all_r);
-    REQUIRE(all_r.removed == 0);
-    std::vector<std::pair<double, std::uint32_t>> by_volume; // (volume, cell)
-    for (std::size_t i = 0; i < all.size(); ++i) by_volume.emplace_back(all.volume[i], all.cell[i]);
-    std::sort(by_volume.begin(), by_volume.end());
-    s.solid_fraction = 0.8;
-    auto kept_small = [&](double f, std::size_t& n_small, VoronoiColumnReport& r) {
-        s.small_first_fraction = f;
-        const PolyGrains g = build_voronoi_column(s, &r);
-        n_small = static_cast<std::size_t>(std::llround(f * static_cast<double>(all.size())));
-        const std::size_t n_ref = std::llround(0.1 * static_cast<double>(all.size()));
-        std::set<std::uint32_t> smallest; // the 10 % smallest cells
-        for (std::size_t k = 0; k < n_ref; ++k) smallest.insert(by_volume[k].second);
-        std::size_t kept = 0;
-        for (std::uint32_t c : g.cell) kept += smallest.count(c);
-        double vmax = 0;
-        for (double v : g.volume) vmax = std::max(vmax, v);
-        CHECK(std::abs(r.solid_fraction - 0.8) <= 0.5 * vmax / r.column_volume);
-        return kept;
-    };
-    std::size_t n0 = 0, n1 = 0;
-    VoronoiColumnReport r0, r1;
-    const std::size_t random_kept = kept_small(0.0, n0, r0);
-    const std::size_t first_kept = kept_small(0.1, n1, r1);
-    INFO("of the 10 % smallest cells, kept at random: " << random_kept
-                                                        << ", small first: " << first_kept);
-    CHECK(random_kept > 0); // random removal keeps about 80 % of them
-    CHECK(first_kept == 0); // all of them removed first
-    CHECK(r1.removed > n1); // then more, at random, to the same solid fraction
-    // the rule needs the target-volume removal, and a fraction in [0, 1]
-    s.small_first_fraction = 1.5;
-    CHECK_THROWS_WITH(s.validate(), Catch::Contains("voronoi.small_first_fraction"));
-    s.small_first_fraction = 0.05;
-    s.removal = RemovalRule::bernoulli;
-    CHECK_THROWS_WITH(s.validate(), Catch::Contains("target_volume"));
 }
 
 TEST_CASE("Voronoi column: settings are validated with the key to change", "[sim][poly]") {

@@ -210,8 +210,7 @@ neighbor.sort_every = 20
     ec = replaced(ec, "base.kind = rough", "base.kind = flat");
     ec += "time.dt_multiplicity = 2\nneighbor.feature_skin_over_d = 0.050000000000000003\n"
           "neighbor.refresh_fraction = 0.5\nvoronoi.jitter_q = 0\nvoronoi.removal = bernoulli\n"
-          "voronoi.carve = inside\nvoronoi.mass_model = cell\n"
-          "voronoi.small_first_fraction = 0.029999999999999999\n";
+          "voronoi.carve = inside\nvoronoi.mass_model = cell\n";
     CHECK(canonical(c) == ec);
 }
 
