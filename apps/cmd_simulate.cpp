@@ -367,6 +367,7 @@ int info(const std::string& path, bool json) {
     }
     data::RunFileReader r(file);
     const std::string status = r.status();
+    r.validate(); // grains, species, shapes and snapshot shapes against the header
     // a damaged file names what is missing (never "map::at")
     auto need = [&](const auto& m, const std::string& k, const char* group) {
         auto it = m.find(k);
@@ -589,8 +590,11 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
         apply_threads(g);
         std::vector<data::BodyMesh> meshes;
         if (eo->rounded) {
-            data::H5File f(eo->path, data::H5File::Mode::read);
-            meshes = render::rounded_body_meshes(render::read_shapes(f),
+            data::RunFileReader r(eo->path); // a pilelab run file, its shapes checked
+            r.validate();
+            render::ShapeTable shapes = render::read_shapes(r.file());
+            shapes.validate(eo->path);
+            meshes = render::rounded_body_meshes(shapes,
                                                  eo->segment_deg * 3.14159265358979323846 / 180);
         }
         const auto files =

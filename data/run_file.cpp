@@ -201,6 +201,12 @@ std::shared_ptr<const sim::poly::ShapeTable> read_shapes(const H5File& f) {
         }
     }
     require_finite(f, S + "vertices_m", verts);
+    require_finite(f, S + "face_normal", normals);
+    require_finite(f, S + "face_plane_offset_m", planes);
+    for (std::size_t k = 0; k < rs.size(); ++k)
+        if (!(std::isfinite(rs[k]) && rs[k] >= 0))
+            throw H5Error(f.path() + ":" + S + "sphero_radius_m: value " + std::to_string(k) +
+                          " is not a non-negative number (a damaged file)");
     require_positive(f, S + "volume_m3", vol);
     require_positive(f, S + "inertia_per_density_m5", inertia);
     if (!ok) throw H5Error(f.path() + ": /static/shapes: offsets or face vertices out of range");
@@ -897,6 +903,41 @@ FillCheckpoint read_fill_checkpoint(const std::string& path) {
 RunFileReader::RunFileReader(const std::string& path) : f_(path, H5File::Mode::read) {
     if (!f_.has_attr("/", "format") || f_.attr_string("/", "format") != "pilelab-run")
         throw H5Error(path + ": not a pilelab run file (no format = \"pilelab-run\" attribute)");
+}
+
+void RunFileReader::validate() const {
+    if (f_.exists("/static/species/names")) species_names();
+    const std::size_t n = grain_radii().size();
+    grain_species();
+    if (f_.exists("/static/grains/shape")) grain_shapes(); // reads and checks the shape table
+    fixed_radii();
+    fixed_positions();
+    const std::size_t S = snapshot_count();
+    if (S == 0) return;
+    const auto t = snapshot_times();
+    require_finite(f_, "/snapshots/time_s", t);
+    for (std::size_t k = 1; k < S; ++k)
+        if (t[k] < t[k - 1])
+            throw H5Error(f_.path() + ":/snapshots/time_s: snapshot " + std::to_string(k) +
+                          " is earlier than the one before (a damaged file)");
+    const std::pair<const char*, std::size_t> sets[] = {{"/snapshots/position_m", 3},
+                                                        {"/snapshots/orientation_wxyz", 4},
+                                                        {"/snapshots/velocity_m_s", 3},
+                                                        {"/snapshots/angular_velocity_rad_s", 3}};
+    for (const auto& [dset, cols] : sets) {
+        if (!f_.exists(dset)) {
+            if (std::string(dset) == "/snapshots/position_m")
+                throw H5Error(f_.path() + ":" + dset + ": missing");
+            continue;
+        }
+        const auto d = f_.dims(dset);
+        // a run in progress may have written a snapshot's time before its rows
+        const bool rows_ok = d.size() == 3 && (d[0] == S || (d[0] < S && status() != "complete"));
+        if (!rows_ok || d[1] != n || d[2] != cols)
+            throw H5Error(f_.path() + ":" + dset + ": shape does not match " + std::to_string(S) +
+                          " snapshots x " + std::to_string(n) + " grains x " +
+                          std::to_string(cols) + " (a damaged file)");
+    }
 }
 
 std::string RunFileReader::status() const {

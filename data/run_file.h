@@ -135,6 +135,11 @@ public:
     const std::string& path() const { return f_.path(); }
     H5File& file() { return f_; }
     std::string status() const; ///< "running", "complete", "checkpoint", "failed"
+    /// Checks what every reader relies on against the file's own header, without reading the
+    /// snapshots' values: the grains' radii (positive), species (< the run's species) and shapes,
+    /// the fixed grains, the shape table, and every snapshot dataset's shape (S x N x columns)
+    /// with finite, non-decreasing times. Throws H5Error naming the dataset.
+    void validate() const;
     std::string config_toml() const;
     /// Results as name -> value (SI); radii_8 is returned by radii_8().
     std::map<std::string, double> results() const;

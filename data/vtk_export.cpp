@@ -124,6 +124,7 @@ std::vector<std::string> export_vtk(const std::string& run, const std::string& d
                                     const std::vector<std::size_t>& which,
                                     const std::vector<BodyMesh>* meshes) {
     const RunFileReader r(run);
+    r.validate();
     const auto times = r.snapshot_times();
     std::vector<std::size_t> ks = which;
     if (ks.empty())

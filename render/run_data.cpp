@@ -15,6 +15,7 @@ RunData::RunData(const std::string& path) : path_(path) {
     data::h5_quiet();
     try {
         reader_ = std::make_unique<data::RunFileReader>(path);
+        reader_->validate();
     } catch (const data::H5Error& e) {
         throw InputError(std::string("cannot read run file: ") + e.what());
     }

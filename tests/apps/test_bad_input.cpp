@@ -274,6 +274,11 @@ TEST_CASE("damaged and foreign run files are refused by every reader", "[apps][b
         {"render sp255.h5 -o x.png", 2, "/static/grains/species: grain 0 has species 255"},
         {"render shortr.h5 -o x.png", 2, "/static/grains/radius_m: 3 values, expected"},
         {"render snapshape.h5 -o x.png", 2, "/snapshots/position_m: shape does not match"},
+        // info and export check the same against the header (info read none of it before)
+        {"info nanr.h5", 2, "/static/grains/radius_m: value 0 is not a positive"},
+        {"info sp255.h5 --json", 2, "/static/grains/species: grain 0 has species 255"},
+        {"info snapshape.h5", 2, "/snapshots/position_m: shape does not match"},
+        {"export snapshape.h5 --vtk vtk_x", 2, "/snapshots/position_m: shape does not match"},
         {"simulate --resume zero.h5", 2, "zero.h5: not an HDF5 file"},
         {"simulate --resume random.h5", 2, "not an HDF5 file"},
         {"simulate --resume foreign.h5", 2, "not a pilelab run file"},
@@ -290,7 +295,7 @@ TEST_CASE("damaged and foreign run files are refused by every reader", "[apps][b
         {"simulate --resume ck_nan.h5", 2, "/checkpoint/x_m: value 0 is not finite"},
         {"simulate --resume ck_mobile.h5", 2, "/checkpoint/mobile:"},
     });
-    for (const char* f : {"ck_mass.h5", "ck_nan.h5", "ck_sp.h5", "x.png"})
+    for (const char* f : {"ck_mass.h5", "ck_nan.h5", "ck_sp.h5", "x.png", "vtk_x/snapshape.pvd"})
         CHECK_FALSE(fs::exists(dir() + "/" + f)); // a refused resume writes nothing final
 }
 
