@@ -594,8 +594,8 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
             r.validate();
             render::ShapeTable shapes = render::read_shapes(r.file());
             shapes.validate(eo->path);
-            meshes = render::rounded_body_meshes(shapes,
-                                                 eo->segment_deg * 3.14159265358979323846 / 180);
+            meshes =
+                render::rounded_body_meshes(shapes, eo->segment_deg * 3.14159265358979323846 / 180);
         }
         const auto files =
             data::export_vtk(eo->path, eo->vtk, eo->snapshots, eo->rounded ? &meshes : nullptr);
