@@ -461,10 +461,13 @@ int sweep_main(const SweepOpts& so, const Globals& g) {
     if (!so.status.empty()) return print_status(so.status);
     if (!so.collect.empty()) {
         const SweepFile f = load_sweep_dir(so.collect);
-        const std::size_t rows = calib::rebuild_table(f.cases, so.collect);
+        std::vector<std::string> problems;
+        const std::size_t rows = calib::rebuild_table(f.cases, so.collect, &problems);
+        for (const std::string& p : problems)
+            std::fprintf(stderr, "pilelab sweep: left out %s\n", p.c_str());
         std::fprintf(stderr, "pilelab sweep: %s/results.csv and results.h5: %zu of %zu cases\n",
                      so.collect.c_str(), rows, f.cases.size());
-        return rows == f.cases.size() ? 0 : 3;
+        return rows == f.cases.size() && problems.empty() ? 0 : 3;
     }
     if (so.file.empty())
         throw InputError("sweep: give a sweep file (or --status DIR / --collect DIR); see "

@@ -78,24 +78,57 @@ const char* to_string(CaseState s) {
     return "?";
 }
 
-std::size_t rebuild_table(const std::vector<SweepCase>& cases, const std::string& dir) {
+std::size_t rebuild_table(const std::vector<SweepCase>& cases, const std::string& dir,
+                          std::vector<std::string>* problems) {
     ResultsTable t;
     int n_species = 1;
+    auto problem = [&](const std::string& file, const std::string& why) {
+        if (problems) problems->push_back(why.rfind(file, 0) == 0 ? why : file + ": " + why);
+    };
     for (const auto& c : cases) {
-        auto r = read_finished_run(case_file(dir, c.id));
-        if (!r) continue;
-        t.rows.push_back(make_row(c.id, c.settings, *r));
-        try { // the time series for the figures (the table stays usable without them)
-            data::RunFileReader rf(case_file(dir, c.id));
-            ResultsTable::Series ts;
-            ts.time_s = rf.series("time_s");
-            ts.r_front_m = rf.series("r_front_m");
-            ts.ke_mean_J = rf.series("ke_mean_J");
-            ts.contact_fraction = rf.series("contact_fraction");
-            ts.n_pairs = ts.time_s.empty() ? 0 : ts.contact_fraction.size() / ts.time_s.size();
-            t.series.emplace(c.id, std::move(ts));
-        } catch (const std::exception&) {
+        const std::string file = case_file(dir, c.id);
+        auto r = read_finished_run(file);
+        if (!r) {
+            if (!fs::exists(file)) continue; // not run yet
+            try { // why a file under the final name is not a finished run
+                const data::RunFileReader rf(file);
+                problem(file, "status " + rf.status() + ", no results (a damaged file)");
+            } catch (const std::exception& e) {
+                problem(file, e.what());
+            }
+            continue;
         }
+        // the time series for the figures: files without them stay in the table, a file whose
+        // series do not match in length is damaged and is left out
+        ResultsTable::Series ts;
+        bool have = false;
+        try {
+            data::RunFileReader rf(file);
+            const char* names[] = {"time_s", "r_front_m", "ke_mean_J", "contact_fraction"};
+            have = true;
+            for (const char* n : names)
+                have = have && rf.file().exists(std::string("/timeseries/") + n);
+            if (have) {
+                ts.time_s = rf.series("time_s");
+                ts.r_front_m = rf.series("r_front_m");
+                ts.ke_mean_J = rf.series("ke_mean_J");
+                ts.contact_fraction = rf.series("contact_fraction");
+                const std::size_t n = ts.time_s.size();
+                if (n == 0 || ts.r_front_m.size() != n || ts.ke_mean_J.size() != n ||
+                    ts.contact_fraction.size() % n != 0 || ts.contact_fraction.empty())
+                    throw data::H5Error(
+                        "/timeseries: time_s has " + std::to_string(n) + " rows, r_front_m " +
+                        std::to_string(ts.r_front_m.size()) + ", ke_mean_J " +
+                        std::to_string(ts.ke_mean_J.size()) + ", contact_fraction " +
+                        std::to_string(ts.contact_fraction.size()) + " values (a damaged file)");
+                ts.n_pairs = ts.contact_fraction.size() / n;
+            }
+        } catch (const std::exception& e) {
+            problem(file, e.what());
+            continue;
+        }
+        t.rows.push_back(make_row(c.id, c.settings, *r));
+        if (have) t.series.emplace(c.id, std::move(ts));
         n_species = std::max(n_species, static_cast<int>(c.settings.grains.species.size()));
     }
     t.columns = standard_columns(n_species);

@@ -68,8 +68,11 @@ std::string case_file(const std::string& dir, const std::string& id);
 SweepSummary run_sweep(const std::vector<SweepCase>& cases, const SweepOptions& o);
 
 /// Rebuilds DIR/results.csv and DIR/results.h5 from the finished case files (atomically).
-/// Returns the number of rows.
-std::size_t rebuild_table(const std::vector<SweepCase>& cases, const std::string& dir);
+/// Returns the number of rows. A case file that exists but is not a readable finished run, or
+/// whose time series do not match in length, is left out and, if `problems` is given, named
+/// there with the reason ("DIR/cases/ID.h5: ...").
+std::size_t rebuild_table(const std::vector<SweepCase>& cases, const std::string& dir,
+                          std::vector<std::string>* problems = nullptr);
 
 enum class CaseState { pending, running, interrupted, finished, failed };
 const char* to_string(CaseState);

@@ -137,6 +137,21 @@ TEST_CASE("shards write disjoint cases and --collect merges them", "[apps][sweep
     CHECK(physics_cells(dir() + "/shards/results.csv") == physics_cells(ref));
 }
 
+TEST_CASE("sweep --collect names a damaged case file and leaves it out", "[apps][sweep][bad_input]") {
+    const std::string csv = copy_of_reference("damaged");
+    const auto t = calib::read_table(csv);
+    REQUIRE(t.rows.size() == 4);
+    const std::string id = t.rows[0].text("case_id");
+    const std::string file = dir() + "/damaged/cases/" + id + ".h5";
+    std::ofstream(file, std::ios::trunc).close(); // zero bytes under the final name
+    const Out z = run("sweep --collect damaged");
+    INFO(z.text);
+    CHECK(z.code == 3);
+    CHECK(z.text.find("left out") != std::string::npos);
+    CHECK(z.text.find(id + ".h5: not an HDF5 file") != std::string::npos);
+    CHECK(calib::read_table(csv).rows.size() == 3);
+}
+
 TEST_CASE("two MPI ranks give the serial table", "[apps][sweep][mpi]") {
     if (!have_mpirun()) {
         WARN("mpirun not found: the MPI sweep is not tested (install openmpi-bin)");
