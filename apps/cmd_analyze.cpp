@@ -693,7 +693,9 @@ void add_analysis_commands(CLI::App& app, Globals& g) {
     auto ao = std::make_shared<AnalyzeOpts>();
     an->add_option("table", ao->table, "results table (results.h5 or results.csv)")->required();
     an->add_option("-o,--output", ao->out, "folder for the analysis files (default: the table's)");
-    an->add_option("--beta", ao->beta, "beta of alpha_eff for the laws")->capture_default_str();
+    an->add_option("--beta", ao->beta, "beta of alpha_eff for the laws")
+        ->capture_default_str()
+        ->check(finite_in(1e-12, 1e6));
     an->add_option("--bootstrap", ao->bootstrap, "bootstrap resamples (0 = no uncertainties)")
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
@@ -702,7 +704,7 @@ void add_analysis_commands(CLI::App& app, Globals& g) {
     an->add_option("--min-height-d", ao->min_height_d,
                    "leave out columns lower than this many grain diameters (H_i/d_mean)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(finite_in(0));
     an->callback([&g, ao] {
         apply_threads(g);
         g.exit_code = analyze_main(*ao);
@@ -721,11 +723,13 @@ void add_analysis_commands(CLI::App& app, Globals& g) {
     fg->add_option("table", fo->table, "results table (results.h5 or results.csv)")->required();
     fg->add_option("-o,--output", fo->out, "output folder")->capture_default_str();
     fg->add_option("--cases", fo->cases_dir, "folder of the case run files (default: DIR/cases)");
-    fg->add_option("--beta", fo->beta, "beta of alpha_eff")->capture_default_str();
+    fg->add_option("--beta", fo->beta, "beta of alpha_eff")
+        ->capture_default_str()
+        ->check(finite_in(1e-12, 1e6));
     fg->add_option("--min-height-d", fo->min_height_d,
                    "leave out columns lower than this many grain diameters (H_i/d_mean)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(finite_in(0));
     fg->add_option("--format", fo->formats, "png, pdf, svg")->delimiter(',')->capture_default_str();
     fg->add_option("--style", fo->style,
                    "one-column (3.4 in wide, panels stacked), two-column (7 in) or auto (one "

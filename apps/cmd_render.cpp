@@ -234,7 +234,9 @@ void add_render_command(CLI::App& app, Globals& g) {
     c->add_option("--camera-up", a->camera_up, "custom view: world direction shown up, e.g. 0,0,1");
     c->add_option("--px-per-mm", a->px_per_mm, "lab view scale (px/mm); 0 = fit the pile")
         ->capture_default_str();
-    c->add_option("--fps", a->fps, "time-lapse movie frame rate (1/s)")->capture_default_str();
+    c->add_option("--fps", a->fps, "time-lapse movie frame rate (1/s)")
+        ->capture_default_str()
+        ->check(finite_in(0.01, 1000));
     c->add_flag("--no-ao", a->no_ao, "no ambient occlusion");
     c->add_flag("--no-shadows", a->no_shadows, "no shadows");
     c->add_flag("--no-scale-bar", a->no_scale_bar, "no scale bar (the lab view always has one)");

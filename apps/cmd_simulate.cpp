@@ -585,7 +585,7 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
                  "Voronoi grains as their rounded surfaces (triangles), not their core faces");
     ex->add_option("--segment-deg", eo->segment_deg,
                    "with --rounded: the largest angle one flat segment of a rounded edge spans")
-        ->check(CLI::Range(5.0, 180.0));
+        ->check(finite_in(5.0, 180.0));
     ex->callback([&g, eo] {
         apply_threads(g);
         std::vector<data::BodyMesh> meshes;

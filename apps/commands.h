@@ -3,6 +3,8 @@
 // callbacks set `exit_code`. Library code throws; main() turns exceptions into messages.
 #pragma once
 
+#include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -17,6 +19,22 @@ inline constexpr int exit_bad_input = 2;     ///< a file, option or value is wro
 inline constexpr int exit_run_failed = 3;    ///< the input was accepted but the work failed
 inline constexpr int exit_interrupted = 130; ///< SIGINT/SIGTERM (a checkpoint was written)
 } // namespace exit_codes
+
+/// CLI11 check: a finite number in [lo, hi] (CLI11's own NonNegativeNumber and Range let NaN
+/// through, as every comparison with NaN is false).
+inline CLI::Validator finite_in(double lo, double hi = HUGE_VAL) {
+    return CLI::Validator(
+        [lo, hi](std::string& v) {
+            char* end = nullptr;
+            const double x = std::strtod(v.c_str(), &end);
+            if (end == v.c_str() || *end != '\0' || !std::isfinite(x) || x < lo || x > hi)
+                return "must be a number in [" + CLI::detail::to_string(lo) + ", " +
+                       (std::isfinite(hi) ? CLI::detail::to_string(hi) : std::string("inf")) +
+                       "], got " + v;
+            return std::string();
+        },
+        "NUMBER");
+}
 
 /// Bad input from the user (file, option, value): printed as is, exit code 2.
 class InputError : public std::runtime_error {

@@ -171,6 +171,12 @@ Analysis analyze(const ResultsTable& t, const AnalysisOptions& o) {
     if (!have_mu_p && !t.has("mu_11"))
         throw TableError(t.source + ": the results table needs mu_p or mu_11 (and mu_22, mu_12, "
                                     "x_2 for mixtures)");
+    // every finished case has these numbers: a cell that is not one is a damaged table
+    for (const auto& r : t.rows)
+        for (const char* col : {"alpha", "R_i", "R_inf", "Rr", "H_inf", "V_cone", "V_init"})
+            if (t.has(col) && !std::isfinite(r.get(col)))
+                throw TableError(t.source + ": case " + r.text("case_id") + ": column " + col +
+                                 " is not a number (a damaged table)");
     for (const auto& r : t.rows) {
         CaseDerived c;
         c.case_id = r.text("case_id");
@@ -557,9 +563,13 @@ void write_analysis_h5(const std::string& results_h5, const Analysis& a) {
             f.attr(lg, "prefactors", l.fit.prefactors);
             f.attr(lg, "exponents", l.fit.exponents);
             f.attr(lg, "breaks", l.fit.breaks);
-            f.attr(lg, "prefactors_se", l.fit.prefactors_se);
-            f.attr(lg, "exponents_se", l.fit.exponents_se);
-            f.attr(lg, "breaks_se", l.fit.breaks_se);
+            // without a bootstrap (--bootstrap 0) the errors are unknown: NaN, one per value
+            auto se = [](const std::vector<double>& e, const std::vector<double>& v) {
+                return e.empty() ? std::vector<double>(v.size(), std::nan("")) : e;
+            };
+            f.attr(lg, "prefactors_se", se(l.fit.prefactors_se, l.fit.prefactors));
+            f.attr(lg, "exponents_se", se(l.fit.exponents_se, l.fit.exponents));
+            f.attr(lg, "breaks_se", se(l.fit.breaks_se, l.fit.breaks));
         }
         const std::string bg = g + "/beta_fit";
         f.group(bg);

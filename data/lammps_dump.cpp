@@ -56,6 +56,7 @@ sim::Packing read_lammps_dump(const std::string& path, const std::string& units_
                               const std::vector<int>& fixed_types, DumpInfo* info) {
     Lines in(path);
     std::string line, file_units;
+    std::size_t n_atoms = 0; // as the last ITEM: NUMBER OF ATOMS says
     struct Atom {
         long long id;
         int type;
@@ -76,8 +77,10 @@ sim::Packing read_lammps_dump(const std::string& path, const std::string& units_
             if (!in.next(line)) in.fail("expected the number of atoms");
             const long long n = std::atoll(line.c_str());
             if (n <= 0) in.fail("the number of atoms must be positive, got \"" + line + "\"");
+            n_atoms = static_cast<std::size_t>(n);
             atoms.clear();
-            atoms.reserve(static_cast<std::size_t>(n));
+            // the header is input: reserve no more than the file can hold (a byte per atom)
+            atoms.reserve(static_cast<std::size_t>(std::min<long long>(n, 1 << 20)));
         } else if (line.rfind("ITEM: ATOMS", 0) == 0) {
             std::istringstream h(line.substr(11));
             std::vector<std::string> cols;
@@ -92,7 +95,7 @@ sim::Packing read_lammps_dump(const std::string& path, const std::string& units_
             if (ci < 0 || cx < 0 || cy < 0 || cz < 0 || (cr < 0 && cd < 0))
                 in.fail("ITEM: ATOMS must list id, x, y, z and radius (or diameter); got \"" +
                         line + "\"");
-            const std::size_t n = atoms.capacity();
+            const std::size_t n = n_atoms;
             std::vector<double> v(cols.size());
             for (std::size_t k = 0; k < n; ++k) {
                 if (!in.next(line))

@@ -302,7 +302,23 @@ World make_world(const Scenario& sc, const Packing& pk) {
     const Settings& s = sc.settings;
     Rng rng(mix_seed(s.seed, 0x5bec1e5ULL));
     std::vector<std::size_t> mobile, fixed;
-    for (std::size_t k = 0; k < pk.x.size(); ++k) (pk.fixed[k] ? fixed : mobile).push_back(k);
+    if (pk.r.size() != pk.x.size() || pk.fixed.size() != pk.x.size() ||
+        pk.species.size() != pk.x.size())
+        throw SettingsError("column.file", "the packing's arrays differ in length");
+    const int n_species = static_cast<int>(s.grains.species.size());
+    for (std::size_t k = 0; k < pk.x.size(); ++k) { // a packing file is input: checked here
+        if (!(std::isfinite(pk.r[k]) && pk.r[k] > 0) || !all_finite(pk.x[k]))
+            throw SettingsError("column.file", s.column.file + ": grain " + std::to_string(k) +
+                                                   " has a radius or position "
+                                                   "that is not a finite (positive) number");
+        if (pk.species[k] >= n_species)
+            throw SettingsError("column.file", s.column.file + ": grain " + std::to_string(k) +
+                                                   " has species index " +
+                                                   std::to_string(pk.species[k]) +
+                                                   " (0-based), the configuration has " +
+                                                   std::to_string(n_species) + " species");
+        (pk.fixed[k] ? fixed : mobile).push_back(k);
+    }
     std::vector<int> assigned = assign_species(mobile.size(), s.grains.species, rng);
     Particles p;
     p.resize(pk.x.size());

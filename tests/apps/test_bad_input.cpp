@@ -140,7 +140,22 @@ TEST_CASE("bad settings, options and paths exit with 2 before any work", "[apps]
                        "R_i = [0.02,0.03,0.04,0.05,0.06,0.07,0.08,0.09,0.1,0.11]\n");
     write("grid_species.toml", "[base]\n[grid]\n\"species[3].mu\" = [0.2, 0.3]\n");
     write("grid_big_case.toml", "[base]\n[grid]\nd = [1e-5]\n");
+    // LAMMPS dumps: a header that promises more atoms than the file holds, a NaN coordinate
+    const std::string dump_head = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n";
+    const std::string dump_atoms = "ITEM: BOX BOUNDS pp pp pp\n-1 1\n-1 1\n0 1\n"
+                                   "ITEM: ATOMS id type radius x y z\n";
+    write("huge.dump", dump_head + "99999999999\n" + dump_atoms + "1 1 0.001 0 0 0.001\n");
+    write("nanx.dump",
+          dump_head + "2\n" + dump_atoms + "1 1 0.001 nan 0 0.001\n2 1 0.001 0.003 0 0.001\n");
+    write("dump.toml", "[column]\npacking = \"file\"\nfile = \"huge.dump\"\nfile_units = \"si\"\n"
+                       "file_fixed_types = []\n[base]\nkind = \"flat\"\n");
     check_cases({
+        {"simulate dump.toml -o t.h5", 2, "huge.dump:10: file ends after 1 of 99999999999 atoms"},
+        {"simulate dump.toml --set column.file=nanx.dump -o t.h5", 2,
+         "nanx.dump: grain 0 has a radius or position that is not a finite"},
+        {"analyze x.csv --beta nan", 2, "--beta: must be a number in"},
+        {"analyze x.csv --min-height-d nan", 2, "--min-height-d: must be a number in"},
+        {"render x.h5 --fps nan", 2, "--fps: must be a number in"},
         {"simulate nan_alpha.toml", 2, "column.aspect_ratio: must be a finite number"},
         {"simulate nan_dt.toml", 2, "time.dt_s: must be a finite number"},
         {"simulate inf_t.toml", 2, "time.t_end_s: must be a finite number"},

@@ -325,6 +325,10 @@ TEST_CASE("analyze and figures read the sweep table", "[apps][sweep][analysis]")
     CHECK(fs::exists(dir() + "/analysis/analysis.json"));
     const auto t = calib::read_table(dir() + "/analysis/results.h5"); // still a results table
     CHECK(t.rows.size() == 4);
+    // without a bootstrap the errors are unknown, and the /analysis group is still written
+    const Out a0 = run("analyze analysis/results.h5 --bootstrap 0");
+    INFO(a0.text);
+    CHECK(a0.code == 0);
     const Out f = run("figures analysis/results.h5 -o figs");
     INFO(f.text);
     REQUIRE(f.code == 0);
