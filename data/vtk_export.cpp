@@ -35,18 +35,23 @@ std::string vtu(const RunFileReader& r, std::size_t k, const std::vector<BodyMes
     nrm.precision(6);
     rad.precision(9);
     std::size_t n_points = 0, n_cells = 0, offset = 0;
+    // a cell's offset, type and data, after its connectivity
+    auto end_cell = [&](std::size_t n_vertices, int type, std::size_t grain, double r_m) {
+        offset += n_vertices;
+        offs << offset << '\n';
+        types << type << '\n';
+        gid << grain << '\n';
+        spc << int(species[grain]) << '\n';
+        rad << r_m << '\n';
+        ++n_cells;
+    };
     for (std::size_t i = 0; i < x.size(); ++i) {
         if (!table || shape[i] < 0) { // a sphere: one point (VTK_VERTEX)
             pts << x[i].x() << ' ' << x[i].y() << ' ' << x[i].z() << '\n';
             if (meshes) nrm << "0 0 1\n"; // a point: no surface
             conn << n_points << '\n';
-            offs << ++offset << '\n';
-            types << "1\n";
-            gid << i << '\n';
-            spc << int(species[i]) << '\n';
-            rad << radius[i] << '\n';
+            end_cell(1, 1, i, radius[i]);
             ++n_points;
-            ++n_cells;
             continue;
         }
         const sim::poly::ShapeRecord& s = table->shapes[static_cast<std::size_t>(shape[i])];
@@ -61,13 +66,7 @@ std::string vtu(const RunFileReader& r, std::size_t k, const std::vector<BodyMes
             for (std::size_t t = 0; t + 2 < bm.triangles.size(); t += 3) {
                 conn << n_points + bm.triangles[t] << ' ' << n_points + bm.triangles[t + 1] << ' '
                      << n_points + bm.triangles[t + 2] << '\n';
-                offset += 3;
-                offs << offset << '\n';
-                types << "5\n";
-                gid << i << '\n';
-                spc << int(species[i]) << '\n';
-                rad << s.bound_radius << '\n';
-                ++n_cells;
+                end_cell(3, 5, i, s.bound_radius); // VTK_TRIANGLE
             }
             n_points += bm.position_m.size();
             continue;
@@ -80,13 +79,7 @@ std::string vtu(const RunFileReader& r, std::size_t k, const std::vector<BodyMes
             const std::uint32_t l0 = table->face_loop[s.f0 + f], nl = table->face_nv[s.f0 + f];
             for (std::uint32_t c = 0; c < nl; ++c) conn << n_points + table->loop[l0 + c] << ' ';
             conn << '\n';
-            offset += nl;
-            offs << offset << '\n';
-            types << "7\n";
-            gid << i << '\n';
-            spc << int(species[i]) << '\n';
-            rad << s.bound_radius << '\n';
-            ++n_cells;
+            end_cell(nl, 7, i, s.bound_radius);
         }
         n_points += s.nv;
     }

@@ -137,7 +137,8 @@ TEST_CASE("shards write disjoint cases and --collect merges them", "[apps][sweep
     CHECK(physics_cells(dir() + "/shards/results.csv") == physics_cells(ref));
 }
 
-TEST_CASE("sweep --collect names a damaged case file and leaves it out", "[apps][sweep][bad_input]") {
+TEST_CASE("sweep --collect names a damaged case file and leaves it out",
+          "[apps][sweep][bad_input]") {
     const std::string csv = copy_of_reference("damaged");
     const auto t = calib::read_table(csv);
     REQUIRE(t.rows.size() == 4);
