@@ -230,6 +230,9 @@ void settle(World& w, double target, double t_min, std::uint64_t min_steps, doub
     auto last_ckpt = clock::now();
     const bool can_stop = static_cast<bool>(ctl.stop_requested);
     if (ctl.checkpoint && st.stage_steps == 0) ctl.checkpoint(w, st); // the stage's start
+    // a stop asked for while that was written: the stage's start is saved, stop now (a step and
+    // a second checkpoint of a column of millions of grains took ten seconds more)
+    if (can_stop && ctl.stop_requested()) throw Interrupted();
     for (;;) {
         w.step();
         ++st.stage_steps;
