@@ -171,12 +171,18 @@ Analysis analyze(const ResultsTable& t, const AnalysisOptions& o) {
     if (!have_mu_p && !t.has("mu_11"))
         throw TableError(t.source + ": the results table needs mu_p or mu_11 (and mu_22, mu_12, "
                                     "x_2 for mixtures)");
-    // every finished case has these numbers: a cell that is not one is a damaged table
-    for (const auto& r : t.rows)
-        for (const char* col : {"alpha", "R_i", "R_inf", "Rr", "H_inf", "V_cone", "V_init"})
-            if (t.has(col) && !std::isfinite(r.get(col)))
-                throw TableError(t.source + ": case " + r.text("case_id") + ": column " + col +
-                                 " is not a number (a damaged table)");
+    // the numbers the analysis uses, and in a row a sweep wrote (it has n_grains) every result
+    // a finished case has: a cell that is not a number is a damaged table
+    auto require = [&](const ResultsTable::Row& r, const char* col) {
+        if (t.has(col) && !std::isfinite(r.get(col)))
+            throw TableError(t.source + ": case " + r.text("case_id") + ": column " + col +
+                             " is not a number (a damaged table)");
+    };
+    for (const auto& r : t.rows) {
+        for (const char* col : {"alpha", "R_i", "Rr", "H_inf", "V_cone", "V_init"}) require(r, col);
+        if (t.has("n_grains") && std::isfinite(r.get("n_grains")))
+            for (const char* col : {"R_inf", "R99", "t_max", "H_i"}) require(r, col);
+    }
     for (const auto& r : t.rows) {
         CaseDerived c;
         c.case_id = r.text("case_id");

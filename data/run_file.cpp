@@ -909,9 +909,13 @@ void RunFileReader::validate() const {
     if (f_.exists("/static/species/names")) species_names();
     const std::size_t n = grain_radii().size();
     grain_species();
-    if (f_.exists("/static/grains/shape")) grain_shapes(); // reads and checks the shape table
-    fixed_radii();
-    fixed_positions();
+    // the engine's shape table (reads and checks it); render's fixtures write only the faces
+    if (f_.exists("/static/grains/shape") && f_.exists("/static/shapes/face_normal"))
+        grain_shapes();
+    if (f_.exists("/static/fixed/id") || f_.exists("/static/fixed/radius_m")) {
+        fixed_radii();
+        fixed_positions();
+    }
     const std::size_t S = snapshot_count();
     if (S == 0) return;
     const auto t = snapshot_times();
