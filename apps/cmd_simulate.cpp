@@ -567,7 +567,7 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
                   "Open DIR/run.pvd in ParaView: Voronoi grains as the polygons of their faces "
                   "(the core,\nwithout the rounding R_s), or with --rounded as triangles of the "
                   "rounded surface (core\ndilated by R_s, with point Normals for smooth shading; "
-                  "about 10x larger files); spheres\nas points with radius_m (Glyph filter, scale "
+                  "about 20x larger files); spheres\nas points with radius_m (Glyph filter, scale "
                   "by radius_m); cell data grain (stable id),\nspecies (0-based), radius_m. The "
                   ".xdmf beside the run file shows the same snapshots as\npoints.");
     struct ExportOpts {
