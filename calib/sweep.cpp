@@ -108,20 +108,12 @@ std::size_t rebuild_table(const std::vector<SweepCase>& cases, const std::string
             have = true;
             for (const char* n : names)
                 have = have && rf.file().exists(std::string("/timeseries/") + n);
-            if (have) {
+            if (have) { // series() checks each column against time_s
                 ts.time_s = rf.series("time_s");
                 ts.r_front_m = rf.series("r_front_m");
                 ts.ke_mean_J = rf.series("ke_mean_J");
                 ts.contact_fraction = rf.series("contact_fraction");
-                const std::size_t n = ts.time_s.size();
-                if (n == 0 || ts.r_front_m.size() != n || ts.ke_mean_J.size() != n ||
-                    ts.contact_fraction.size() % n != 0 || ts.contact_fraction.empty())
-                    throw data::H5Error(
-                        "/timeseries: time_s has " + std::to_string(n) + " rows, r_front_m " +
-                        std::to_string(ts.r_front_m.size()) + ", ke_mean_J " +
-                        std::to_string(ts.ke_mean_J.size()) + ", contact_fraction " +
-                        std::to_string(ts.contact_fraction.size()) + " values (a damaged file)");
-                ts.n_pairs = ts.contact_fraction.size() / n;
+                ts.n_pairs = ts.time_s.empty() ? 0 : ts.contact_fraction.size() / ts.time_s.size();
             }
         } catch (const std::exception& e) {
             problem(file, e.what());

@@ -63,13 +63,13 @@ template <class T>
 std::vector<T> read_exact(const H5File& f, const std::string& dset, std::size_t rows,
                           std::size_t cols, const char* what) {
     if (!f.exists(dset)) throw H5Error(f.path() + ":" + dset + ": missing");
-    std::vector<T> v = f.read<T>(dset);
-    if (v.size() != rows * cols)
-        throw H5Error(f.path() + ":" + dset + ": " + std::to_string(v.size()) +
-                      " values, expected " + std::to_string(rows * cols) + " (" +
-                      std::to_string(rows) + " " + what +
+    std::size_t size = 1; // from the dataset's shape, before reading what it claims
+    for (const auto d : f.dims(dset)) size *= static_cast<std::size_t>(d);
+    if (size != rows * cols)
+        throw H5Error(f.path() + ":" + dset + ": " + std::to_string(size) + " values, expected " +
+                      std::to_string(rows * cols) + " (" + std::to_string(rows) + " " + what +
                       (cols > 1 ? " x " + std::to_string(cols) : std::string()) + ")");
-    return v;
+    return f.read<T>(dset);
 }
 
 void require_finite(const H5File& f, const std::string& dset, const std::vector<double>& v) {
@@ -1102,7 +1102,13 @@ std::vector<std::string> RunFileReader::species_names() const {
     return v;
 }
 std::vector<double> RunFileReader::series(const std::string& name) const {
-    return f_.read<double>("/timeseries/" + name);
+    // every column has the rows of time_s (contact_fraction: times its pair kinds)
+    const std::string T = "/timeseries/";
+    if (!f_.exists(T + "time_s")) throw H5Error(f_.path() + ":" + T + "time_s: missing");
+    const std::size_t rows = f_.dims(T + "time_s")[0];
+    const auto d = f_.exists(T + name) ? f_.dims(T + name) : std::vector<hsize_t>{};
+    const std::size_t cols = d.size() > 1 ? static_cast<std::size_t>(d[1]) : 1;
+    return read_exact<double>(f_, T + name, rows, cols, "time-series rows");
 }
 sim::RunState RunFileReader::checkpoint() const {
     return read_state(f_);
