@@ -333,7 +333,12 @@ int resume(const std::string& out, const Globals& g, bool quiet) {
     std::string warning;
     data::RunFileWriter writer = data::RunFileWriter::resume(out, st, &warning);
     if (!warning.empty()) std::fprintf(stderr, "pilelab: warning: %s\n", warning.c_str());
-    sim::World w = sim::restore_world(st.world, sc);
+    sim::World w;
+    try { // the engine checks the contact history against the grains it rebuilds
+        w = sim::restore_world(st.world, sc);
+    } catch (const std::exception& e) {
+        throw InputError(ck + ": the checkpoint does not restore (a damaged file): " + e.what());
+    }
     if (!quiet)
         std::fprintf(stderr, "pilelab: resuming %s at t = %.4f s (step %llu)\n", out.c_str(),
                      w.time(), static_cast<unsigned long long>(w.step_count()));

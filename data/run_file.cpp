@@ -558,6 +558,32 @@ void write_state(H5File& f, const sim::RunState& st) {
     describe_datasets(f, run_file_docs());
 }
 
+/// The checkpoint's scalar attributes: counters not negative, times and lengths finite and not
+/// negative (a radius positive), snapshots at most one per step; t_f may be NaN until it is set.
+void check_state_attributes(const H5File& f, const std::string& C) {
+    auto bad = [&](const char* name, const std::string& want) {
+        return H5Error(f.path() + ":" + C + "@" + name + ": expected " + want +
+                       " (a damaged file)");
+    };
+    for (const char* name :
+         {"steps", "stats_non_finite", "next_observe", "next_snapshot", "snapshots", "n_series"})
+        if (f.has_attr(C, name) && f.attr_int(C, name) < 0) throw bad(name, "a count >= 0");
+    for (const char* name :
+         {"t_s", "tube_radius_m", "e_max_J", "t_max_s", "max_overlap_m", "max_wall_overlap_m",
+          "stats_max_overlap_m", "stats_max_wall_overlap_m", "wall_s", "H_i_m", "phi_i"})
+        if (const double v = f.attr_double(C, name); !(std::isfinite(v) && v >= 0))
+            throw bad(name, "a finite number >= 0, got " + std::to_string(v));
+    if (!(f.attr_double(C, "tube_radius_m") > 0)) throw bad("tube_radius_m", "a radius > 0");
+    for (const char* name :
+         {"tube_rim_z_m", "tube_velocity_m_s", "lift_rim0_m", "lift_speed_m_s", "lift_t0_s"})
+        if (!std::isfinite(f.attr_double(C, name))) throw bad(name, "a finite number");
+    if (f.attr_int(C, "t_f_set") != 0 && !std::isfinite(f.attr_double(C, "t_f_s")))
+        throw bad("t_f_s", "a finite halt time (t_f_set is 1)");
+    if (f.attr_int(C, "snapshots") > f.attr_int(C, "steps") + 1)
+        throw bad("snapshots", "at most one snapshot per step (steps = " +
+                                   std::to_string(f.attr_int(C, "steps")) + ")");
+}
+
 sim::RunState read_state(const H5File& f) {
     const std::string C = "/checkpoint";
     if (!f.exists(C)) throw H5Error(f.path() + ": holds no checkpoint");
@@ -595,6 +621,7 @@ sim::RunState read_state(const H5File& f) {
     st.wall_s = f.attr_double(C, "wall_s");
     st.H_i = f.attr_double(C, "H_i_m");
     st.phi_i = f.attr_double(C, "phi_i");
+    check_state_attributes(f, C);
     const auto n_series = static_cast<std::size_t>(f.attr_int(C, "n_series"));
     // every per-grain array has the grains of the header (mobile + fixed)
     const std::size_t n = header_grains(f, "/static/grains") + header_grains(f, "/static/fixed");
@@ -609,6 +636,14 @@ sim::RunState read_state(const H5File& f) {
     }
     const auto q = read_exact<double>(f, C + "/q_wxyz", n, 4, "grains");
     require_finite(f, C + "/q_wxyz", q);
+    for (std::size_t k = 0; k < n; ++k) // the engine keeps every orientation a unit quaternion
+        if (const double norm =
+                std::sqrt(q[4 * k] * q[4 * k] + q[4 * k + 1] * q[4 * k + 1] +
+                          q[4 * k + 2] * q[4 * k + 2] + q[4 * k + 3] * q[4 * k + 3]);
+            !(std::abs(norm - 1.0) < 1e-6))
+            throw H5Error(f.path() + ":" + C + "/q_wxyz: grain " + std::to_string(k) +
+                          " has an orientation of norm " + std::to_string(norm) +
+                          ", not a unit quaternion (a damaged file)");
     w.q = quats(q);
     w.r = read_exact<double>(f, C + "/r_m", n, 1, "grains");
     require_positive(f, C + "/r_m", w.r);
@@ -965,9 +1000,13 @@ std::map<std::string, double> RunFileReader::results() const {
                    ? static_cast<double>(f_.attr_int("/results", n))
                    : f_.attr_double("/results", n);
     }
-    for (const std::string& k : result_keys())
+    for (const std::string& k : result_keys()) {
         if (!m.count(k))
             throw H5Error(f_.path() + ":/results: attribute " + k + " missing (a damaged file)");
+        // only the halt times are NaN by definition (a run that never halted)
+        if (!std::isfinite(m[k]) && k != "t_f" && k != "t_f_front" && k != "T_f")
+            throw H5Error(f_.path() + ":/results@" + k + ": not a finite number (a damaged file)");
+    }
     if (!m.count("halted"))
         throw H5Error(f_.path() + ":/results: attribute halted missing (a damaged file)");
     return m;
@@ -978,6 +1017,7 @@ std::vector<double> RunFileReader::radii_8() const {
     if (v.size() != 8)
         throw H5Error(f_.path() + ":/results: radii_8 has " + std::to_string(v.size()) +
                       " values, expected 8");
+    require_finite(f_, "/results@radii_8", v);
     return v;
 }
 

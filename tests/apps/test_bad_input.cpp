@@ -274,6 +274,19 @@ TEST_CASE("damaged and foreign run files are refused by every reader", "[apps][b
         auto f = copy_for_damage("good.h5", "ck_mobile.h5.ckpt");
         cut<std::uint8_t>(f, "/checkpoint/mobile", n - 3);
     }
+    // the checkpoint's scalars and orientations, and a result that is not a number
+    copy_for_damage("good.h5", "ck_tnan.h5.ckpt").attr("/checkpoint", "t_s", nan);
+    copy_for_damage("good.h5", "ck_steps.h5.ckpt").attr("/checkpoint", "steps", std::int64_t{-5});
+    copy_for_damage("good.h5", "ck_snaps.h5.ckpt")
+        .attr("/checkpoint", "snapshots", std::int64_t{1000000000});
+    copy_for_damage("good.h5", "ck_tube.h5.ckpt").attr("/checkpoint", "tube_radius_m", 0.0);
+    {
+        auto f = copy_for_damage("good.h5", "ck_q0.h5.ckpt");
+        edit<double>(f, "/checkpoint/q_wxyz", [](std::vector<double>& v, auto&) {
+            std::fill(v.begin(), v.begin() + 4, 0.0); // grain 0: no orientation
+        });
+    }
+    copy_for_damage("good.h5", "resnan.h5").attr("/results", "R_inf", nan);
     check_cases({
         {"info good.h5", 0, "complete"},       // the control: intact copies read fine
         {"render good.h5 -o good.png", 0, ""}, // (render draws it)
@@ -309,8 +322,17 @@ TEST_CASE("damaged and foreign run files are refused by every reader", "[apps][b
         {"simulate --resume ck_sp.h5", 2, "/checkpoint/species: grain 0 has species 255"},
         {"simulate --resume ck_nan.h5", 2, "/checkpoint/x_m: value 0 is not finite"},
         {"simulate --resume ck_mobile.h5", 2, "/checkpoint/mobile:"},
+        {"simulate --resume ck_tnan.h5", 2, "/checkpoint@t_s: expected a finite number >= 0"},
+        {"info ck_tnan.h5", 2, "/checkpoint@t_s: expected a finite number >= 0"},
+        {"simulate --resume ck_steps.h5", 2, "/checkpoint@steps: expected a count >= 0"},
+        {"simulate --resume ck_snaps.h5", 2, "/checkpoint@snapshots: expected at most one"},
+        {"simulate --resume ck_tube.h5", 2, "/checkpoint@tube_radius_m: expected a radius > 0"},
+        {"simulate --resume ck_q0.h5", 2, "/checkpoint/q_wxyz: grain 0 has an orientation of"},
+        {"info resnan.h5", 2, "/results@R_inf: not a finite number"},
+        {"info resnan.h5 --json", 2, "/results@R_inf: not a finite number"},
     });
-    for (const char* f : {"ck_mass.h5", "ck_nan.h5", "ck_sp.h5", "x.png", "vtk_x/snapshape.pvd"})
+    for (const char* f : {"ck_mass.h5", "ck_nan.h5", "ck_sp.h5", "ck_tnan.h5", "ck_q0.h5", "x.png",
+                          "vtk_x/snapshape.pvd"})
         CHECK_FALSE(fs::exists(dir() + "/" + f)); // a refused resume writes nothing final
 }
 
