@@ -616,6 +616,8 @@ void PolyContacts::narrow_impl(StepState& w) {
                         (p.x[nl.first[k + 2]] - p.x[nl.second[k + 2]] - pd0_[k + 2]).norm() +
                         (R_[nl.first[k + 2]] + R_[nl.second[k + 2]] - pr0_[k + 2]) + margin +
                         slack_eps) {
+                for (std::uint32_t f = fbeg_[k + 2]; f < fbeg_[k + 3]; f += 8)
+                    __builtin_prefetch(&fnext_[f]);
                 const GrainView g2 = wf_.view(nl.second[k + 2]);
                 const char* v2 = reinterpret_cast<const char*>(g2.v);
                 const char* n2 = reinterpret_cast<const char*>(g2.n);
@@ -625,6 +627,9 @@ void PolyContacts::narrow_impl(StepState& w) {
                 for (std::size_t o = 0; o < g2.shape->nf * sizeof(Vec3); o += 64)
                     __builtin_prefetch(n2 + o);
                 for (std::size_t o = 0; o < g2.shape->ne * 4u; o += 64) __builtin_prefetch(e2 + o);
+                const char* h2 = reinterpret_cast<const char*>(&shapes_->edge_half[g2.shape->e0]);
+                for (std::size_t o = 0; o < g2.shape->ne * sizeof(double); o += 64)
+                    __builtin_prefetch(h2 + o);
             }
             ptouch_[k] = 0;
             if (f0 == f1) continue;
