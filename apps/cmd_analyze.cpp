@@ -698,7 +698,7 @@ void add_analysis_commands(CLI::App& app, Globals& g) {
         ->check(finite_in(1e-12, 1e6));
     an->add_option("--bootstrap", ao->bootstrap, "bootstrap resamples (0 = no uncertainties)")
         ->capture_default_str()
-        ->check(CLI::NonNegativeNumber);
+        ->check(whole_in(0, 1000000, "a number of resamples"));
     an->add_option("--seed", ao->seed, "bootstrap seed")->capture_default_str();
     an->add_flag("--json", ao->json, "print one JSON object instead of the table");
     an->add_option("--min-height-d", ao->min_height_d,

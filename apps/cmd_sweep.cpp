@@ -590,10 +590,10 @@ void add_sweep_command(CLI::App& app, Globals& g) {
                     "output folder (default: sweep.output, else the sweep file's stem)");
     cmd->add_option("--parallel", so->parallel,
                     "cases at once on this machine (per MPI rank); default: one per core")
-        ->check(CLI::NonNegativeNumber);
+        ->check(whole_in(0, 4096, "a number of cases at once (0 = one per core)"));
     cmd->add_option("--threads-per-case", so->threads_per_case, "OpenMP threads of each case")
         ->capture_default_str()
-        ->check(CLI::PositiveNumber);
+        ->check(whole_in(1, 4096, "a thread count"));
     cmd->add_option("--shard", so->shard, "run only shard i of n (cases k with k mod n = i)");
     cmd->add_option("--status", so->status, "print the progress of the sweep in folder DIR");
     cmd->add_option("--collect", so->collect,

@@ -3,6 +3,7 @@
 // callbacks set `exit_code`. Library code throws; main() turns exceptions into messages.
 #pragma once
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
@@ -34,6 +35,22 @@ inline CLI::Validator finite_in(double lo, double hi = HUGE_VAL) {
             return std::string();
         },
         "NUMBER");
+}
+
+/// CLI11 check: a whole number in [lo, hi], e.g. a thread count (CLI11's NonNegativeNumber
+/// answers -1 with its range printed as 0 to 1.8e308, and 1e9 with "Could not convert").
+inline CLI::Validator whole_in(long lo, long hi, const char* what) {
+    return CLI::Validator(
+        [lo, hi, what](std::string& v) {
+            char* end = nullptr;
+            errno = 0;
+            const long x = std::strtol(v.c_str(), &end, 10);
+            if (end == v.c_str() || *end != '\0' || errno == ERANGE || x < lo || x > hi)
+                return "expected " + std::string(what) + ", a whole number from " +
+                       std::to_string(lo) + " to " + std::to_string(hi) + ", got " + v;
+            return std::string();
+        },
+        "INT");
 }
 
 /// Bad input from the user (file, option, value): printed as is, exit code 2.

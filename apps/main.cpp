@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
     app.fallthrough();
     app.add_option("--threads", g.threads,
                    "OpenMP threads (default: all cores); results do not depend on it")
-        ->check(CLI::NonNegativeNumber);
+        ->check(pa::whole_in(0, 4096, "a thread count (0 = all cores)"));
     pa::add_simulate_commands(app, g);
     pa::add_bench_command(app, g);
     pa::add_vision_commands(app, g);

@@ -185,6 +185,10 @@ TEST_CASE("bad settings, options and paths exit with 2 before any work", "[apps]
         {"demo -o outdir", 2, "outdir: is a folder"},
         {"simulate --nonsense", 2, "nonsense"},
         {"demo --threads abc", 2, "abc"},
+        {"demo --threads -1", 2, "--threads: expected a thread count (0 = all cores)"},
+        {"demo --threads 1e9", 2, "a whole number from 0 to 4096, got 1e9"},
+        {"sweep grid.toml -o g --parallel -1", 2, "--parallel: expected a number of cases"},
+        {"analyze x.csv --bootstrap -3", 2, "--bootstrap: expected a number of resamples"},
         {"bench --grains x", 2, "x"},
         {"demo --shape cube", 2, "cube"},
     });
