@@ -485,7 +485,8 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
     };
     auto so = std::make_shared<SimOpts>();
     sim_cmd->add_option("config", so->config, "configuration file (TOML)");
-    sim_cmd->add_option("-o,--output", so->out, "run file to write (default: <config stem>.h5)");
+    auto* out_opt = sim_cmd->add_option("-o,--output", so->out,
+                                        "run file to write (default: <config stem>.h5)");
     sim_cmd
         ->add_option("--set", so->sets,
                      "override a key, e.g. --set column.aspect_ratio=4 --set species[1].mu=0.3")
@@ -494,7 +495,7 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
     sim_cmd->add_flag("-q,--quiet", so->quiet, "no progress output");
     sim_cmd->add_flag("--force", so->force,
                       "run even above the work limits (2e7 grains, 1e9 steps, the free memory)");
-    sim_cmd->callback([&g, so] {
+    sim_cmd->callback([&g, so, out_opt] {
         apply_threads(g);
         if (!so->resume.empty()) {
             if (!so->config.empty() || !so->sets.empty())
@@ -507,7 +508,8 @@ void add_simulate_commands(CLI::App& app, Globals& g) {
             throw InputError("simulate: give a configuration file (or --resume RUN.h5); see "
                              "pilelab simulate --help");
         const Config cfg = load_config_file(so->config, so->sets);
-        const std::string out = so->out.empty() ? default_output(so->config) : so->out;
+        // -o '' is refused by simulate() (check_output_file), not replaced by the default
+        const std::string out = out_opt->count() ? so->out : default_output(so->config);
         g.exit_code = simulate(cfg, out, g, so->quiet, so->force, so->config);
     });
 
