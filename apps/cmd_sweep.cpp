@@ -424,6 +424,19 @@ void parse_shard(const std::string& s, int& i, int& n) {
                          "Slurm array: --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT)");
 }
 
+/// The sweep's folder -o: made (with cases/) before any case runs, or refused as bad input.
+void make_sweep_dir(const std::string& dir) {
+    std::error_code ec;
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+        throw InputError("-o " + dir + ": is a file, not a folder (for the cases and the table)");
+    fs::create_directories(dir + "/cases", ec);
+    if (ec) {
+        const std::string in = fs::path(dir).parent_path().string();
+        throw InputError("-o " + dir + ": cannot create the sweep folder" +
+                         (in.empty() ? "" : " in " + in) + " (" + ec.message() + ")");
+    }
+}
+
 int print_status(const std::string& dir) {
     const SweepFile f = load_sweep_dir(dir);
     const auto st = calib::sweep_status(f.cases, dir);
@@ -498,7 +511,7 @@ int sweep_main(const SweepOpts& so, const Globals& g) {
         rank = std::atoi(r2);
     else if (const char* r3 = std::getenv("PMIX_RANK"))
         rank = std::atoi(r3);
-    fs::create_directories(dir + "/cases");
+    make_sweep_dir(dir);
     if (rank == 0) write_manifest(f, dir);
     install_stop_handlers();
     o.stop_requested = [] { return stop_requested(); };
