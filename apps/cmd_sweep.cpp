@@ -410,15 +410,15 @@ struct SweepOpts {
 };
 
 void parse_shard(const std::string& s, int& i, int& n) {
-    const auto slash = s.find('/');
-    char* e1 = nullptr;
-    char* e2 = nullptr;
-    if (slash != std::string::npos) {
-        i = static_cast<int>(std::strtol(s.c_str(), &e1, 10));
-        n = static_cast<int>(std::strtol(s.c_str() + slash + 1, &e2, 10));
+    // i and n as whole decimal numbers (from_chars: no space, "+" or overflow gets through)
+    const char* end = s.data() + s.size();
+    const auto [slash, e1] = std::from_chars(s.data(), end, i);
+    bool ok = e1 == std::errc() && slash != end && *slash == '/';
+    if (ok) {
+        const auto [last, e2] = std::from_chars(slash + 1, end, n);
+        ok = e2 == std::errc() && last == end;
     }
-    if (slash == std::string::npos || e1 != s.c_str() + slash || *e2 != '\0' || n < 1 || i < 0 ||
-        i >= n)
+    if (!ok || n < 1 || i < 0 || i >= n)
         throw InputError("--shard " + s +
                          ": expected i/n with 0 <= i < n, e.g. --shard 0/4 (a "
                          "Slurm array: --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT)");
@@ -489,16 +489,16 @@ int sweep_main(const SweepOpts& so, const Globals& g) {
                              fs::path(so.file).parent_path().string(), so.force);
     std::string dir = so.out.empty() ? f.default_dir : so.out;
     if (dir.empty()) dir = fs::path(so.file).stem().string();
+    calib::SweepOptions o;
+    if (!so.shard.empty()) parse_shard(so.shard, o.shard_index, o.shard_count); // also --list
     if (so.list) {
         for (const auto& c : f.cases) std::cout << c.id << "\n";
         return 0;
     }
-    calib::SweepOptions o;
     o.dir = dir;
     o.parallel = so.parallel;
     o.threads_per_case = so.threads_per_case;
     o.command_line = g.command_line;
-    if (!so.shard.empty()) parse_shard(so.shard, o.shard_index, o.shard_count);
     const bool mpi = calib::mpi_launched();
     if (mpi && !so.shard.empty()) throw InputError("--shard and mpirun do not mix: use one");
     if (mpi && !calib::mpi_built())
