@@ -27,13 +27,17 @@ using render::PlotPanel;
 using render::PlotSeries;
 
 calib::ResultsTable load_table(const std::string& path) {
+    calib::ResultsTable t;
     try {
-        return calib::read_table(path);
+        t = calib::read_table(path);
     } catch (const calib::TableError& e) {
         throw InputError(e.what());
     } catch (const data::H5Error& e) {
         throw InputError(path + ": not a results table: " + e.what());
     }
+    if (t.rows.empty())
+        throw InputError(path + ": no rows (a header only: no case of the sweep has finished)");
+    return t;
 }
 
 calib::Analysis run_analysis(const calib::ResultsTable& t, const calib::AnalysisOptions& o) {
