@@ -292,6 +292,7 @@ struct Series {
     std::vector<std::vector<double>> P; ///< per pair type, over time
 };
 
+/// The time series of a case's run file; none when it is missing, InputError when damaged.
 std::optional<Series> read_series(const std::string& file) {
     if (!fs::exists(file)) return std::nullopt;
     try {
@@ -309,8 +310,10 @@ std::optional<Series> read_series(const std::string& file) {
                 for (std::size_t k = 0; k < np; ++k) s.P[k][i] = cf[i * np + k];
         }
         return s;
-    } catch (const std::exception&) {
-        return std::nullopt;
+    } catch (const std::exception& e) {
+        const std::string m = e.what(); // the run file's messages start with its name
+        throw InputError("a damaged case run file: " +
+                         (m.rfind(file, 0) == 0 ? m : file + ": " + m));
     }
 }
 
@@ -344,6 +347,11 @@ struct FigureOpts {
 
 int figures_main(const FigureOpts& o) {
     const calib::ResultsTable t = load_table(o.table);
+    const std::string cases_dir =
+        o.cases_dir.empty() ? (fs::path(o.table).parent_path() / "cases").string() : o.cases_dir;
+    // a damaged case run file is refused before any work (a missing one is not: the table's
+    // copy of its series stands in)
+    for (const auto& r : t.rows) read_series(cases_dir + "/" + r.text("case_id") + ".h5");
     calib::AnalysisOptions ao;
     ao.beta = o.beta;
     ao.bootstrap = 100;
@@ -352,8 +360,6 @@ int figures_main(const FigureOpts& o) {
     const calib::Analysis a = run_analysis(t, ao);
     if (a.cases.empty()) throw InputError(o.table + ": no cases to plot");
     fs::create_directories(o.out);
-    const std::string cases_dir =
-        o.cases_dir.empty() ? (fs::path(o.table).parent_path() / "cases").string() : o.cases_dir;
     const Groups g = groups_of(a);
     std::vector<std::string> written;
     // --style: one column (3.4 in, panels stacked) or two (7 in, panels side by side); auto:
