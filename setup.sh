@@ -18,7 +18,7 @@ PACKAGES=(
   # data/: every binary file is HDF5; h5py reads run files in a test
   libhdf5-dev hdf5-tools python3-h5py python3-numpy
   # vision/: photos and videos
-  libopencv-dev
+  libopencv-dev libjpeg-dev
   # render/: off-screen GL and plots
   libosmesa6-dev libplplot-dev plplot-driver-cairo
   # calib/: optimisation; sweeps across ranks

@@ -4,13 +4,86 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csetjmp>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
+// libjpeg's headers in this order, after <cstdio>: jerror.h numbers its messages by the version
+// jpeglib.h defines
+// clang-format off
+#include <jpeglib.h>
+#include <jerror.h>
+// clang-format on
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace pilelab::vision {
+namespace {
+
+/// libjpeg's error manager, keeping the first fatal error or corrupt-data warning (not printed).
+struct JpegErrors {
+    jpeg_error_mgr mgr; ///< first: libjpeg hands back &mgr
+    std::jmp_buf jump;
+    char message[JMSG_LENGTH_MAX];
+};
+
+void jpeg_fail(j_common_ptr c) {
+    auto* e = reinterpret_cast<JpegErrors*>(c->err);
+    c->err->format_message(c, e->message);
+    std::longjmp(e->jump, 1);
+}
+
+void jpeg_warn(j_common_ptr c, int level) {
+    auto* e = reinterpret_cast<JpegErrors*>(c->err);
+    switch (c->err->msg_code) { // the warnings of damaged entropy-coded data
+    case JWRN_ARITH_BAD_CODE:
+    case JWRN_BOGUS_PROGRESSION:
+    case JWRN_EXTRANEOUS_DATA:
+    case JWRN_HIT_MARKER:
+    case JWRN_HUFF_BAD_CODE:
+    case JWRN_JPEG_EOF:
+    case JWRN_MUST_RESYNC:
+    case JWRN_NOT_SEQUENTIAL:
+        if (level < 0 && e->message[0] == '\0') c->err->format_message(c, e->message);
+        break;
+    default:
+        break;
+    }
+}
+
+/// What libjpeg finds wrong decoding a JPEG, or "" if nothing. A scan cut short or overwritten
+/// decodes to grey or garbled rows with only a warning on stderr (OpenCV returns the image),
+/// so every scan line is decoded here (at 1/8 scale: all the coefficients, a fraction of the
+/// inverse DCT).
+std::string jpeg_damage(const std::string& bytes) {
+    jpeg_decompress_struct cinfo{};
+    JpegErrors err;
+    err.message[0] = '\0';
+    cinfo.err = jpeg_std_error(&err.mgr);
+    err.mgr.error_exit = jpeg_fail;
+    err.mgr.emit_message = jpeg_warn;
+    if (setjmp(err.jump)) {
+        jpeg_destroy_decompress(&cinfo);
+        return err.message;
+    }
+    jpeg_create_decompress(&cinfo);
+    jpeg_mem_src(&cinfo, reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
+    jpeg_read_header(&cinfo, TRUE);
+    cinfo.scale_num = 1;
+    cinfo.scale_denom = 8;
+    jpeg_start_decompress(&cinfo);
+    JSAMPARRAY row = cinfo.mem->alloc_sarray(reinterpret_cast<j_common_ptr>(&cinfo), JPOOL_IMAGE,
+                                             cinfo.output_width * cinfo.output_components, 1);
+    while (cinfo.output_scanline < cinfo.output_height && err.message[0] == '\0')
+        jpeg_read_scanlines(&cinfo, row, 1);
+    if (err.message[0] == '\0') jpeg_finish_decompress(&cinfo);
+    jpeg_destroy_decompress(&cinfo);
+    return err.message;
+}
+
+} // namespace
 
 Photo make_photo(const cv::Mat& image, const std::string& name) {
     if (image.empty()) throw VisionError(name + ": empty image (no pixels)");
@@ -58,17 +131,16 @@ Photo load_photo(const std::string& path) {
     if (fs::file_size(path, ec) == 0) throw VisionError(path + ": empty file");
     { // a JPEG cut short decodes without an error (grey rows): its end-of-image marker is missing
         std::ifstream in(path, std::ios::binary);
-        unsigned char head[2] = {0, 0};
-        in.read(reinterpret_cast<char*>(head), 2);
-        if (head[0] == 0xFF && head[1] == 0xD8) {
-            const auto size = static_cast<std::streamoff>(fs::file_size(path, ec));
-            const std::streamoff tail = std::min<std::streamoff>(size, 1024);
-            std::string end(static_cast<std::size_t>(tail), '\0');
-            in.seekg(size - tail);
-            in.read(end.data(), tail);
-            if (end.find("\xFF\xD9") == std::string::npos)
+        std::string bytes(2, '\0');
+        in.read(bytes.data(), 2);
+        if (bytes == "\xFF\xD8") {
+            bytes.append(std::istreambuf_iterator<char>(in), {});
+            if (bytes.find("\xFF\xD9", bytes.size() - std::min<std::size_t>(bytes.size(), 1024)) ==
+                std::string::npos)
                 throw VisionError(path + ": a truncated JPEG (no end-of-image marker): the file "
                                          "was cut short");
+            if (const std::string why = jpeg_damage(bytes); !why.empty())
+                throw VisionError(path + ": damaged JPEG (libjpeg: " + why + ")");
         }
     }
     cv::Mat m;
