@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -29,6 +30,18 @@ std::string fmt(const char* f, double v) {
     char b[64];
     std::snprintf(b, sizeof b, f, v);
     return b;
+}
+
+/// A cell that is one finite decimal number and nothing else (blanks around it aside): not
+/// "45abc", "0x1A" (std::stod reads it as 26) or "nan".
+bool decimal(const std::string& cell, double* v) {
+    const auto a = cell.find_first_not_of(" \t\r");
+    if (a == std::string::npos) return false;
+    const char* end = cell.data() + cell.find_last_not_of(" \t\r") + 1;
+    const char* at = cell.data() + a;
+    if (*at == '+' && end - at > 1 && at[1] != '-') ++at; // "+25" (from_chars takes "-" only)
+    const auto [stop, ec] = std::from_chars(at, end, *v); // chars_format::general: no hex
+    return ec == std::errc() && stop == end && std::isfinite(*v);
 }
 
 // ---------------------------------------------------------------- frame sources
@@ -887,14 +900,8 @@ std::vector<TiltTrial> read_protractor_readings(const std::string& path, const T
     }
     if (t.rows.empty()) throw VisionError(path + ": no readings");
     auto is_number = [](const std::string& c) {
-        try {
-            std::size_t used = 0; // the whole cell: "45abc" is not an angle
-            const double v = std::stod(c, &used);
-            return used > 0 && std::isfinite(v) &&
-                   c.find_first_not_of(" \t\r", used) == std::string::npos;
-        } catch (const std::logic_error&) {
-            return false;
-        }
+        double v = 0;
+        return decimal(c, &v);
     };
     int col = -1;
     std::size_t first = 0;
@@ -914,14 +921,19 @@ std::vector<TiltTrial> read_protractor_readings(const std::string& path, const T
     for (std::size_t i = first; i < t.rows.size(); ++i) {
         const auto& r = t.rows[i];
         const std::string where = path + ":" + std::to_string(t.lines[i]);
+        if (first == 1 && r.size() > h.size())
+            throw VisionError(where + ": " + std::to_string(r.size()) + " cells, expected " +
+                              std::to_string(h.size()) + " as in the header");
         const std::size_t j = col >= 0 ? static_cast<std::size_t>(col) : r.size() - 1;
-        if (j >= r.size() || !is_number(r[j]))
-            throw VisionError(where + ": not an angle in degrees");
+        double angle = 0;
+        if (j >= r.size() || !decimal(r[j], &angle))
+            throw VisionError(where + ": not an angle in degrees (a decimal number)" +
+                              (j < r.size() ? ", got \"" + r[j] + "\"" : std::string()));
         TiltTrial tr;
         tr.source = where;
         tr.kind = "reading";
         tr.angle_source = "reading";
-        tr.theta_s_deg = std::stod(r[j]) - s.protractor_offset_deg;
+        tr.theta_s_deg = angle - s.protractor_offset_deg;
         if (!(tr.theta_s_deg > 0 && tr.theta_s_deg < 90))
             throw VisionError(where + ": angle " + fmt("%.3g", tr.theta_s_deg) +
                               " deg is not between 0 and 90 (degrees, after --protractor-offset)");
@@ -956,15 +968,6 @@ AngleLog read_angle_log(const std::string& path) {
         }
         return out;
     };
-    auto number = [](const std::string& c, double* v) {
-        try {
-            std::size_t used = 0;
-            *v = std::stod(c, &used);
-            return used == c.size() && std::isfinite(*v);
-        } catch (const std::logic_error&) {
-            return false;
-        }
-    };
     AngleLog log;
     int tcol = 0, acol = 1, line_no = 0;
     double tscale = 1;
@@ -977,7 +980,7 @@ AngleLog read_angle_log(const std::string& path) {
         if (first == std::string::npos || line[first] == '#') continue;
         const auto cells = split(line);
         double t = 0, a = 0;
-        if (!number(cells[0], &t)) {
+        if (!decimal(cells[0], &t)) {
             if (header_seen || !log.t_s.empty())
                 throw VisionError(path + ":" + std::to_string(line_no) + ": not a number: \"" +
                                   cells[0] + "\"");
@@ -1011,8 +1014,8 @@ AngleLog read_angle_log(const std::string& path) {
         }
         const std::string where = path + ":" + std::to_string(line_no);
         if (static_cast<int>(cells.size()) <= std::max(tcol, acol) ||
-            !number(cells[static_cast<std::size_t>(tcol)], &t) ||
-            !number(cells[static_cast<std::size_t>(acol)], &a))
+            !decimal(cells[static_cast<std::size_t>(tcol)], &t) ||
+            !decimal(cells[static_cast<std::size_t>(acol)], &a))
             throw VisionError(where + ": expected a time (s) and an angle (deg)");
         t *= tscale;
         if (!log.t_s.empty() && !(t > log.t_s.back()))
