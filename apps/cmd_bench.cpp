@@ -487,13 +487,16 @@ void add_bench_command(CLI::App& app, Globals& g) {
         ->check(CLI::IsMember({"sphere", "voronoi"}));
     b->add_option("--grains", o->grains,
                   "approximate grain counts (default 5000,20000,80000; voronoi 2000,10000,40000)")
-        ->delimiter(',');
+        ->delimiter(',')
+        ->check(finite_in(1, max_grains)); // an unsigned count: CLI11 reads -5 as 2^64 - 5
     b->add_option("--threads", o->threads, "thread counts to measure")->delimiter(',');
     b->add_option("--alpha", o->alpha, "aspect ratios H_i/R_i of the columns, e.g. 2,8")
         ->delimiter(',');
-    b->add_option("--steps", o->steps, "measured steps per case (default 2000; voronoi 500)");
+    b->add_option("--steps", o->steps, "measured steps per case (default 2000; voronoi 500)")
+        ->check(finite_in(0, max_steps));
     b->add_option("--warmup", o->warmup, "steps after the release before measuring")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->check(finite_in(0, max_steps));
     b->add_option("--warmup-time", o->warmup_s,
                   "voronoi: simulated seconds after the release before measuring (overrides "
                   "--warmup; e.g. 0.05 to measure the flowing column)");
@@ -504,11 +507,11 @@ void add_bench_command(CLI::App& app, Globals& g) {
                   "--threads gives its thread count (the largest listed)");
     b->add_option("--t-end", o->t_end_s,
                   "job: stop at this simulated time (s) instead of the run's end, and project")
-        ->check(CLI::PositiveNumber);
+        ->check(finite_in(1e-6, 1e5)); // as time.t_end_s (CLI::PositiveNumber lets NaN through)
     b->add_option("--project-to", o->project_to_s,
                   "job: simulated time (s) a run stopped before rest is projected to")
         ->capture_default_str()
-        ->check(CLI::PositiveNumber);
+        ->check(finite_in(1e-6, 1e5));
     b->add_flag("--json", o->json, "print one JSON object");
     b->callback([&g, o] { g.exit_code = bench(*o); });
 }
