@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -149,6 +150,47 @@ TEST_CASE("bad settings, options and paths exit with 2 before any work", "[apps]
           dump_head + "2\n" + dump_atoms + "1 1 0.001 nan 0 0.001\n2 1 0.001 0.003 0 0.001\n");
     write("dump.toml", "[column]\npacking = \"file\"\nfile = \"huge.dump\"\nfile_units = \"si\"\n"
                        "file_fixed_types = []\n[base]\nkind = \"flat\"\n");
+    // issue 18, second pass (CLI and vision): the fixtures in h18/ (the other test case removes
+    // the run files of dir() itself)
+    fs::create_directories(dir() + "/h18/ts");
+    fs::create_directories(dir() + "/h18/cf");
+    write("h18/tiny.toml", tiny);
+    write("h18/sweep.toml", "[base]\n[grid]\nseed = [1, 2]\n");
+    write("h18/header_only.csv", "case_id,alpha,Rr\n");
+    write("h18/hex.csv", "trial,theta_s_deg\n1,0x1A\n");
+    write("h18/extra.csv", "trial,theta_s_deg\n1,25,7\n");
+    write("h18/snap.toml", "[output]\nsnapshot_interval_s = 1e-12\n");
+    write("h18/snap_dt.toml", "[time]\ndt_s = 1e-5\n[output]\nsnapshot_interval_s = 1e-6\n");
+    {
+        const Out r = run("simulate h18/tiny.toml -o h18/run.h5 --quiet --threads 1");
+        if (r.code != 0) FAIL(r.text);
+        auto ts = copy_for_damage("h18/run.h5", "h18/ts/c1.h5");
+        cut<double>(ts, "/timeseries/ke_mean_J", 1);
+        auto cf = copy_for_damage("h18/run.h5", "h18/cf/c1.h5");
+        cut<double>(cf, "/timeseries/contact_fraction", 1);
+        write("h18/results.csv", "case_id,alpha\nc1,1\n");
+    }
+    {
+        // a JPEG cut at 60 % with its end-of-image marker put back, and one with 10 % of its
+        // middle overwritten: OpenCV decodes both (libjpeg only warns on stderr)
+        cv::Mat img(240, 320, CV_8UC3);
+        cv::randu(img, cv::Scalar::all(0), cv::Scalar::all(255));
+        cv::circle(img, {160, 120}, 60, cv::Scalar(200, 200, 200), -1);
+        REQUIRE(cv::imwrite(dir() + "/h18/pile.jpg", img));
+        REQUIRE(cv::imwrite(dir() + "/h18/pile.png", img));
+        std::ifstream in(dir() + "/h18/pile.jpg", std::ios::binary);
+        const std::string jpg{std::istreambuf_iterator<char>(in), {}};
+        std::ofstream(dir() + "/h18/eoi.jpg", std::ios::binary)
+            << jpg.substr(0, jpg.size() * 6 / 10) << "\xFF\xD9";
+        std::string noisy = jpg;
+        std::mt19937 rng(18);
+        for (std::size_t k = noisy.size() / 2; k < noisy.size() * 6 / 10; ++k)
+            noisy[k] = static_cast<char>(rng() & 0xFF);
+        std::ofstream(dir() + "/h18/noisy.jpg", std::ios::binary) << noisy;
+        std::ifstream pin(dir() + "/h18/pile.png", std::ios::binary);
+        const std::string png{std::istreambuf_iterator<char>(pin), {}};
+        std::ofstream(dir() + "/h18/cut.png", std::ios::binary) << png.substr(0, png.size() / 2);
+    }
     check_cases({
         {"simulate dump.toml -o t.h5", 2, "huge.dump:10: file ends after 1 of 99999999999 atoms"},
         {"simulate dump.toml --set column.file=nanx.dump -o t.h5", 2,
@@ -191,10 +233,39 @@ TEST_CASE("bad settings, options and paths exit with 2 before any work", "[apps]
         {"analyze x.csv --bootstrap -3", 2, "--bootstrap: expected a number of resamples"},
         {"bench --grains x", 2, "x"},
         {"demo --shape cube", 2, "cube"},
+        // issue 18, second pass (CLI and vision)
+        {"simulate h18/tiny.toml -o ''", 2, "-o: the output file name is empty"},
+        {"sweep h18/sweep.toml -o empty.toml", 2, "-o empty.toml: is a file, not a folder"},
+        {"sweep h18/sweep.toml -o /proc/sw", 2,
+         "-o /proc/sw: cannot create the sweep folder in /proc"},
+        {"sweep h18/sweep.toml -o g --list --shard abc", 2, "--shard abc: expected i/n"},
+        {"sweep h18/sweep.toml -o g --list --shard 2/2", 2, "--shard 2/2: expected i/n"},
+        {"sweep h18/sweep.toml -o g --list --shard 1/2", 0, ""}, // the control
+        {"analyze h18/header_only.csv -o h18/an", 2, "h18/header_only.csv: no rows"},
+        {"figures h18/results.csv -o h18/figs --cases h18/ts", 2,
+         "a damaged case run file: h18/ts/c1.h5:/timeseries/ke_mean_J"},
+        {"figures h18/results.csv -o h18/figs --cases h18/cf", 2,
+         "a damaged case run file: h18/cf/c1.h5:/timeseries/contact_fraction"},
+        {"measure-pile h18/eoi.jpg --px-per-mm 4", 2,
+         "h18/eoi.jpg: damaged JPEG (libjpeg: Corrupt JPEG data"},
+        {"measure-pile h18/noisy.jpg --px-per-mm 4", 2, "h18/noisy.jpg: damaged JPEG (libjpeg:"},
+        {"measure-pile h18/cut.png --px-per-mm 4", 2, "h18/cut.png: cannot read the image"},
+        {"tilt h18/hex.csv", 2, "h18/hex.csv:2: not an angle in degrees (a decimal number)"},
+        {"tilt h18/extra.csv", 2, "h18/extra.csv:2: 3 cells, expected 2 as in the header"},
+        {"bench --job lab --t-end nan", 2, "--t-end: must be a number in"},
+        {"bench --grains -5", 2, "--grains: must be a number in [1, 2e+07], got -5"},
+        {"bench --grains 5000,-5", 2, "--grains: must be a number in [1, 2e+07], got -5"},
+        {"demo --set output.snapshot_interval_s=1e-12 -o t.h5", 2,
+         "output.snapshot_interval_s: 1e-12 s means 1e+12 snapshots"},
+        {"simulate h18/snap.toml -o t.h5", 2, "output.snapshot_interval_s: 1e-12 s means"},
+        {"simulate h18/snap_dt.toml -o t.h5", 2,
+         "output.snapshot_interval_s: must be at least time.dt_s = 1e-05 s"},
     });
     // nothing was written under any output name, and no .part/.ckpt was left
     for (const char* f : {"t.h5", "t.h5.part", "t.h5.ckpt", "outdir.part", "outdir.ckpt", "g"})
         CHECK_FALSE(fs::exists(dir() + "/" + f));
+    for (const char* f : {"tiny.h5", "h18/tiny.h5", "h18/an", "h18/figs"})
+        CHECK_FALSE(fs::exists(dir() + "/" + f)); // issue 18, second pass
 }
 
 TEST_CASE("damaged and foreign run files are refused by every reader", "[apps][bad_input]") {
