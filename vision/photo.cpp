@@ -37,15 +37,15 @@ void jpeg_fail(j_common_ptr c) {
 
 void jpeg_warn(j_common_ptr c, int level) {
     auto* e = reinterpret_cast<JpegErrors*>(c->err);
-    switch (c->err->msg_code) { // the warnings of damaged entropy-coded data
+    // the warnings of damaged entropy-coded data (lost or garbled rows); not those that
+    // cameras and encoders cause harmlessly (extraneous bytes before a marker, odd scan
+    // parameters of a progressive file), which decode to the whole picture
+    switch (c->err->msg_code) {
     case JWRN_ARITH_BAD_CODE:
-    case JWRN_BOGUS_PROGRESSION:
-    case JWRN_EXTRANEOUS_DATA:
     case JWRN_HIT_MARKER:
     case JWRN_HUFF_BAD_CODE:
     case JWRN_JPEG_EOF:
     case JWRN_MUST_RESYNC:
-    case JWRN_NOT_SEQUENTIAL:
         if (level < 0 && e->message[0] == '\0') c->err->format_message(c, e->message);
         break;
     default:
