@@ -20,10 +20,6 @@ void require(bool ok, const std::string& key, const std::string& what) {
     if (!ok) throw SettingsError(key, what);
 }
 
-/// Snapshots a run may ask for (time.t_end_s / output.snapshot_interval_s): each holds every
-/// grain, so more is a mistyped interval, not a run.
-constexpr double max_snapshots = 1e6;
-
 void friction(double v, const std::string& key) {
     require(std::isfinite(v) && v >= 0 && v <= 10, key,
             "friction coefficient must be in [0, 10], got " + num(v));
@@ -143,18 +139,13 @@ void Settings::validate() const {
         require(base.half_width_m > column.radius_m, "base.half_width_m",
                 "must be larger than the column radius " + num(column.radius_m) + " m");
 
-    // output: each snapshot holds every grain
-    if (output.snapshot_interval_s > 0) {
-        const double snapshots = time.t_end_s / output.snapshot_interval_s;
-        require(snapshots <= max_snapshots, "output.snapshot_interval_s",
-                num(output.snapshot_interval_s) + " s means " + num(snapshots) +
-                    " snapshots up to time.t_end_s = " + num(time.t_end_s) + " s, more than " +
-                    num(max_snapshots) + " (0 = the first and last only)");
-        require(std::isnan(time.dt_s) || output.snapshot_interval_s >= time.dt_s,
-                "output.snapshot_interval_s",
-                "must be at least time.dt_s = " + num(time.dt_s) + " s, got " +
-                    num(output.snapshot_interval_s));
-    }
+    // snapshots are taken at observation steps: a shorter interval would silently mean this one
+    require(output.snapshot_interval_s == 0 ||
+                output.snapshot_interval_s >= output.observe_interval_s,
+            "output.snapshot_interval_s",
+            "must be 0 (the first and last only) or at least output.observe_interval_s = " +
+                num(output.observe_interval_s) + " s (snapshots are taken at observations), got " +
+                num(output.snapshot_interval_s));
 }
 
 std::string canonical(const Settings& s) {

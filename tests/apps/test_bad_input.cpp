@@ -256,10 +256,10 @@ TEST_CASE("bad settings, options and paths exit with 2 before any work", "[apps]
         {"bench --grains -5", 2, "--grains: must be a number in [1, 2e+07], got -5"},
         {"bench --grains 5000,-5", 2, "--grains: must be a number in [1, 2e+07], got -5"},
         {"demo --set output.snapshot_interval_s=1e-12 -o t.h5", 2,
-         "output.snapshot_interval_s: 1e-12 s means 1e+12 snapshots"},
-        {"simulate h18/snap.toml -o t.h5", 2, "output.snapshot_interval_s: 1e-12 s means"},
+         "output.snapshot_interval_s: must be 0 (the first and last only) or at least"},
+        {"simulate h18/snap.toml -o t.h5", 2, "at least output.observe_interval_s = 0.001 s"},
         {"simulate h18/snap_dt.toml -o t.h5", 2,
-         "output.snapshot_interval_s: must be at least time.dt_s = 1e-05 s"},
+         "(snapshots are taken at observations), got 1e-06"},
     });
     // nothing was written under any output name, and no .part/.ckpt was left
     for (const char* f : {"t.h5", "t.h5.part", "t.h5.ckpt", "outdir.part", "outdir.ckpt", "g"})
