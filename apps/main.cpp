@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <string_view>
 #include <unistd.h>
 
 #include <omp.h>
@@ -29,10 +30,23 @@ namespace {
 /// (GOMP_SPINCOUNT=50000, about 50 microseconds, which covers the gaps between the regions of a
 /// step). libgomp reads these variables when it loads, before main, so pilelab re-executes itself
 /// once with them unless the user set either (OMP_WAIT_POLICY=active is the right choice on a
-/// dedicated machine, passive with GOMP_SPINCOUNT=0 on a crowded one).
-void prefer_short_spin(char** argv) {
+/// dedicated machine, passive with GOMP_SPINCOUNT=0 on a crowded one). Only the commands that
+/// run the engine do: loading pilelab's ~270 libraries takes ~0.35 s, and `info`, `--help` or
+/// `measure-pile` would pay it twice for nothing.
+bool runs_the_engine(int argc, char** argv) {
+    bool engine = false;
+    for (int i = 1; i < argc; ++i) {
+        const std::string_view a = argv[i];
+        if (a == "-h" || a == "--help" || a == "--version") return false;
+        engine = engine || a == "simulate" || a == "demo" || a == "sweep" || a == "bench" ||
+                 a == "calibrate";
+    }
+    return engine;
+}
+
+void prefer_short_spin(int argc, char** argv) {
     if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT") ||
-        std::getenv("PILELAB_NO_REEXEC"))
+        std::getenv("PILELAB_NO_REEXEC") || !runs_the_engine(argc, argv))
         return;
     ::setenv("OMP_WAIT_POLICY", "passive", 0);
     ::setenv("GOMP_SPINCOUNT", "50000", 0);
@@ -43,7 +57,7 @@ void prefer_short_spin(char** argv) {
 } // namespace
 
 int main(int argc, char** argv) {
-    prefer_short_spin(argv);
+    prefer_short_spin(argc, argv);
     pa::Globals g;
     for (int i = 0; i < argc; ++i) g.command_line += (i ? " " : "") + std::string(argv[i]);
 
