@@ -618,6 +618,8 @@ void PolyContacts::narrow_impl(StepState& w) {
                         slack_eps) {
                 for (std::uint32_t f = fbeg_[k + 2]; f < fbeg_[k + 3]; f += 8)
                     __builtin_prefetch(&fnext_[f]);
+                for (std::uint32_t f = fbeg_[k + 2]; f < fbeg_[k + 3]; f += 16)
+                    __builtin_prefetch(&fkey_[f]);
                 const GrainView g2 = wf_.view(nl.second[k + 2]);
                 const char* v2 = reinterpret_cast<const char*>(g2.v);
                 const char* n2 = reinterpret_cast<const char*>(g2.n);
