@@ -121,6 +121,7 @@ void pour(Prepared& P, const Config& cfg, const std::string& out, Progress& prog
     ctl.stop_requested = [] { return stop_requested(); };
     const std::string fck = data::fill_checkpoint_path(out);
     ctl.checkpoint = [&](const sim::World& w, const sim::FillState& st) {
+        set_nothing_to_keep(false); // a stop from here on finishes this checkpoint first
         data::write_fill_checkpoint(fck, cfg.echo.config_toml, species_names(s), sim::save_state(w),
                                     st);
     };
@@ -279,11 +280,13 @@ int simulate(const Config& cfg, const std::string& out, const Globals& g, bool q
     fs::remove(data::fill_checkpoint_path(out), ec); // a new run: an old fill is not this one's
     Progress prog(quiet);
     Prepared P;
+    set_nothing_to_keep(true); // until the first checkpoint or the run file is written
     try {
         P = prepare(cfg, out, prog);
     } catch (const sim::Interrupted&) {
         return interrupted_fill(out, prog);
     }
+    set_nothing_to_keep(false);
     return collapse(cfg, P, out, g, quiet, prog);
 }
 

@@ -14,8 +14,15 @@ namespace pilelab::apps {
 namespace {
 
 std::atomic<int> g_stops{0};
+std::atomic<bool> g_nothing_to_keep{false};
 
 extern "C" void on_stop_signal(int) {
+    if (g_nothing_to_keep.load()) { // nothing on disk yet, nothing worth a checkpoint
+        const char msg[] = "\npilelab: interrupted before the column was filled; nothing was "
+                           "written\n";
+        [[maybe_unused]] auto r = ::write(2, msg, sizeof msg - 1);
+        std::_Exit(130);
+    }
     if (g_stops.fetch_add(1) >= 1) {
         const char msg[] = "\npilelab: second interrupt, exiting without a checkpoint\n";
         [[maybe_unused]] auto r = ::write(2, msg, sizeof msg - 1);
@@ -37,6 +44,10 @@ void install_stop_handlers() {
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
+}
+
+void set_nothing_to_keep(bool nothing) {
+    g_nothing_to_keep.store(nothing);
 }
 
 bool stop_requested() {

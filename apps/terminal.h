@@ -35,6 +35,10 @@ private:
 
 /// Installs the SIGINT/SIGTERM handlers (idempotent).
 void install_stop_handlers();
+/// While set, a stop signal exits at once (exit code 130): for the start of a run that has
+/// written nothing yet (building and sorting a column of millions of grains takes seconds
+/// without a point where the engine polls for a stop). Cleared before the first file is written.
+void set_nothing_to_keep(bool nothing);
 /// True once a stop was requested.
 bool stop_requested();
 /// Formats seconds as h:mm:ss or m:ss.
