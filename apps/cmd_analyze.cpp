@@ -26,6 +26,16 @@ using render::Marker;
 using render::PlotPanel;
 using render::PlotSeries;
 
+/// A sweep's folder stands for its table (results.h5, else results.csv).
+std::string table_path(const std::string& path) {
+    std::error_code ec;
+    if (!fs::is_directory(path, ec)) return path;
+    for (const char* name : {"results.h5", "results.csv"})
+        if (fs::exists(fs::path(path) / name, ec)) return (fs::path(path) / name).string();
+    throw InputError(path + ": a folder without results.h5 or results.csv (give a sweep's "
+                            "folder or its results table)");
+}
+
 calib::ResultsTable load_table(const std::string& path) {
     calib::ResultsTable t;
     try {
@@ -701,7 +711,9 @@ void add_analysis_commands(CLI::App& app, Globals& g) {
         "phi_i^0.5 correction; compares P_ij with (2 - d_ij) x_i x_j. Writes analysis.csv,\n"
         "analysis_cases.csv, analysis.json and (for .h5 tables) the /analysis group.");
     auto ao = std::make_shared<AnalyzeOpts>();
-    an->add_option("table", ao->table, "results table (results.h5 or results.csv)")->required();
+    an->add_option("table", ao->table,
+                   "results table (results.h5 or results.csv) or its sweep folder")
+        ->required();
     an->add_option("-o,--output", ao->out, "folder for the analysis files (default: the table's)");
     an->add_option("--beta", ao->beta, "beta of alpha_eff for the laws")
         ->capture_default_str()
@@ -717,6 +729,7 @@ void add_analysis_commands(CLI::App& app, Globals& g) {
         ->check(finite_in(0));
     an->callback([&g, ao] {
         apply_threads(g);
+        ao->table = table_path(ao->table);
         g.exit_code = analyze_main(*ao);
     });
 
@@ -730,7 +743,9 @@ void add_analysis_commands(CLI::App& app, Globals& g) {
         "beta_refit. Colour = friction pair, marker = mixing ratio. Time series come from the\n"
         "case run files in DIR/cases (--cases to point elsewhere).");
     auto fo = std::make_shared<FigureOpts>();
-    fg->add_option("table", fo->table, "results table (results.h5 or results.csv)")->required();
+    fg->add_option("table", fo->table,
+                   "results table (results.h5 or results.csv) or its sweep folder")
+        ->required();
     fg->add_option("-o,--output", fo->out, "output folder")->capture_default_str();
     fg->add_option("--cases", fo->cases_dir, "folder of the case run files (default: DIR/cases)");
     fg->add_option("--beta", fo->beta, "beta of alpha_eff")
@@ -747,6 +762,7 @@ void add_analysis_commands(CLI::App& app, Globals& g) {
         ->capture_default_str();
     fg->callback([&g, fo] {
         apply_threads(g);
+        fo->table = table_path(fo->table);
         for (const auto& f : fo->formats)
             if (f != "png" && f != "pdf" && f != "svg")
                 throw InputError("--format " + f + ": expected png, pdf or svg");

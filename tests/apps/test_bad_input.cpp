@@ -231,6 +231,7 @@ TEST_CASE("bad settings, options and paths exit with 2 before any work", "[apps]
         {"demo --threads 1e9", 2, "a whole number from 0 to 4096, got 1e9"},
         {"sweep grid.toml -o g --parallel -1", 2, "--parallel: expected a number of cases"},
         {"analyze x.csv --bootstrap -3", 2, "--bootstrap: expected a number of resamples"},
+        {"analyze outdir", 2, "outdir: a folder without results.h5 or results.csv"},
         {"bench --grains x", 2, "x"},
         {"demo --shape cube", 2, "cube"},
         // issue 18, second pass (CLI and vision)

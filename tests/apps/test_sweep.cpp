@@ -330,6 +330,11 @@ TEST_CASE("analyze and figures read the sweep table", "[apps][sweep][analysis]")
     const Out a0 = run("analyze analysis/results.h5 --bootstrap 0");
     INFO(a0.text);
     CHECK(a0.code == 0);
+    // the sweep's folder stands for its table
+    const Out ad = run("analyze analysis --bootstrap 0");
+    INFO(ad.text);
+    CHECK(ad.code == 0);
+    CHECK(ad.text.find("from analysis/results.h5") != std::string::npos);
     const Out f = run("figures analysis/results.h5 -o figs");
     INFO(f.text);
     REQUIRE(f.code == 0);
