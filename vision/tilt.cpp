@@ -79,7 +79,9 @@ public:
     bool next(cv::Mat& bgr) override { return cap_.read(bgr) && !bgr.empty(); }
     void rewind() override {
         cap_.release();
-        if (!cap_.open(path_) || !cap_.isOpened())
+        // FFmpeg reads the lab's containers (AVI, MP4, MOV; MJPG, H.264); letting OpenCV try
+        // GStreamer first printed its pipeline warnings before our message for a bad file
+        if (!cap_.open(path_, cv::CAP_FFMPEG) || !cap_.isOpened())
             throw VisionError(path_ +
                               ": cannot open the video (not a video OpenCV/FFmpeg can read)");
     }
