@@ -221,6 +221,14 @@ SweepSummary run_sweep(const std::vector<SweepCase>& cases, const SweepOptions& 
             remove_quiet(error_file(o.dir, id));
             ++prog.finished;
             ++sum.finished;
+            // the table grows with each finished case (a long sweep's table can be read and
+            // committed while it runs); written atomically, rebuilt once more at the end
+            if (!o.next_case && !c.cached) {
+                try {
+                    rebuild_table(cases, o.dir);
+                } catch (const std::exception&) { // the rebuild at the end reports it
+                }
+            }
             if (!c.cached && started.count(k)) {
                 done_wall += omp_get_wtime() - started[k];
                 done_cost += cost;

@@ -225,7 +225,14 @@ TEST_CASE("a killed sweep resumes: same table, nothing lost or counted twice", "
     INFO(status.text);
     CHECK((status.text.find("interrupted") != std::string::npos ||
            status.text.find("killed") != std::string::npos));
-    CHECK(!fs::exists(dir() + "/killed/results.csv")); // the table appears only at the end
+    // the table grew with each finished case: with one case at a time, the case that had a
+    // checkpoint started after the table was rebuilt for the one before it
+    {
+        const auto part = calib::read_table(dir() + "/killed/results.csv");
+        CHECK(part.rows.size() >= 1);
+        for (const auto& r : part.rows) // only finished cases
+            CHECK(fs::exists(dir() + "/killed/cases/" + r.text("case_id") + ".h5"));
+    }
     const Out again = run("sweep " + file + " -o killed --parallel 2");
     INFO(again.text);
     REQUIRE(again.code == 0);
