@@ -792,6 +792,11 @@ RunFileWriter RunFileWriter::resume(std::string path, sim::RunState& state, std:
             w.part_.emplace(part, H5File::Mode::read_write);
             const auto rows = w.part_->dims("/snapshots/time_s")[0];
             for (const char* s : snapshot_sets) w.part_->truncate(s, state.snapshots);
+            // the checkpoint's state and series, rewritten now as the next checkpoint would: a
+            // kill while they were written can leave objects HDF5 opens but cannot delete, and
+            // the run would fail at its first checkpoint instead of recreating the file here
+            write_state(*w.part_, state);
+            w.part_->flush();
             if (rows < state.snapshots && warning)
                 *warning = part + " held fewer snapshots than the checkpoint; " +
                            std::to_string(state.snapshots - rows) + " are missing";
