@@ -558,50 +558,47 @@ void write_state(H5File& f, const sim::RunState& st) {
     describe_datasets(f, run_file_docs());
 }
 
-/// The checkpoint's scalar attributes: counters not negative, times and lengths finite and not
-/// negative (a radius positive), snapshots at most one per step; t_f may be NaN until it is set.
-void check_state_attributes(const H5File& f, const std::string& C) {
+sim::RunState read_state(const H5File& f) {
+    const std::string C = "/checkpoint";
+    if (!f.exists(C)) throw H5Error(f.path() + ": holds no checkpoint");
+    // the scalars, checked as they are read: counters not negative, times, lengths and
+    // energies finite (and not negative where they are sizes), t_f finite once it is set
     auto bad = [&](const char* name, const std::string& want) {
         return H5Error(f.path() + ":" + C + "@" + name + ": expected " + want +
                        " (a damaged file)");
     };
-    for (const char* name :
-         {"steps", "stats_non_finite", "next_observe", "next_snapshot", "snapshots", "n_series"})
-        if (f.has_attr(C, name) && f.attr_int(C, name) < 0) throw bad(name, "a count >= 0");
-    for (const char* name :
-         {"t_s", "tube_radius_m", "e_max_J", "t_max_s", "max_overlap_m", "max_wall_overlap_m",
-          "stats_max_overlap_m", "stats_max_wall_overlap_m", "wall_s", "H_i_m", "phi_i"})
-        if (const double v = f.attr_double(C, name); !(std::isfinite(v) && v >= 0))
+    auto count = [&](const char* name) {
+        const std::int64_t v = f.attr_int(C, name);
+        if (v < 0) throw bad(name, "a count >= 0");
+        return static_cast<std::uint64_t>(v);
+    };
+    auto finite = [&](const char* name) {
+        const double v = f.attr_double(C, name);
+        if (!std::isfinite(v)) throw bad(name, "a finite number");
+        return v;
+    };
+    auto size = [&](const char* name) {
+        const double v = f.attr_double(C, name);
+        if (!(std::isfinite(v) && v >= 0))
             throw bad(name, "a finite number >= 0, got " + std::to_string(v));
-    if (!(f.attr_double(C, "tube_radius_m") > 0)) throw bad("tube_radius_m", "a radius > 0");
-    for (const char* name :
-         {"tube_rim_z_m", "tube_velocity_m_s", "lift_rim0_m", "lift_speed_m_s", "lift_t0_s"})
-        if (!std::isfinite(f.attr_double(C, name))) throw bad(name, "a finite number");
-    if (f.attr_int(C, "t_f_set") != 0 && !std::isfinite(f.attr_double(C, "t_f_s")))
-        throw bad("t_f_s", "a finite halt time (t_f_set is 1)");
-    if (f.attr_int(C, "snapshots") > f.attr_int(C, "steps") + 1)
-        throw bad("snapshots", "at most one snapshot per step (steps = " +
-                                   std::to_string(f.attr_int(C, "steps")) + ")");
-}
-
-sim::RunState read_state(const H5File& f) {
-    const std::string C = "/checkpoint";
-    if (!f.exists(C)) throw H5Error(f.path() + ": holds no checkpoint");
+        return v;
+    };
     sim::RunState st;
     sim::WorldState& w = st.world;
-    w.t = f.attr_double(C, "t_s");
-    w.steps = static_cast<std::uint64_t>(f.attr_int(C, "steps"));
+    w.t = size("t_s");
+    w.steps = count("steps");
     w.tube.active = f.attr_int(C, "tube_active") != 0;
-    w.tube.radius = f.attr_double(C, "tube_radius_m");
-    w.tube.rim_z = f.attr_double(C, "tube_rim_z_m");
-    w.tube.velocity = f.attr_double(C, "tube_velocity_m_s");
+    w.tube.radius = size("tube_radius_m");
+    if (!(w.tube.radius > 0)) throw bad("tube_radius_m", "a radius > 0");
+    w.tube.rim_z = finite("tube_rim_z_m");
+    w.tube.velocity = finite("tube_velocity_m_s");
     w.lifting = f.attr_int(C, "lifting") != 0;
-    w.lift_rim0 = f.attr_double(C, "lift_rim0_m");
-    w.lift_speed = f.attr_double(C, "lift_speed_m_s");
-    w.lift_t0 = f.attr_double(C, "lift_t0_s");
-    w.stats.max_overlap = f.attr_double(C, "stats_max_overlap_m");
-    w.stats.max_wall_overlap = f.attr_double(C, "stats_max_wall_overlap_m");
-    w.stats.non_finite = static_cast<std::uint64_t>(f.attr_int(C, "stats_non_finite"));
+    w.lift_rim0 = finite("lift_rim0_m");
+    w.lift_speed = finite("lift_speed_m_s");
+    w.lift_t0 = finite("lift_t0_s");
+    w.stats.max_overlap = size("stats_max_overlap_m");
+    w.stats.max_wall_overlap = size("stats_max_wall_overlap_m");
+    w.stats.non_finite = count("stats_non_finite");
     if (f.has_attr(C, "stats_max_springs")) { // [poly]
         w.stats.max_springs = static_cast<std::uint32_t>(f.attr_int(C, "stats_max_springs"));
         w.stats.max_wall_springs =
@@ -609,20 +606,25 @@ sim::RunState read_state(const H5File& f) {
         st.max_springs = static_cast<std::uint32_t>(f.attr_int(C, "max_springs"));
         st.max_wall_springs = static_cast<std::uint32_t>(f.attr_int(C, "max_wall_springs"));
     }
-    st.e_max = f.attr_double(C, "e_max_J");
-    st.t_max = f.attr_double(C, "t_max_s");
+    st.e_max = size("e_max_J");
+    st.t_max = size("t_max_s");
     st.t_f = f.attr_double(C, "t_f_s");
     st.t_f_set = f.attr_int(C, "t_f_set") != 0;
-    st.max_overlap = f.attr_double(C, "max_overlap_m");
-    st.max_wall_overlap = f.attr_double(C, "max_wall_overlap_m");
-    st.next_observe = static_cast<std::uint64_t>(f.attr_int(C, "next_observe"));
-    st.next_snapshot = static_cast<std::uint64_t>(f.attr_int(C, "next_snapshot"));
-    st.snapshots = static_cast<std::uint32_t>(f.attr_int(C, "snapshots"));
-    st.wall_s = f.attr_double(C, "wall_s");
-    st.H_i = f.attr_double(C, "H_i_m");
-    st.phi_i = f.attr_double(C, "phi_i");
-    check_state_attributes(f, C);
-    const auto n_series = static_cast<std::size_t>(f.attr_int(C, "n_series"));
+    if (st.t_f_set && !std::isfinite(st.t_f))
+        throw bad("t_f_s", "a finite halt time (t_f_set is 1)");
+    st.max_overlap = size("max_overlap_m");
+    st.max_wall_overlap = size("max_wall_overlap_m");
+    st.next_observe = count("next_observe");
+    st.next_snapshot = count("next_snapshot");
+    const std::uint64_t snapshots = count("snapshots");
+    if (snapshots > w.steps + 1)
+        throw bad("snapshots",
+                  "at most one snapshot per step (steps = " + std::to_string(w.steps) + ")");
+    st.snapshots = static_cast<std::uint32_t>(snapshots);
+    st.wall_s = size("wall_s");
+    st.H_i = size("H_i_m");
+    st.phi_i = size("phi_i");
+    const auto n_series = static_cast<std::size_t>(count("n_series"));
     // every per-grain array has the grains of the header (mobile + fixed)
     const std::size_t n = header_grains(f, "/static/grains") + header_grains(f, "/static/fixed");
     w.mobile = read_exact<std::uint8_t>(f, C + "/mobile", n, 1, "grains");
@@ -636,15 +638,12 @@ sim::RunState read_state(const H5File& f) {
     }
     const auto q = read_exact<double>(f, C + "/q_wxyz", n, 4, "grains");
     require_finite(f, C + "/q_wxyz", q);
+    w.q = quats(q);
     for (std::size_t k = 0; k < n; ++k) // the engine keeps every orientation a unit quaternion
-        if (const double norm =
-                std::sqrt(q[4 * k] * q[4 * k] + q[4 * k + 1] * q[4 * k + 1] +
-                          q[4 * k + 2] * q[4 * k + 2] + q[4 * k + 3] * q[4 * k + 3]);
-            !(std::abs(norm - 1.0) < 1e-6))
+        if (const double norm = w.q[k].norm(); !(std::abs(norm - 1.0) < 1e-6))
             throw H5Error(f.path() + ":" + C + "/q_wxyz: grain " + std::to_string(k) +
                           " has an orientation of norm " + std::to_string(norm) +
                           ", not a unit quaternion (a damaged file)");
-    w.q = quats(q);
     w.r = read_exact<double>(f, C + "/r_m", n, 1, "grains");
     require_positive(f, C + "/r_m", w.r);
     w.m = read_exact<double>(f, C + "/m_kg", n, 1, "grains");
