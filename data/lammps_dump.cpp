@@ -79,7 +79,8 @@ sim::Packing read_lammps_dump(const std::string& path, const std::string& units_
             if (n <= 0) in.fail("the number of atoms must be positive, got \"" + line + "\"");
             n_atoms = static_cast<std::size_t>(n);
             atoms.clear();
-            // the header is input: reserve no more than the file can hold (a byte per atom)
+            // the header is input: reserve at most 2^20 atoms ahead (the list grows past that
+            // as atoms are read; a header claiming 1e11 atoms no longer sizes the allocation)
             atoms.reserve(static_cast<std::size_t>(std::min<long long>(n, 1 << 20)));
         } else if (line.rfind("ITEM: ATOMS", 0) == 0) {
             std::istringstream h(line.substr(11));
