@@ -307,6 +307,9 @@ void PolyContacts::build_lists(StepState& w, bool all) {
     const std::size_t cap = 2 * T.max_nv * T.max_nf + T.max_ne * T.max_ne;
     tkeys_.resize(static_cast<std::size_t>(nt));
     tgap_.resize(static_cast<std::size_t>(nt));
+    tord_.resize(static_cast<std::size_t>(nt));
+    tpos_.resize(static_cast<std::size_t>(nt));
+    thist_.resize(static_cast<std::size_t>(nt));
     tbuf_.resize(static_cast<std::size_t>(nt));
     for (auto& b : tbuf_)
         if (b.size() < cap) b.resize(cap);
@@ -432,24 +435,42 @@ void PolyContacts::build_lists(StepState& w, bool all) {
                 feat_.active[f] = ofeat_.active[o];
                 any |= ofeat_.active[o];
             }
-        } else {         // enumerated: keys from the thread buffer, history merged by key
+        } else { // enumerated: keys from the thread buffer (ascending), history merged by key
             pU_[k] = sf; // every feature pair closer than s_f now is listed
             const std::size_t ts = static_cast<std::size_t>(src_[k]);
             const std::uint32_t* keys = tkeys_[ts].data() + soff_[k];
             const double* slack = tgap_[ts].data() + soff_[k];
-            std::uint32_t o = 0, oe = 0;
-            if (old >= 0) {
-                o = ofbeg_[static_cast<std::size_t>(old)];
-                oe = ofbeg_[static_cast<std::size_t>(old) + 1];
-            }
-            for (std::uint32_t f = f0; f < f1; ++f) {
-                const std::uint32_t key = keys[f - f0];
+            const std::uint32_t c = f1 - f0;
+            const auto t = static_cast<std::size_t>(omp_get_thread_num());
+            // the list in gap order (ties by key): the touching feature pairs come first and
+            // fill the first blocks, the far ones are skipped by whole blocks
+            std::vector<std::uint32_t>& ord = tord_[t];
+            std::vector<std::uint32_t>& pos = tpos_[t];
+            ord.resize(c);
+            pos.resize(c);
+            for (std::uint32_t r = 0; r < c; ++r) ord[r] = r;
+            std::stable_sort(ord.begin(), ord.end(),
+                             [&](std::uint32_t x, std::uint32_t y) { return slack[x] < slack[y]; });
+            for (std::uint32_t r = 0; r < c; ++r) pos[ord[r]] = r;
+            // the old list's springs with history, by key (lists are in gap order)
+            std::vector<std::pair<std::uint32_t, std::uint32_t>>& hist = thist_[t];
+            hist.clear();
+            if (old >= 0)
+                for (std::uint32_t o = ofbeg_[static_cast<std::size_t>(old)];
+                     o < ofbeg_[static_cast<std::size_t>(old) + 1]; ++o)
+                    if (ofeat_.active[o]) hist.emplace_back(okey_[o], o);
+            std::sort(hist.begin(), hist.end());
+            std::size_t h = 0;
+            for (std::uint32_t r = 0; r < c; ++r) {
+                const std::uint32_t f = f0 + pos[r];
+                const std::uint32_t key = keys[r];
                 fkey_[f] = key;
-                fnext_[f] = slack[f - f0];
-                ps = std::min(ps, slack[f - f0]);
+                fnext_[f] = slack[r];
+                ps = std::min(ps, slack[r]);
                 feat_.clear(f);
-                while (o < oe && okey_[o] < key) ++o; // lists are ascending by key
-                if (o < oe && okey_[o] == key && ofeat_.active[o]) {
+                while (h < hist.size() && hist[h].first < key) ++h;
+                if (h < hist.size() && hist[h].first == key) {
+                    const std::uint32_t o = hist[h].second;
                     feat_.xi[f] = ofeat_.xi[o];
                     feat_.fn[f] = ofeat_.fn[o];
                     feat_.active[f] = 1;
@@ -580,6 +601,9 @@ void PolyContacts::narrow_impl(StepState& w) {
         if (b.size() < max_list_) b.resize(max_list_);
     for (auto& b : tcand_)
         if (b.size() < max_list_) b.resize(max_list_);
+    tkord_.resize(static_cast<std::size_t>(nt));
+    for (auto& b : tkord_)
+        if (b.size() < max_list_) b.resize(max_list_);
     const LawParams sp = law_params(c, false);
     const double margin = D == DampingModel::restitution ? window_margin(vmax_, c.dt) : 0.0;
     const FrictionTable& ftab = c.friction;
@@ -595,6 +619,7 @@ void PolyContacts::narrow_impl(StepState& w) {
         FeaturePair* buf = tbuf_[static_cast<std::size_t>(omp_get_thread_num())].data();
         std::uint32_t* idx = tidx_[static_cast<std::size_t>(omp_get_thread_num())].data();
         std::uint32_t* cand = tcand_[static_cast<std::size_t>(omp_get_thread_num())].data();
+        std::uint64_t* kord = tkord_[static_cast<std::size_t>(omp_get_thread_num())].data();
 #pragma omp for schedule(dynamic, narrow_chunk)
         for (std::ptrdiff_t kk = 0; kk < nn; ++kk) {
             const auto k = static_cast<std::size_t>(kk);
@@ -616,10 +641,10 @@ void PolyContacts::narrow_impl(StepState& w) {
                         (p.x[nl.first[k + 2]] - p.x[nl.second[k + 2]] - pd0_[k + 2]).norm() +
                         (R_[nl.first[k + 2]] + R_[nl.second[k + 2]] - pr0_[k + 2]) + margin +
                         slack_eps) {
-                for (std::uint32_t f = fbeg_[k + 2]; f < fbeg_[k + 3]; f += 8)
-                    __builtin_prefetch(&fnext_[f]);
-                for (std::uint32_t f = fbeg_[k + 2]; f < fbeg_[k + 3]; f += 16)
-                    __builtin_prefetch(&fkey_[f]);
+                // lists are in gap order: the candidates are mostly in the first blocks
+                const std::uint32_t fe = std::min(fbeg_[k + 3], fbeg_[k + 2] + 4 * block_size);
+                for (std::uint32_t f = fbeg_[k + 2]; f < fe; f += 8) __builtin_prefetch(&fnext_[f]);
+                for (std::uint32_t f = fbeg_[k + 2]; f < fe; f += 16) __builtin_prefetch(&fkey_[f]);
                 const GrainView g2 = wf_.view(nl.second[k + 2]);
                 const char* v2 = reinterpret_cast<const char*>(g2.v);
                 const char* n2 = reinterpret_cast<const char*>(g2.n);
@@ -736,6 +761,7 @@ void PolyContacts::narrow_impl(StepState& w) {
                 if (near) {
                     touching += fp.delta > 0 ? 1 : 0;
                     idx[m] = f;
+                    kord[m] = (static_cast<std::uint64_t>(key) << 32) | m;
                     ++m;
                 } else if (feat_.active[f]) {
                     feat_.clear(f);
@@ -750,8 +776,16 @@ void PolyContacts::narrow_impl(StepState& w) {
                 pact_[k] = 0;
                 continue;
             }
-            // 2. one spring each
-            const SpringSet set{k, a, b, f0, kb0, buf, idx, m, touching};
+            // 2. one spring each, summed in feature-key order (lists are in gap order): the
+            //    same sums whatever the order of a list, so no result depends on when it was
+            //    built (insertion sort: a few to a few tens of springs)
+            for (std::uint32_t r = 1; r < m; ++r) {
+                const std::uint64_t x = kord[r];
+                std::uint32_t j = r;
+                for (; j > 0 && kord[j - 1] > x; --j) kord[j] = kord[j - 1];
+                kord[j] = x;
+            }
+            const SpringSet set{k, a, b, f0, kb0, buf, idx, kord, m, touching};
             max_ov = std::max(max_ov, pair_springs<Law>(p, sp, ftab, set));
             ptouch_[k] = static_cast<std::uint16_t>(std::min<std::uint32_t>(touching, 65535u));
             max_n = std::max(max_n, touching);
@@ -778,6 +812,7 @@ template <class Law>
     const std::size_t k = set.k;
     const FeaturePair* buf = set.buf;
     const std::uint32_t* idx = set.idx;
+    const std::uint64_t* order = set.order;
     const std::uint32_t touching = set.touching;
     double max_ov = 0;
     const Vec3 &xa = p.x[a], &xb = p.x[b], &vA = p.v[a], &vB = p.v[b];
@@ -788,7 +823,8 @@ template <class Law>
     const PairShared pq = Law::shared(sp, m_eff, std::max<double>(touching, 1.0));
     Vec3 F = Vec3::Zero(), TA = Vec3::Zero(), TB = Vec3::Zero();
     std::uint8_t any = 0;
-    for (std::uint32_t r = 0; r < m; ++r) {
+    for (std::uint32_t i = 0; i < m; ++i) {
+        const auto r = static_cast<std::uint32_t>(order[i] & 0xffffffffu);
         const FeaturePair& fp = buf[r];
         const std::uint32_t f = idx[r];
         const Vec3 ra = fp.c - xa, rb = fp.c - xb;
@@ -979,15 +1015,20 @@ Energy PolyContacts::energy(const StepState& w) const {
             if (!wbeg_.empty()) e.elastic += 0.5 * c.kt * wtube_.xi[vb].squaredNorm();
         }
     }
+    // per pair in feature-key order (lists are in gap order): the same sum for any list
+    std::vector<std::pair<std::uint32_t, double>> terms;
     for (std::size_t k = 0; k + 1 < fbeg_.size(); ++k) {
         const GrainView va = wf_.view(nl.first[k]), vb = wf_.view(nl.second[k]);
+        terms.clear();
         for (std::uint32_t f = fbeg_[k]; f < fbeg_[k + 1]; ++f) {
             FeaturePair fp;
             const std::uint32_t key = fkey_[f];
             if (poly::feature_pair_geometry(va, vb, key_type(key), key_fa(key), key_fb(key), fp))
-                e.elastic +=
-                    0.5 * c.kn * fp.delta * fp.delta + 0.5 * c.kt * feat_.xi[f].squaredNorm();
+                terms.emplace_back(key, 0.5 * c.kn * fp.delta * fp.delta +
+                                            0.5 * c.kt * feat_.xi[f].squaredNorm());
         }
+        std::sort(terms.begin(), terms.end());
+        for (const auto& [key, u] : terms) e.elastic += u;
     }
     return e;
 }

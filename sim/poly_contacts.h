@@ -167,6 +167,7 @@ private:
         std::uint32_t a, b, f0, kb0;
         const poly::FeaturePair* buf;
         const std::uint32_t* idx;
+        const std::uint64_t* order; ///< (feature key << 32 | r), ascending: the summation order
         std::uint32_t m, touching;
     };
     template <class Law>
@@ -229,6 +230,9 @@ private:
     std::vector<std::vector<double>> tgap_;
     std::vector<std::vector<poly::FeaturePair>> tbuf_;
     std::vector<std::vector<std::uint32_t>> tidx_, tcand_;
+    std::vector<std::vector<std::uint64_t>> tkord_;
+    std::vector<std::vector<std::uint32_t>> tord_, tpos_; ///< a list's gap order and its inverse
+    std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> thist_; ///< (key, old slot)
 
     PolyCounters cnt_;
     PolyTimes tm_;
