@@ -821,14 +821,19 @@ template <class Law>
     const Vec3 acc = p.inv_m[a] * p.f[a] - p.inv_m[b] * p.f[b];
     const double mu = ftab.mu[p.species[a]][p.species[b]];
     const PairShared pq = Law::shared(sp, m_eff, std::max<double>(touching, 1.0));
-    Vec3 F = Vec3::Zero(), TA = Vec3::Zero(), TB = Vec3::Zero();
+    // with r_b = r_a + d (d = x_a - x_b): v_rel = v_a + w_a x r_a - v_b - w_b x r_b
+    // = (v_a - v_b - w_b x d) + (w_a - w_b) x r_a, and the torque on b about x_b is
+    // -sum r_b x F_s = -T_a - d x F: one cross product per spring for each
+    const Vec3 dab = xa - xb;
+    const Vec3 v0 = vA - vB - wB.cross(dab), wab = wA - wB;
+    Vec3 F = Vec3::Zero(), TA = Vec3::Zero();
     std::uint8_t any = 0;
     for (std::uint32_t i = 0; i < m; ++i) {
         const auto r = static_cast<std::uint32_t>(order[i] & 0xffffffffu);
         const FeaturePair& fp = buf[r];
         const std::uint32_t f = idx[r];
-        const Vec3 ra = fp.c - xa, rb = fp.c - xb;
-        const Vec3 vrel = vA + wA.cross(ra) - vB - wB.cross(rb);
+        const Vec3 ra = fp.c - xa;
+        const Vec3 vrel = v0 + wab.cross(ra);
         PointForce pt;
         if (!Law::force(sp, fp.n, fp.delta, vrel, pq, acc.dot(fp.n), mu, feat_.xi[f], feat_.fn[f],
                         pt)) {
@@ -841,12 +846,11 @@ template <class Law>
         any = 1;
         F += Fs;
         TA += ra.cross(Fs);
-        TB -= rb.cross(Fs);
         max_ov = std::max(max_ov, fp.delta);
     }
     pf_[k] = F;
     ta_[k] = TA;
-    tb_[k] = TB;
+    tb_[k] = -TA - dab.cross(F);
     pact_[k] = any;
     return max_ov;
 }

@@ -37,10 +37,11 @@ template <class NF>
     o.pa = pa;
     o.pb = pb;
     const double d = std::sqrt(d2);
+    const double inv_d = d > 0 ? 1.0 / d : 0.0; // one division for the normal and the plane
     o.dist = d;
     o.delta = Ra + Rb - d;
     if (d > 0) {
-        o.n = (pa - pb) / d;
+        o.n = (pa - pb) * inv_d;
     } else if constexpr (std::is_invocable_v<const NF&>) {
         o.n = nf();
     } else {
@@ -48,7 +49,8 @@ template <class NF>
     }
     // Radical plane of the spheres (pa, Ra) and (pb, Rb) (spheropolyhedra.md 4); for features
     // closer than 1e-6 (Ra + Rb) the middle of the overlap, which is its limit for Ra = Rb.
-    const double x = d > 1e-6 * (Ra + Rb) ? (Ra * Ra - Rb * Rb + d2) / (2 * d) : Ra - 0.5 * o.delta;
+    const double x =
+        d > 1e-6 * (Ra + Rb) ? (Ra * Ra - Rb * Rb + d2) * (0.5 * inv_d) : Ra - 0.5 * o.delta;
     o.c = pa - x * o.n;
 }
 
