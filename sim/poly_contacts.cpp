@@ -210,6 +210,7 @@ void PolyContacts::clear_old_lists() {
     ofbeg_.assign(1, 0);
     okey_.clear();
     onext_.clear();
+    oin_.clear();
     ofeat_.assign(0);
     osecond_.clear();
 }
@@ -234,6 +235,7 @@ void PolyContacts::save_old_lists(const StepState& w) {
     ofbeg_.swap(fbeg_);
     okey_.swap(fkey_);
     onext_.swap(fnext_);
+    oin_.swap(fin_);
     opA_.swap(pA_);
     opU_.swap(pU_);
     opE_.swap(pE_);
@@ -264,6 +266,7 @@ void PolyContacts::old_lists_from_history(const StepState& w, const ContactRecor
         prev = &key;
         okey_.push_back(key.feature);
         onext_.push_back(-inf); // not used: restore enumerates every pair
+        oin_.push_back(-inf);
         ofeat_.resize(rows + 1);
         h.put(r, ofeat_, rows);
         ++rows;
@@ -396,6 +399,7 @@ void PolyContacts::build_lists(StepState& w, bool all) {
     const std::size_t nf = fbeg_[np];
     fkey_.resize(nf);
     fnext_.resize(nf);
+    fin_.resize(nf);
     feat_.resize(nf);
     pf_.assign(np, Vec3::Zero());
     ta_.assign(np, Vec3::Zero());
@@ -429,6 +433,7 @@ void PolyContacts::build_lists(StepState& w, bool all) {
                 const std::uint32_t o = o0 + (f - f0);
                 fkey_[f] = okey_[o];
                 fnext_[f] = onext_[o] - a_now; // a gap bound now (A = 0 from here)
+                fin_[f] = oin_[o] - a_now;     // and the inside bound
                 ps = std::min(ps, fnext_[f]);
                 feat_.xi[f] = ofeat_.xi[o];
                 feat_.fn[f] = ofeat_.fn[o];
@@ -466,6 +471,7 @@ void PolyContacts::build_lists(StepState& w, bool all) {
                 const std::uint32_t key = keys[r];
                 fkey_[f] = key;
                 fnext_[f] = slack[r];
+                fin_[f] = -inf; // no inside bound yet
                 ps = std::min(ps, slack[r]);
                 feat_.clear(f);
                 while (h < hist.size() && hist[h].first < key) ++h;
@@ -609,12 +615,12 @@ void PolyContacts::narrow_impl(StepState& w) {
     const FrictionTable& ftab = c.friction;
     double max_ov = 0;
     std::uint32_t max_n = 0;
-    std::uint64_t evaluated = 0, springs = 0;
+    std::uint64_t evaluated = 0, springs = 0, inside_hits = 0;
     const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(np);
     const std::ptrdiff_t par_pairs = 8 * par_grains_;
 
 #pragma omp parallel num_threads(nt) reduction(max : max_ov, max_n)                               \
-    reduction(+ : evaluated, springs) if (nn > par_pairs)
+    reduction(+ : evaluated, springs, inside_hits) if (nn > par_pairs)
     {
         FeaturePair* buf = tbuf_[static_cast<std::size_t>(omp_get_thread_num())].data();
         std::uint32_t* idx = tidx_[static_cast<std::size_t>(omp_get_thread_num())].data();
@@ -739,17 +745,22 @@ void PolyContacts::narrow_impl(StepState& w) {
             // their history and keys are scattered through the lists: fetch them ahead of use
             for (std::uint32_t ci = 0; ci < tested; ++ci) {
                 __builtin_prefetch(&fkey_[cand[ci]]);
+                __builtin_prefetch(&fin_[cand[ci]], 1);
                 __builtin_prefetch(&feat_.fn[cand[ci]], 1);
                 __builtin_prefetch(&feat_.xi[cand[ci]], 1);
             }
-            // 1b. evaluate them
+            // 1b. evaluate them; a vertex whose projection is proven still inside the face
+            //     (poly::InsideCache, the same result) skips the face's edge tests
+            poly::InsideCache ic_a{nullptr, s_ab, 1.0 / p.r[a], inside_cache_, 0};
+            poly::InsideCache ic_b{nullptr, s_ab, 1.0 / p.r[b], inside_cache_, 0};
             for (std::uint32_t ci = 0; ci < tested; ++ci) {
                 const std::uint32_t f = cand[ci];
                 const std::uint32_t key = fkey_[f];
                 FeaturePair& fp = buf[m];
                 double low = 0;
-                bool near = poly::eval_feature_pair_inline(va, vb, key_type(key), key_fa(key),
-                                                           key_fb(key), fp, margin, low);
+                ic_a.bound = ic_b.bound = &fin_[f];
+                bool near = poly::eval_feature_pair_inline<true>(
+                    va, vb, key_type(key), key_fa(key), key_fb(key), fp, margin, low, &ic_a, &ic_b);
                 // a spring without history beyond its pair's margin gets no force: not passed
                 // on (tested on delta, the law's own number, not on the distance test above)
                 near = near && (feat_.active[f] || -fp.delta < m_in);
@@ -769,6 +780,7 @@ void PolyContacts::narrow_impl(StepState& w) {
             }
             pnext_[k] = pn;
             evaluated += tested;
+            inside_hits += ic_a.hits + ic_b.hits;
             if (m == 0) { // nothing within reach: no force (what the loop below would give)
                 pf_[k].setZero();
                 ta_[k].setZero();
@@ -796,6 +808,7 @@ void PolyContacts::narrow_impl(StepState& w) {
     w.stats.max_springs = std::max(w.stats.max_springs, max_n);
     cnt_.evaluated += evaluated;
     cnt_.springs += springs;
+    cnt_.inside_hits += inside_hits;
     ++cnt_.steps;
 }
 

@@ -80,7 +80,8 @@ struct PolyCounters {
     std::uint64_t listed_features = 0;  ///< feature pairs listed after the last rebuild
     std::uint64_t evaluated = 0;        ///< feature pairs evaluated (narrow phase)
     std::uint64_t springs = 0;          ///< touching feature springs found (narrow phase)
-    std::uint64_t steps = 0;            ///< narrow phases
+    std::uint64_t inside_hits = 0; ///< vertex-face pairs proven inside their face (no edge tests)
+    std::uint64_t steps = 0;       ///< narrow phases
 };
 
 /// Wall-clock seconds per engine stage (accumulated until reset_times()).
@@ -146,6 +147,10 @@ public:
     /// note above): off, every spring uses the run's margin. Results never depend on it.
     void set_pair_margins(bool on) { pair_margins_ = on; }
 
+    /// Skip a face's edge tests for a vertex whose projection is proven still inside it
+    /// (poly::InsideCache; default on): off, every edge is tested. Results never depend on it.
+    void set_inside_cache(bool on) { inside_cache_ = on; }
+
     const PolyCounters& counters() const { return cnt_; }
     void reset_counters() { cnt_ = {}; }
     const PolyTimes& times() const { return tm_; }
@@ -182,6 +187,7 @@ private:
     double vmax_ = 0; ///< speed_bound at the last kick (m/s)
     std::ptrdiff_t par_grains_ = 384;
     bool pair_margins_ = true;
+    bool inside_cache_ = true;
 
     bool lists_ready_ = false; ///< the lists were built for these grains
     double umin_ = 0;          ///< min_k U_k at the last rebuild (m)
@@ -202,6 +208,7 @@ private:
     // per listed feature pair
     std::vector<std::uint32_t> fkey_; ///< poly::feature_key
     std::vector<double> fnext_;       ///< gap lower bound + A_k at the last check (m)
+    std::vector<double> fin_;         ///< vertex-face: inside bound + A_k (poly::InsideCache)
     ContactStore feat_;          ///< spring history (active: 1 = exerted a force at the last step)
     std::uint32_t max_list_ = 0; ///< longest feature list of a pair
     // per block of block_size (8) consecutive feature pairs of one pair's list
@@ -216,7 +223,7 @@ private:
 
     // rebuild scratch (kept to avoid allocations)
     std::vector<std::uint32_t> orow_b_, orow_e_, osecond_, ofbeg_, okey_;
-    std::vector<double> onext_;
+    std::vector<double> onext_, oin_;
     std::vector<double> ids_; ///< R_i at the rebuild, by id
     std::vector<double> opA_, opr0_, opU_;
     std::vector<Vec3> opE_;

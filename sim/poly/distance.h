@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 
 #include "sim/types.h"
 
@@ -91,21 +92,27 @@ inline double point_point(const Vec3& p, const Vec3& q) {
 /// is on an edge whose test failed (for a convex polygon the edges that pass cannot hold it),
 /// which is the same result as MechSys' minimum over all the face's edges. `s_out` receives the
 /// signed plane distance n . p - h.
-template <class Index>
+/// With Slack, `inside` receives min_k of the signed distance of p^ from edge line k (the test
+/// value times inv_len[k], 1/edge length): > 0 only if p^ is inside, by that margin (m).
+template <bool Slack = false, class Index>
 [[gnu::always_inline]] inline double point_polygon(const Vec3& p, const Vec3* v, const Index* loop,
                                                    std::size_t m, const Vec3& n, double h, Vec3& q,
-                                                   double& s_out) {
+                                                   double& s_out, const double* inv_len = nullptr,
+                                                   double* inside = nullptr) {
     const double s = n.dot(p) - h;
     s_out = s;
     const Vec3 ph = p - s * n;
     double best = -1;
+    double slack = std::numeric_limits<double>::infinity();
     const Vec3* pa = &v[loop[0]];
     for (std::size_t k = 0; k < m; ++k) {
         const Vec3& a = *pa;
         const Vec3* pb = &v[loop[k + 1 == m ? 0 : k + 1]];
         const Vec3& b = *pb;
         pa = pb;
-        if ((b - a).cross(ph - a).dot(n) < 0) {
+        const double side = (b - a).cross(ph - a).dot(n);
+        if constexpr (Slack) slack = std::min(slack, side * inv_len[k]);
+        if (side < 0) {
             Vec3 c = Vec3::Zero();
             double t = 0;
             const double d2 = point_segment(p, a, b, c, t);
@@ -115,6 +122,7 @@ template <class Index>
             }
         }
     }
+    if constexpr (Slack) *inside = best < 0 ? slack : -std::numeric_limits<double>::infinity();
     if (best < 0) {
         q = ph;
         return s * s;

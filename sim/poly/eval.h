@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <type_traits>
 
 #include "sim/poly/contact.h"
@@ -57,9 +58,30 @@ template <class NF>
 /// Vertex p against face f of grain g: false (with the plane distance as `low`) if the face's
 /// plane is beyond the reach, else the squared distance d2 to the polygon and its closest point
 /// q, low = sqrt(d2), and whether d2 < reach2.
-[[gnu::always_inline]] inline bool vertex_vs_face(const Vec3& p, const GrainView& g,
-                                                  std::uint16_t f, double reach, double reach2,
-                                                  Vec3& q, double& d2, double& low) {
+///
+/// With a cache (InsideCache, the engine's narrow phase): `ic->bound` is a lower bound of the
+/// projection's margin inside the polygon plus the pair's relative path at the time it was
+/// computed (-inf: none). While it exceeds the path now (ic->path) by 1e-12 m, the projection
+/// is still inside and the polygon's edge tests are skipped: q = p - sd n, d2 = sd^2, exactly
+/// what they would give. After a full test, the bound is renewed. Why the margin falls by at
+/// most (1 + |sd| / r) times the path since: the signed distance of p from an edge line is its
+/// distance from a plane fixed in the face's grain, so it changes by at most the motion of p
+/// relative to the point of that grain where p projected (a point of its face, so of its core),
+/// which the pair's relative path bounds, plus |sd| times the turn of the normal, at most the
+/// rotation chord path / r (r = the face grain's bounding radius). The bound stored is
+/// margin (1 - |sd| / r) + path, below margin / (1 + |sd| / r) + path.
+struct InsideCache {
+    double* bound = nullptr; ///< per feature pair: margin (1 - |sd| / r) + path then (m)
+    double path = 0;         ///< the pair's relative path now (m)
+    double inv_r = 0;        ///< 1 / bounding radius of the face's grain (1/m)
+    bool on = true;          ///< false: bounds kept but never used (every edge tested)
+    std::uint64_t hits = 0;  ///< edge tests skipped
+};
+
+template <bool Cached = false>
+[[gnu::always_inline]] inline bool
+vertex_vs_face(const Vec3& p, const GrainView& g, std::uint16_t f, double reach, double reach2,
+               Vec3& q, double& d2, double& low, InsideCache* ic = nullptr) {
     const double sd = g.n[f].dot(p) - g.h[f];
     if (sd >= reach || sd <= -reach) { // the plane is no farther than the polygon
         low = std::abs(sd);
@@ -68,17 +90,36 @@ template <class NF>
     const ShapeTable& T = *g.table;
     const std::size_t gf = g.shape->f0 + f;
     double s = 0;
-    d2 =
-        point_polygon(p, g.v, T.loop.data() + T.face_loop[gf], T.face_nv[gf], g.n[f], g.h[f], q, s);
+    if constexpr (Cached) {
+        if (ic->on && *ic->bound - ic->path > 1e-12) { // still inside: the edge tests' result
+            q = p - sd * g.n[f];
+            d2 = sd * sd;
+            ++ic->hits;
+        } else {
+            double inside = 0;
+            d2 =
+                point_polygon<true>(p, g.v, T.loop.data() + T.face_loop[gf], T.face_nv[gf], g.n[f],
+                                    g.h[f], q, s, T.loop_inv_len.data() + T.face_loop[gf], &inside);
+            *ic->bound = inside > 0 ? inside * (1.0 - std::abs(sd) * ic->inv_r) + ic->path
+                                    : -std::numeric_limits<double>::infinity();
+        }
+    } else {
+        (void)ic;
+        d2 = point_polygon(p, g.v, T.loop.data() + T.face_loop[gf], T.face_nv[gf], g.n[f], g.h[f],
+                           q, s);
+    }
     low = std::sqrt(d2);
     return d2 < reach2;
 }
 
-/// eval_feature_pair (contact.h) with the lower bound always returned in `low`.
-[[gnu::always_inline]] inline bool eval_feature_pair_inline(const GrainView& a, const GrainView& b,
-                                                            PairType type, std::uint16_t fa,
-                                                            std::uint16_t fb, FeaturePair& out,
-                                                            double margin, double& low) {
+/// eval_feature_pair (contact.h) with the lower bound always returned in `low`; Cached: the
+/// vertex-face pairs use the inside cache (vertex_vs_face; that of the face's grain: ic_a for
+/// face-vertex pairs, ic_b for vertex-face ones).
+template <bool Cached = false>
+[[gnu::always_inline]] inline bool
+eval_feature_pair_inline(const GrainView& a, const GrainView& b, PairType type, std::uint16_t fa,
+                         std::uint16_t fb, FeaturePair& out, double margin, double& low,
+                         InsideCache* ic_a = nullptr, InsideCache* ic_b = nullptr) {
     const ShapeTable& T = *a.table;
     const ShapeRecord& sa = *a.shape;
     const ShapeRecord& sb = *b.shape;
@@ -89,13 +130,13 @@ template <class NF>
     switch (type) {
     case PairType::vertex_face: {
         const Vec3& p = a.v[fa];
-        if (!vertex_vs_face(p, b, fb, reach, reach2, q, d2, low)) return false;
+        if (!vertex_vs_face<Cached>(p, b, fb, reach, reach2, q, d2, low, ic_b)) return false;
         fill(out, type, fa, fb, p, q, d2, Ra, Rb, b.n[fb]);
         return true;
     }
     case PairType::face_vertex: {
         const Vec3& p = b.v[fb];
-        if (!vertex_vs_face(p, a, fa, reach, reach2, q, d2, low)) return false;
+        if (!vertex_vs_face<Cached>(p, a, fa, reach, reach2, q, d2, low, ic_a)) return false;
         fill(out, type, fa, fb, q, p, d2, Ra, Rb, Vec3(-a.n[fa]));
         return true;
     }

@@ -44,6 +44,10 @@ std::uint32_t ShapeTable::add_body(const ConvexPolyhedron& p, double sphero_radi
         for (std::uint32_t k = 0; k < p.face_size(f); ++k) {
             loop.push_back(static_cast<std::uint16_t>(p.face_loop(f)[k]));
             c += p.vertices[p.face_loop(f)[k]];
+            const std::uint32_t k1 = k + 1 == p.face_size(f) ? 0 : k + 1;
+            const double len =
+                (p.vertices[p.face_loop(f)[k1]] - p.vertices[p.face_loop(f)[k]]).norm();
+            loop_inv_len.push_back(len > 0 ? 1.0 / len : 0.0);
         }
         c /= static_cast<double>(p.face_size(f));
         double rad = 0;

@@ -67,10 +67,13 @@ public:
     std::vector<std::uint32_t> face_loop; ///< start of each face's loop in `loop` (global)
     std::vector<std::uint16_t> face_nv;   ///< loop length of each face
     std::vector<std::uint16_t> loop;      ///< face loops, CCW from outside (shape-local ids)
-    std::vector<Vec3> face_normal;        ///< body-frame outward unit normals (-)
-    std::vector<double> face_offset;      ///< body-frame plane offsets h_f (m)
-    std::vector<Vec3> face_centre;        ///< vertex mean of each loop, body frame (m)
-    std::vector<double> face_radius;      ///< max |v - face_centre| over the loop (m)
+    /// 1 / length of the loop edge from loop[k] to the next vertex of its face (1/m; 0 for a
+    /// zero-length edge): signed distances from the edge lines (distance.h, point_polygon)
+    std::vector<double> loop_inv_len;
+    std::vector<Vec3> face_normal;                  ///< body-frame outward unit normals (-)
+    std::vector<double> face_offset;                ///< body-frame plane offsets h_f (m)
+    std::vector<Vec3> face_centre;                  ///< vertex mean of each loop, body frame (m)
+    std::vector<double> face_radius;                ///< max |v - face_centre| over the loop (m)
     std::size_t max_nv = 0, max_ne = 0, max_nf = 0; ///< largest counts of any shape
 };
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Voronoi columns in the engine: a small collapse is bitwise identical on 1 and 2 threads and
-// whatever the list settings (skins, refresh rule, re-sorting, per-pair margins), it collapses to a
+// whatever the list settings (skins, refresh rule, re-sorting, per-pair margins, the inside
+// cache), it collapses to a
 // pile, and the time step accounts for the contact multiplicity.
 #include <cmath>
 
@@ -41,11 +42,12 @@ struct Outcome {
 };
 
 Outcome collapse(int threads, const sim::Settings& s, bool force_parallel = false,
-                 bool pair_margins = true) {
+                 bool pair_margins = true, bool inside_cache = true) {
     omp_set_num_threads(threads);
     sim::VoronoiColumn c = sim::build_voronoi_column_world(s);
     if (force_parallel) c.world.poly()->set_parallel_threshold(0); // exercise the threads
     c.world.poly()->set_pair_margins(pair_margins);
+    c.world.poly()->set_inside_cache(inside_cache);
     sim::release_tube(c.world, c.sc);
     sim::RunState st = sim::begin_run(c.world, c.sc);
     Keep k;
@@ -126,6 +128,16 @@ TEST_CASE("a flowing Voronoi column keeps its feature lists and misses no contac
     CHECK(t.counters.rebuilds > 4 * a.counters.rebuilds);
     CHECK(a.counters.kept_pairs > a.counters.enumerated_pairs); // most lists are kept
     CHECK(a.obs.back().ke_mean > 0);
+    // nor does the inside cache of the vertex-face pairs (poly::InsideCache): with every edge
+    // of every face tested, the same run. A bound that ignored the path since it was computed
+    // fails this; its rotation term (|sd| / r < 0.2 of the path) is below what this run shows
+    // and rests on the proof in sim/poly/eval.h
+    const Outcome u = collapse(2, s, true, true, false);
+    same(a, u);
+    INFO("vertex-face pairs proven inside: " << a.counters.inside_hits << " of "
+                                             << a.counters.evaluated << " evaluations");
+    CHECK(u.counters.inside_hits == 0);
+    CHECK(a.counters.inside_hits > a.counters.evaluated / 10);
 }
 
 TEST_CASE("a Voronoi run whose grains interpenetrate fails instead of giving a result",
