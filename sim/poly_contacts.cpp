@@ -454,8 +454,10 @@ void PolyContacts::build_lists(StepState& w, bool all) {
             ord.resize(c);
             pos.resize(c);
             for (std::uint32_t r = 0; r < c; ++r) ord[r] = r;
-            std::stable_sort(ord.begin(), ord.end(),
-                             [&](std::uint32_t x, std::uint32_t y) { return slack[x] < slack[y]; });
+            // ties by position, i.e. by key: the order of a stable sort, without its buffer
+            std::sort(ord.begin(), ord.end(), [&](std::uint32_t x, std::uint32_t y) {
+                return slack[x] < slack[y] || (slack[x] == slack[y] && x < y);
+            });
             for (std::uint32_t r = 0; r < c; ++r) pos[ord[r]] = r;
             // the old list's springs with history, by key (lists are in gap order)
             std::vector<std::pair<std::uint32_t, std::uint32_t>>& hist = thist_[t];
