@@ -1035,7 +1035,7 @@ Energy PolyContacts::energy(const StepState& w) const {
         }
     }
     // per pair in feature-key order (lists are in gap order): the same sum for any list
-    std::vector<std::pair<std::uint32_t, double>> terms;
+    std::vector<std::pair<std::uint32_t, double>>& terms = energy_terms_;
     for (std::size_t k = 0; k + 1 < fbeg_.size(); ++k) {
         const GrainView va = wf_.view(nl.first[k]), vb = wf_.view(nl.second[k]);
         terms.clear();

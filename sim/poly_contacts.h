@@ -240,6 +240,8 @@ private:
     std::vector<std::vector<std::uint64_t>> tkord_;
     std::vector<std::vector<std::uint32_t>> tord_, tpos_; ///< a list's gap order and its inverse
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> thist_; ///< (key, old slot)
+    /// energy(): one pair's (feature key, elastic energy) terms (capacity kept between calls)
+    mutable std::vector<std::pair<std::uint32_t, double>> energy_terms_;
 
     PolyCounters cnt_;
     PolyTimes tm_;

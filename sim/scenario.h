@@ -84,9 +84,14 @@ struct WorkEstimate {
 };
 /// Resident memory per grain (B) and of the program itself, measured (max RSS, 1 thread):
 /// pilelab demo, 7,328 spheres with the base: 140 MB against 130 MB for 20 grains (1.3 kB per
-/// grain); Voronoi, 1,088 against 136 grains: 168 against 133 MB (37 kB per grain).
+/// grain). Voronoi (the feature lists of a dense packing, ~465 listed feature pairs per grain,
+/// fill after the first steps): examples/lab_column.toml at H_i = 12.5, 25, 50 mm, 2 threads,
+/// t_end 4 ms: 244, 505, 916 MB for 2,098, 4,165, 8,335 grains (98-126 kB per grain; 633 MB
+/// for 8,335 grains before the first step). 110 kB per grain over-estimates small columns by
+/// at most the program's 130 MB. (It was 40 kB, from a 1,088-grain demo that had not yet
+/// filled its lists.)
 inline constexpr double bytes_per_sphere = 1500.0;
-inline constexpr double bytes_per_polyhedron = 40000.0;
+inline constexpr double bytes_per_polyhedron = 110000.0;
 inline constexpr double bytes_program = 130e6;
 /// Throws SettingsError for invalid settings (as resolve_scenario).
 WorkEstimate estimate_work(const Settings& s);
