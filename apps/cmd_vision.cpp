@@ -119,6 +119,8 @@ std::string pile_json(const vision::PileMeasurement& m) {
            std::vector<double>(m.unreliable_directions.begin(), m.unreliable_directions.end()));
     j.nums("see_through", std::vector<double>(m.see_through.begin(), m.see_through.end()));
     j.boolean("translucent_edge", m.translucent_edge);
+    j.nums("rim_directions", std::vector<double>(m.rim_directions.begin(), m.rim_directions.end()));
+    if (m.rim_px_per_mm > 0) j.num("rim_px_per_mm", m.rim_px_per_mm);
     j.nums("cut_directions", std::vector<double>(m.cut_directions.begin(), m.cut_directions.end()));
     j.raw("cut_reason", json_strings(m.cut_reason));
     j.boolean("touches_border", m.touches_border);
@@ -134,6 +136,10 @@ void print_pile(const vision::PileMeasurement& m) {
     for (double r : m.radii_mm) s += " " + (std::isfinite(r) ? num("%.1f", r) : "cut");
     s += "\n  confidence:";
     for (double c : m.confidence) s += " " + num("%.2f", c);
+    if (!m.rim_directions.empty()) {
+        s += "\n  edge from the beads' rims (" + num("%.1f", m.rim_px_per_mm) + " px/mm):";
+        for (int k : m.rim_directions) s += " r" + std::to_string(k);
+    }
     if (!m.unreliable_directions.empty()) {
         s += "\n  UNRELIABLE (confidence < 0.3):";
         for (int k : m.unreliable_directions) s += " r" + std::to_string(k);

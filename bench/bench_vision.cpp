@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 // bench_vision: the numbers vision/README.md reports.
-//   bench_vision timing [--mpx 12] [--repeat 5]   one core (cv::setNumThreads(1)): measure-pile
+//   bench_vision timing [--mpx 12] [--repeat 5] [--scene default|glass]
+//                                                  one core (cv::setNumThreads(1)): measure-pile
 //                                                  on a synthetic 12-MP photo, warm, with and
-//                                                  without imread
+//                                                  without imread (glass: clear glass on white)
 //   bench_vision accuracy [--cases N] [--method otsu|flat|lda|all]
 //                                                  R_inf and r_k errors on generated photos
 //   bench_vision tilt [--cases N]                  theta_s errors on generated tilt videos
@@ -12,6 +13,10 @@
 //                                                  piles cut by the frame (12-20 px/mm; small:
 //                                                  5 px/mm, or S): within the bounds, wrong but
 //                                                  flagged, or silent wrong numbers
+//                          environment: PL_NORIM=1 the see-through flag alone (no rim
+//                          edge, the code before it); PL_NATIVE=1 a working copy at full
+//                          resolution, PL_VIEWRES / PL_VIEWMPX the top view's px/mm and MP cap;
+//                          PL_DUMP=1 (with --verbose 1) every direction of every photo
 //   bench_vision lab-tilt [--cases N] [--size full|small]
 //                                                  plain carts, 2-15 deg, 1-2.5 deg/s, PNG folders
 #include <algorithm>
@@ -195,16 +200,27 @@ int timing(int argc, char** argv) {
     cv::setNumThreads(1);
     const double mpx = std::atof(arg(argc, argv, "--mpx", "12"));
     const int repeat = std::atoi(arg(argc, argv, "--repeat", "5"));
+    // --scene glass: clear glass on white paper, straight above (lab_pile_scene case 0, its
+    // field at the resolution that gives --mpx), which the rim measurement runs on
+    const bool glass = std::string(arg(argc, argv, "--scene", "default")) == "glass";
     ps::PileScene sc;
-    const double aspect = 4.0 / 3.0;
-    const int h = static_cast<int>(std::sqrt(mpx * 1e6 / aspect));
-    sc.image_size = cv::Size(static_cast<int>(h * aspect), h);
-    sc.px_per_mm = sc.image_size.width / 320.0; // a 320 mm wide field
-    sc.tilt_deg = 15;
+    if (glass) {
+        sc = ps::lab_pile_scene(ps::LabPile::glass_on_white, 0, true);
+        const double k = std::sqrt(mpx * 1e6 / sc.image_size.area());
+        sc.image_size = cv::Size(static_cast<int>(sc.image_size.width * k),
+                                 static_cast<int>(sc.image_size.height * k));
+        sc.px_per_mm *= k;
+    } else {
+        const double aspect = 4.0 / 3.0;
+        const int h = static_cast<int>(std::sqrt(mpx * 1e6 / aspect));
+        sc.image_size = cv::Size(static_cast<int>(h * aspect), h);
+        sc.px_per_mm = sc.image_size.width / 320.0; // a 320 mm wide field
+        sc.tilt_deg = 15;
+    }
     std::mt19937_64 rng(7);
-    std::printf("generating a %dx%d photo (%.1f MP, %.1f px/mm, camera tilted 15 deg) ...\n",
-                sc.image_size.width, sc.image_size.height, sc.image_size.area() / 1e6,
-                sc.px_per_mm);
+    std::printf("generating a %dx%d photo (%.1f MP, %.1f px/mm, %s) ...\n", sc.image_size.width,
+                sc.image_size.height, sc.image_size.area() / 1e6, sc.px_per_mm,
+                glass ? "clear glass on white paper, straight above" : "camera tilted 15 deg");
     const ps::SynthPile sp = ps::make_pile_photo(sc, rng);
     const std::string path =
         (std::filesystem::temp_directory_path() / "pilelab_bench_12mp.jpg").string();
@@ -245,8 +261,9 @@ int timing(int argc, char** argv) {
     for (std::size_t k = 0; k < 8; ++k)
         mx = std::max(mx, std::abs(m.radii_mm[k] - sp.truth.radii_mm[k]));
     std::printf(
-        "  result: R_inf %.2f mm (truth %.2f), max |r_k error| %.2f mm, %s, view %.1f px/mm\n",
-        m.R_inf_mm, sp.truth.R_inf_mm, mx, m.segmentation.c_str(), s.view_px_per_mm);
+        "  result: R_inf %.2f mm (truth %.2f), max |r_k error| %.2f mm, %s, view %.1f px/mm%s\n",
+        m.R_inf_mm, sp.truth.R_inf_mm, mx, m.segmentation.c_str(), s.view_px_per_mm,
+        m.unreliable_directions.empty() ? "" : ", some directions unreliable");
     std::filesystem::remove(path);
     return 0;
 }
@@ -316,7 +333,7 @@ int lab_piles(int argc, char** argv) {
     std::printf("condition         case px/mm  MP   R_inf  dR%%    max|dr|  min conf  result\n");
     for (int ci = 0; ci < 4; ++ci) {
         if (!only.empty() && only != names[ci]) continue;
-        int ok = 0, n_flagged = 0, n_good_flagged = 0;
+        int ok = 0, n_flagged = 0, n_good_flagged = 0, n_refused = 0;
         double worst_R = 0, worst_r = 0;
         for (int i = first; i < first + n; ++i) {
             ps::PileScene sc = ps::lab_pile_scene(static_cast<ps::LabPile>(ci), i, !small);
@@ -330,8 +347,11 @@ int lab_piles(int argc, char** argv) {
             }
             std::mt19937_64 rng(3000 + 100 * static_cast<unsigned>(ci) + static_cast<unsigned>(i));
             const ps::SynthPile sp = ps::make_pile_photo(sc, rng);
-            const pv::Photo ph = pv::make_photo(sp.photo, names[ci] + std::to_string(i));
+            pv::Photo ph = pv::make_photo(sp.photo, names[ci] + std::to_string(i));
+            if (std::getenv("PL_NATIVE")) ph.work = ph.image, ph.work_scale = 1;
             pv::PileSettings s = settings_for(sc);
+            if (const char* v = std::getenv("PL_VIEWMPX")) s.max_view_mpx = std::atof(v);
+            if (const char* v = std::getenv("PL_NORIM")) s.rim_edge = v[0] != '1';
             s.center_px = sp.truth.center_px;
             s.allow_cut = ci == 3;
             if (!save.empty()) // the photo itself, for `pilelab measure-pile`
@@ -383,13 +403,16 @@ int lab_piles(int argc, char** argv) {
                                 sp.truth.center_px.y);
                 if (!good && verbose)
                     for (const auto& w : m.warnings) std::printf("    warning: %s\n", w.c_str());
-                if (!good && verbose)
+                if ((!good || std::getenv("PL_DUMP")) && verbose)
                     for (std::size_t k = 0; k < 8; ++k)
-                        std::printf(
-                            "    r%zu %7.2f truth %7.2f err %+6.2f conf %.2f contrast %.1f\n", k,
-                            m.radii_mm[k], sp.truth.radii_mm[k],
-                            m.radii_mm[k] - sp.truth.radii_mm[k], m.confidence[k],
-                            m.edge_contrast[k]);
+                        std::printf("    r%zu %7.2f truth %7.2f err %+6.2f conf %.2f contrast "
+                                    "%.1f seen %.3f notch %.2f\n",
+                                    k, m.radii_mm[k], sp.truth.radii_mm[k],
+                                    m.radii_mm[k] - sp.truth.radii_mm[k], m.confidence[k],
+                                    m.edge_contrast[k], m.see_through[k], m.rim_notch_mm[k]);
+                if (verbose)
+                    std::printf("    see-through mean %.3f, %s\n", m.see_through_mean,
+                                m.segmentation.c_str());
                 if (!save.empty()) {
                     cv::imwrite(save + "/" + names[ci] + std::to_string(i) + ".png",
                                 pv::annotate(ph, m));
@@ -403,15 +426,15 @@ int lab_piles(int argc, char** argv) {
                         const cv::Point2d te =
                             m.center_px + sp.truth.radii_mm[k] * sp.truth.px_per_mm * d;
                         const cv::Point2d mid = 0.5 * (te + m.ray_end_px[k]);
-                        const int h = 40;
+                        const int h = static_cast<int>(8 * sp.truth.px_per_mm);
                         const cv::Rect box = cv::Rect(static_cast<int>(mid.x) - h,
                                                       static_cast<int>(mid.y) - h, 2 * h, 2 * h) &
                                              cv::Rect(0, 0, ph.image.cols, ph.image.rows);
                         cv::Mat crop;
-                        cv::resize(ph.image(box), crop, cv::Size(), 6, 6, cv::INTER_NEAREST);
+                        cv::resize(ph.image(box), crop, cv::Size(), 3, 3, cv::INTER_NEAREST);
                         auto at = [&](cv::Point2d q) {
-                            return cv::Point(static_cast<int>((q.x - box.x + 0.5) * 6),
-                                             static_cast<int>((q.y - box.y + 0.5) * 6));
+                            return cv::Point(static_cast<int>((q.x - box.x + 0.5) * 3),
+                                             static_cast<int>((q.y - box.y + 0.5) * 3));
                         };
                         cv::line(crop, at(m.center_px), at(m.ray_end_px[k]),
                                  cv::Scalar(0, 200, 255), 1);
@@ -426,7 +449,7 @@ int lab_piles(int argc, char** argv) {
                 const bool refusal_ok =
                     ci == 3 && std::string(e.what()).find("image border") != std::string::npos;
                 ok += refusal_ok;
-                if (!refusal_ok) worst_R = worst_r = INFINITY;
+                n_refused += !refusal_ok; // a clear refusal, not a number
                 std::printf("refused%s: %s\n", refusal_ok ? " (ok)" : "", e.what());
                 if (!save.empty())
                     cv::imwrite(save + "/" + names[ci] + std::to_string(i) + ".png",
@@ -436,9 +459,9 @@ int lab_piles(int argc, char** argv) {
         }
         std::printf("%s: %d/%d within (|dR| <= 1 %%, every r_k <= 1.5 mm) or refused with the "
                     "reason (%d of them flagged); %d wrong and flagged (confidence < 0.3); %d "
-                    "silent wrong numbers, worst |dR| %.2f %%, worst |dr| %.2f mm\n",
-                    names[ci], ok, n, n_good_flagged, n_flagged, n - ok - n_flagged, worst_R,
-                    worst_r);
+                    "refused; %d silent wrong numbers, worst |dR| %.2f %%, worst |dr| %.2f mm\n",
+                    names[ci], ok, n, n_good_flagged, n_flagged, n_refused,
+                    n - ok - n_flagged - n_refused, worst_R, worst_r);
     }
     return 0;
 }

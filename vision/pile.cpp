@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <numeric>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "vision/sidecar.h"
@@ -46,33 +49,22 @@ std::vector<cv::Point2d> footprint_mm(const Photo& photo, const PlaneMap& map) {
     return out;
 }
 
-/// Rectifies the part of the table plane within `half_mm` of `center_mm` (or the whole
-/// footprint) into a metric top view.
-TopView make_top_view(const Photo& photo, const PlaneMap& map, std::optional<cv::Point2d> center_mm,
-                      double half_mm, double res, double max_mpx) {
-    const std::vector<cv::Point2d> fp = footprint_mm(photo, map);
-    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-    for (const auto& p : fp) {
-        x0 = std::min(x0, p.x), y0 = std::min(y0, p.y);
-        x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
-    }
-    if (center_mm) {
-        x0 = std::max(x0, center_mm->x - half_mm), x1 = std::min(x1, center_mm->x + half_mm);
-        y0 = std::max(y0, center_mm->y - half_mm), y1 = std::min(y1, center_mm->y + half_mm);
-    }
-    if (!(x1 > x0 && y1 > y0))
-        throw VisionError(photo.name + ": the tube axis is outside the photo");
-    res = std::min(res, std::sqrt(max_mpx * 1e6 / ((x1 - x0) * (y1 - y0))));
+/// The plane rectangle `box_mm` rectified at `res` px/mm from the working copy, or from the
+/// full-resolution photo when `full_res`; `fp` is the photo's outline on the plane.
+TopView rectify(const Photo& photo, const PlaneMap& map, const std::vector<cv::Point2d>& fp,
+                cv::Rect2d box_mm, double res, bool full_res) {
+    const double x0 = box_mm.x, y0 = box_mm.y, x1 = box_mm.x + box_mm.width,
+                 y1 = box_mm.y + box_mm.height;
     TopView v;
     v.px_per_mm = res;
     v.origin_mm = {x0, y0};
     const cv::Size size(std::max(8, static_cast<int>(std::ceil((x1 - x0) * res))),
                         std::max(8, static_cast<int>(std::ceil((y1 - y0) * res))));
-    const double f = photo.work_scale;
+    const double f = full_res ? 1.0 : photo.work_scale;
     const cv::Matx33d view_to_plane(1 / res, 0, x0, 0, 1 / res, y0, 0, 0, 1);
     const cv::Matx33d image_to_work(f, 0, 0.5 * f - 0.5, 0, f, 0.5 * f - 0.5, 0, 0, 1);
     const cv::Matx33d M = image_to_work * map.plane_to_image() * view_to_plane;
-    cv::warpPerspective(photo.work, v.bgr, cv::Mat(M), size,
+    cv::warpPerspective(full_res ? photo.image : photo.work, v.bgr, cv::Mat(M), size,
                         cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
                         cv::Scalar(0, 0, 0));
     auto poly = [&](const std::vector<cv::Point2d>& mm) {
@@ -91,6 +83,26 @@ TopView make_top_view(const Photo& photo, const PlaneMap& map, std::optional<cv:
         cv::fillPoly(v.target, std::vector<std::vector<cv::Point>>{poly(map.target_mm)},
                      cv::Scalar(255));
     return v;
+}
+
+/// Rectifies the part of the table plane within `half_mm` of `center_mm` (or the whole
+/// footprint) into a metric top view.
+TopView make_top_view(const Photo& photo, const PlaneMap& map, std::optional<cv::Point2d> center_mm,
+                      double half_mm, double res, double max_mpx) {
+    const std::vector<cv::Point2d> fp = footprint_mm(photo, map);
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+    for (const auto& p : fp) {
+        x0 = std::min(x0, p.x), y0 = std::min(y0, p.y);
+        x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
+    }
+    if (center_mm) {
+        x0 = std::max(x0, center_mm->x - half_mm), x1 = std::min(x1, center_mm->x + half_mm);
+        y0 = std::max(y0, center_mm->y - half_mm), y1 = std::min(y1, center_mm->y + half_mm);
+    }
+    if (!(x1 > x0 && y1 > y0))
+        throw VisionError(photo.name + ": the tube axis is outside the photo");
+    res = std::min(res, std::sqrt(max_mpx * 1e6 / ((x1 - x0) * (y1 - y0))));
+    return rectify(photo, map, fp, cv::Rect2d(x0, y0, x1 - x0, y1 - y0), res, false);
 }
 
 /// Least-squares circle through points (Kasa fit) with two rounds of outlier rejection.
@@ -222,6 +234,127 @@ std::array<double, 8> see_through(const cv::Mat& bgr_full, const cv::Mat& mask_f
     return out;
 }
 
+/// The pile's edge read from the dark rims of its beads (clear grains showing the table through
+/// them), on a top view at the photo's own resolution over the pile's bounding box and 4 grains
+/// around it (see `RimEdge`).
+struct RimEdge {
+    bool measured = false; ///< false: too few table samples, or no rims at the axis
+    double px_per_mm = 0;  ///< resolution of the fine view
+    double megapixels = 0; ///< its size
+    std::array<double, 8> radius_mm{}; ///< the rim envelope's reach from the axis (NaN: none)
+    std::array<double, 8> notch_mm{};  ///< how deep the envelope's end lies in a notch (mm)
+    std::array<double, 8> spur_mm{};   ///< how far it reaches beyond the envelope opened at
+                                       ///< 1.5 grains (a spur of stray grains), mm
+    std::array<double, 8> opened_mm{}; ///< the opened envelope's reach (mm)
+    std::vector<cv::Point2d> outline_mm; ///< the envelope's outline on the plane
+};
+
+/// The black top-hat of the grey (structuring element half a grain: thin dark lines, not the
+/// smooth shading or shadows) above the table's own level (median + 6 robust sd of it 1.5-4
+/// grains outside `mask`, at least 6 grey levels) marks the rims; the rims joined to the pile
+/// (`mask` included), closed at `close_grains` and with their holes filled, are the envelope.
+/// Per direction k (plane angle phi0 + k pi/4): the envelope's farthest point along the ray;
+/// the notch depth (how much farther the envelope closed at 3 grains reaches: the ray ends in
+/// a gap between edge beads or at a missing one).
+RimEdge rim_edge(const Photo& photo, const PlaneMap& map, const TopView& v, const cv::Mat& mask,
+                 cv::Point2d axis_mm, double phi0, double grain_mm, double max_mpx,
+                 double close_grains) {
+    RimEdge out;
+    out.radius_mm.fill(std::nan(""));
+    const cv::Rect box = cv::boundingRect(mask);
+    const double pad = 4 * grain_mm;
+    const cv::Rect2d box_mm(v.to_mm(cv::Point2d(box.tl())) - cv::Point2d(pad, pad),
+                            v.to_mm(cv::Point2d(box.br())) + cv::Point2d(pad, pad));
+    const double native = map.px_per_mm_at(map.to_image(axis_mm));
+    const double res = std::min(native, std::sqrt(max_mpx * 1e6 / box_mm.area()));
+    out.px_per_mm = res;
+    out.megapixels = box_mm.area() * res * res / 1e6;
+    const TopView f = rectify(photo, map, footprint_mm(photo, map), box_mm, res, true);
+    const double grain_px = grain_mm * res;
+    cv::Mat mf; // the pile's mask on the fine view
+    {
+        const double k = v.px_per_mm / res;
+        const cv::Point2d o = (f.origin_mm - v.origin_mm) * v.px_per_mm;
+        cv::warpAffine(mask, mf, cv::Mat(cv::Matx23d(k, 0, o.x, 0, k, o.y)), f.bgr.size(),
+                       cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
+                       cv::Scalar(0));
+        mf = mf > 127;
+    }
+    const cv::Mat valid = f.footprint & ~f.target;
+    cv::Mat grey, hat;
+    cv::cvtColor(f.bgr, grey, cv::COLOR_BGR2GRAY);
+    const int se = std::max(3, static_cast<int>(std::lround(0.5 * grain_px))) | 1;
+    cv::morphologyEx(grey, hat, cv::MORPH_BLACKHAT,
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(se, se)));
+    cv::Mat dout;
+    cv::distanceTransform(~mf, dout, cv::DIST_L2, 3);
+    std::vector<int> t;
+    for (int y = 0; y < hat.rows; y += 2) {
+        const float* o = dout.ptr<float>(y);
+        const unsigned char* h = hat.ptr<unsigned char>(y);
+        const unsigned char* va = valid.ptr<unsigned char>(y);
+        for (int x = y / 2 % 2; x < hat.cols; x += 2)
+            if (va[x] && o[x] > 1.5 * grain_px && o[x] < 4 * grain_px) t.push_back(h[x]);
+    }
+    if (t.size() < 200) return out;
+    auto median = [](std::vector<int>& w) {
+        std::nth_element(w.begin(), w.begin() + static_cast<long>(w.size() / 2), w.end());
+        return w[w.size() / 2];
+    };
+    const int med = median(t);
+    for (auto& q : t) q = std::abs(q - med);
+    const cv::Mat rims = (hat > med + std::max(6.0, 6 * 1.4826 * median(t))) & valid;
+    cv::Mat labels;
+    cv::connectedComponents(rims | mf, labels, 8, CV_32S);
+    const cv::Point2d c = f.to_view(axis_mm);
+    const cv::Point ci(std::clamp(static_cast<int>(std::lround(c.x)), 0, labels.cols - 1),
+                       std::clamp(static_cast<int>(std::lround(c.y)), 0, labels.rows - 1));
+    const int lab = labels.at<int>(ci);
+    if (lab == 0) return out;
+    cv::Mat net = labels == lab;
+    const int cs = std::max(3, static_cast<int>(std::lround(close_grains * grain_px))) | 1;
+    cv::morphologyEx(net, net, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(cs, cs)));
+    {
+        std::vector<std::vector<cv::Point>> contours;
+        cv::findContours(net, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+        net = cv::Mat::zeros(net.size(), CV_8U);
+        cv::drawContours(net, contours, -1, cv::Scalar(255), cv::FILLED);
+        const auto big =
+            std::max_element(contours.begin(), contours.end(),
+                             [](const auto& a, const auto& b) { return a.size() < b.size(); });
+        if (big != contours.end())
+            for (std::size_t i = 0; i < big->size(); i += 2)
+                out.outline_mm.push_back(f.to_mm(cv::Point2d((*big)[i])));
+    }
+    // the notches, on a copy at about 5 px per grain
+    cv::Mat coarse, closed3, opened;
+    const double cf = std::min(1.0, 5.0 / grain_px);
+    cv::resize(net, coarse, cv::Size(), cf, cf, cv::INTER_AREA);
+    cv::morphologyEx(coarse, closed3, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(15, 15)));
+    // and the spurs: what an opening at 1.5 grains removes (a chain of stray grains whose rims
+    // touch the edge's, not a band of edge beads)
+    cv::morphologyEx(coarse, opened, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+    const cv::Point2d cc = (c + cv::Point2d(0.5, 0.5)) * cf - cv::Point2d(0.5, 0.5);
+    for (std::size_t k = 0; k < 8; ++k) {
+        const double phi = phi0 + static_cast<double>(k) * pi / 4;
+        const cv::Point2d d(std::cos(phi), -std::sin(phi));
+        double unused = -1;
+        const double tt = farthest_on_ray(net, c, d, &unused);
+        if (tt >= 0) out.radius_mm[k] = tt / res;
+        const double t1 = farthest_on_ray(coarse, cc, d, &unused);
+        const double t3 = farthest_on_ray(closed3, cc, d, &unused);
+        out.notch_mm[k] = std::max(0.0, t3 - t1) / (cf * res);
+        const double to = farthest_on_ray(opened, cc, d, &unused);
+        out.spur_mm[k] = to >= 0 ? std::max(0.0, t1 - to) / (cf * res) : 0.0;
+        out.opened_mm[k] = to >= 0 ? to / (cf * res) : std::nan("");
+    }
+    out.measured = true;
+    return out;
+}
+
 PlaneMap map_for(const Photo& photo, const PileSettings& s, RenderSidecar* sidecar) {
     if (!s.sidecar.empty()) {
         *sidecar = read_render_sidecar(s.sidecar);
@@ -254,6 +387,9 @@ void PileSettings::validate() const {
     if (!(max_view_mpx > 0.05)) throw VisionError("max_view_mpx must be > 0.05");
     if (!(see_through_limit >= 0 && see_through_limit <= 1))
         throw VisionError("see_through_limit must be in [0, 1]");
+    if (!(rim_max_mpx > 0.05)) throw VisionError("rim_max_mpx must be > 0.05");
+    if (!(rim_min_px_per_grain > 0)) throw VisionError("rim_min_px_per_grain must be > 0");
+    if (!(rim_notch_grains >= 0)) throw VisionError("rim_notch_grains must be >= 0");
     if (center_px && !(std::isfinite(center_px->x) && std::isfinite(center_px->y)))
         throw VisionError("--center must be two finite pixel coordinates");
 }
@@ -448,6 +584,7 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
     const double phi0 = map.image_x_angle_at(m.center_px);
     const cv::Point2d c = v.to_view(*axis_mm);
     std::vector<int> cut_photo, cut_radius;
+    std::array<bool, 8> spur{}; // the ray's end was moved back off a spur
     cv::Mat photo_dist, opened;
     cv::distanceTransform(~photo_zone, photo_dist, cv::DIST_L2, 3);
     {
@@ -504,6 +641,7 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
                         " mm spur the classifier puts on the table's side (a shadow or a "
                         "bridge) is left out");
                     retracted_from = std::pair(t, first_exit);
+                    spur[kk] = true;
                     t = t_open;
                     first_exit = std::min(first_exit, t_open);
                 }
@@ -604,7 +742,86 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
     }
     m.translucent_edge = m.see_through_mean > s.see_through_limit;
     std::array<bool, 8> capped{};
-    if (m.translucent_edge) {
+    std::optional<RimEdge> rim;
+    const double native_px = map.px_per_mm_at(m.center_px);
+    if (m.translucent_edge && s.rim_edge &&
+        native_px * s.segment.grain_mm >= s.rim_min_px_per_grain)
+        rim = rim_edge(photo, map, v, mask, *axis_mm, phi0, s.segment.grain_mm, s.rim_max_mpx,
+                       1.5);
+    if (rim && rim->measured) {
+        // the edge read from the bead rims at the photo's resolution: a direction keeps its
+        // confidence where the rims are seen along its part of the edge and the envelope's end
+        // is not at the bottom of a notch; otherwise it is unreliable
+        m.rim_px_per_mm = rim->px_per_mm;
+        m.rim_notch_mm = rim->notch_mm;
+        std::vector<int> notched, spurs;
+        for (int k = 0; k < 8; ++k) {
+            const auto kk = static_cast<std::size_t>(k);
+            if (!std::isfinite(m.radii_mm[kk])) continue;
+            const bool rim_spur = rim->spur_mm[kk] > 0.5 * s.segment.grain_mm;
+            const double r = rim_spur ? rim->opened_mm[kk] : rim->radius_mm[kk];
+            bool use = std::isfinite(r) && !spur[kk];
+            if (use) {
+                const double phi = phi0 + k * pi / 4;
+                const cv::Point2d d(std::cos(phi), -std::sin(phi));
+                const cv::Point2d e = c + std::max(r, m.radii_mm[kk]) * res * d;
+                const cv::Point ei(std::clamp(static_cast<int>(std::lround(e.x)), 0, mask.cols - 1),
+                                   std::clamp(static_cast<int>(std::lround(e.y)), 0, mask.rows - 1));
+                // the envelope must end where the picture does not: else the lda's edge, flagged
+                use = photo_dist.at<float>(ei) >= grain_px && !radius_zone.at<unsigned char>(ei);
+                if (use && r > m.radii_mm[kk]) {
+                    m.radii_mm[kk] = r;
+                    m.ray_end_px[kk] = map.to_image(*axis_mm + r * d);
+                }
+            }
+            bool reliable = use;
+            if (use && rim_spur) spurs.push_back(k), reliable = false;
+            if (use && reliable && rim->notch_mm[kk] > s.rim_notch_grains * s.segment.grain_mm)
+                notched.push_back(k), reliable = false;
+            if (use) m.rim_directions.push_back(k);
+            if (!reliable && m.confidence[kk] > translucent_confidence)
+                m.confidence[kk] = translucent_confidence, capped[kk] = true;
+        }
+        if (!rim->outline_mm.empty()) {
+            m.outline_px.clear();
+            for (const auto& q : rim->outline_mm) m.outline_px.push_back(map.to_image(q));
+        }
+        m.warnings.push_back(
+            fmt("%.0f", 100 * m.see_through_mean) +
+            " % of the pile's outer band has the table's colour: its edge grains show the table "
+            "through them (clear grains in one layer), so the edge is read from the beads' dark "
+            "rims on a view at " +
+            fmt("%.1f", rim->px_per_mm) + " px/mm (" + std::to_string(m.rim_directions.size()) +
+            " of the whole directions)");
+        auto list = [](const std::vector<int>& ks) {
+            std::string o;
+            for (std::size_t i = 0; i < ks.size(); ++i)
+                o += (i ? ", r" : "r") + std::to_string(ks[i]);
+            return o;
+        };
+        if (!spurs.empty())
+            m.warnings.push_back(list(spurs) +
+                                 ": the rims there run out along a spur narrower than 1.5 grains "
+                                 "(stray grains touching the edge), left out: unreliable "
+                                 "(confidence at most " +
+                                 fmt("%.2f", translucent_confidence) + ")");
+        if (!notched.empty())
+            m.warnings.push_back(list(notched) +
+                                 ": the edge ends in a notch between edge beads (a missing bead, "
+                                 "or beads too faint to see): unreliable (confidence at most " +
+                                 fmt("%.2f", translucent_confidence) + ")");
+        std::vector<int> other;
+        for (int k = 0; k < 8; ++k)
+            if (std::isfinite(m.radii_mm[static_cast<std::size_t>(k)]) &&
+                std::find(m.rim_directions.begin(), m.rim_directions.end(), k) ==
+                    m.rim_directions.end())
+                other.push_back(k);
+        if (!other.empty())
+            m.warnings.push_back(list(other) +
+                                 ": the rims could not be followed there (a spur, or the picture "
+                                 "ends): unreliable (confidence at most " +
+                                 fmt("%.2f", translucent_confidence) + ")");
+    } else if (m.translucent_edge) {
         for (std::size_t k = 0; k < 8; ++k)
             if (std::isfinite(m.radii_mm[k]) && m.confidence[k] > translucent_confidence)
                 m.confidence[k] = translucent_confidence, capped[k] = true;
@@ -614,7 +831,9 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
             fmt("%.0f", 100 * s.see_through_limit) +
             " %): its edge grains show the table through them (clear grains in one layer), and "
             "the outermost of them can look like the table to every classifier, the outline "
-            "then a grain or two inside: every radius is unreliable (confidence at most " +
+            "then a grain or two inside" +
+            std::string(rim ? " (and no rims of the beads were found)" : "") +
+            ": every radius is unreliable (confidence at most " +
             fmt("%.2f", translucent_confidence) +
             "); photograph such grains on dark or coloured paper");
     }

@@ -38,6 +38,15 @@ struct PileSettings {
     /// showing the table through them: every radius is unreliable (confidence <= 0.25).
     /// 1 = never.
     double see_through_limit = 0.05;
+    /// Where it is exceeded and the photo has at least `rim_min_px_per_grain` px per grain on
+    /// the table (the rims of clear beads are a few tenths of a mm wide), the edge is read from
+    /// the beads' dark rims on a view at the photo's own resolution (at most `rim_max_mpx`)
+    /// and the radii keep their confidence, except where the edge ends in a notch deeper than
+    /// `rim_notch_grains` grains; false: every radius unreliable, as at a lower resolution.
+    bool rim_edge = true;
+    double rim_max_mpx = 16.0;
+    double rim_min_px_per_grain = 16.0;
+    double rim_notch_grains = 0.25;
     /// Throws VisionError naming the bad option.
     void validate() const;
 };
@@ -70,6 +79,11 @@ struct PileMeasurement {
     std::array<double, 8> see_through{};
     double see_through_mean = 0;   ///< over the sectors where it is known
     bool translucent_edge = false; ///< see_through_mean > see_through_limit: radii unreliable
+    /// with a see-through edge: the whole directions whose radius was read from the beads'
+    /// dark rims on a view at the photo's resolution (`rim_px_per_mm`; 0 when not done)
+    std::vector<int> rim_directions;
+    double rim_px_per_mm = 0;
+    std::array<double, 8> rim_notch_mm{}; ///< depth of the notch the rim edge ends in (mm)
     std::vector<int> unreliable_directions; ///< whole directions with confidence < 0.3
     std::string error;                      ///< why the measurement failed (overlay of a failure)
     // for drawing

@@ -40,30 +40,52 @@ PileSettings lab_settings(const synth::PileScene& sc, const synth::SynthPile& sp
     return s;
 }
 
-/// Within the bounds; `flagged`: reported as unreliable (the edge shows the table through it),
-/// else every direction with a clear edge.
-void check_pile(synth::LabPile c, int i, bool flagged, const char* features = nullptr,
-                bool full_size = false) {
-    const synth::PileScene sc = synth::lab_pile_scene(c, i, full_size);
-    std::mt19937_64 rng(3000 + 100 * static_cast<unsigned>(c) + static_cast<unsigned>(i));
+/// What a photo within the bounds is reported as: every direction with a clear edge; every
+/// direction unreliable (the edge shows the table through it, below the resolution at which the
+/// beads' rims are read); or the edge read from the rims, every direction reliable.
+enum class Expect { clear, flagged, rims };
+
+/// The reduced-size scene `i` of condition `c` at `px_per_mm` (same field, grains and light).
+synth::PileScene lab_scene_at(synth::LabPile c, int i, double px_per_mm) {
+    synth::PileScene sc = synth::lab_pile_scene(c, i, false);
+    const double k = px_per_mm / sc.px_per_mm;
+    sc.image_size = cv::Size(static_cast<int>(sc.image_size.width * k),
+                             static_cast<int>(sc.image_size.height * k));
+    sc.axis_offset_px *= k;
+    sc.px_per_mm = px_per_mm;
+    return sc;
+}
+
+void check_scene(const synth::PileScene& sc, std::mt19937_64 rng, Expect expect,
+                 const char* features = nullptr) {
     const synth::SynthPile sp = synth::make_pile_photo(sc, rng);
     const PileMeasurement m = measure_pile(make_photo(sp.photo, "lab"), lab_settings(sc, sp));
     const Errors e = errors(m, sp.truth);
-    INFO("case " << i << ": R_inf " << m.R_inf_mm << " mm (truth " << sp.truth.R_inf_mm
-                 << "), error " << e.R_inf_pct << " %, max |r_k error| " << e.max_r_mm << " mm, "
-                 << m.segmentation);
+    INFO(sc.px_per_mm << " px/mm: R_inf " << m.R_inf_mm << " mm (truth " << sp.truth.R_inf_mm
+                      << "), error " << e.R_inf_pct << " %, max |r_k error| " << e.max_r_mm
+                      << " mm, " << m.segmentation << ", see-through " << m.see_through_mean);
     CHECK(std::abs(e.R_inf_pct) <= 1.0);
     CHECK(e.max_r_mm <= 1.5);
     CHECK(m.cut_directions.empty());
-    CHECK(m.translucent_edge == flagged);
-    if (flagged) {
+    CHECK(m.translucent_edge == (expect != Expect::clear));
+    if (expect == Expect::flagged) {
         for (double conf : m.confidence) CHECK(conf <= 0.25);
         CHECK(m.unreliable_directions.size() == 8);
+        CHECK(m.rim_directions.empty());
     } else {
         for (double conf : m.confidence) CHECK(conf > 0.3); // clear edges are reported as such
         CHECK(m.unreliable_directions.empty());
+        CHECK(m.rim_directions.size() == (expect == Expect::rims ? 8u : 0u));
     }
     if (features) CHECK_THAT(m.segmentation, Catch::Contains(features));
+}
+
+void check_pile(synth::LabPile c, int i, Expect expect, const char* features = nullptr,
+                bool full_size = false) {
+    INFO("case " << i);
+    check_scene(synth::lab_pile_scene(c, i, full_size),
+                std::mt19937_64(3000 + 100 * static_cast<unsigned>(c) + static_cast<unsigned>(i)),
+                expect, features);
 }
 
 } // namespace
@@ -158,8 +180,9 @@ TEST_CASE("tilt videos that cannot be measured say what was not found",
 }
 
 TEST_CASE("clear glass beads on white paper", "[vision][pile][lab]") {
-    // measured within the bounds, but reported as unreliable: the outer band shows the paper
-    for (int i : {0, 1}) check_pile(synth::LabPile::glass_on_white, i, true);
+    // at 5 px/mm, measured within the bounds, but reported as unreliable: the outer band shows
+    // the paper, and the beads' rims are not resolved (10 px per grain, less than 16)
+    for (int i : {0, 1}) check_pile(synth::LabPile::glass_on_white, i, Expect::flagged);
 }
 
 TEST_CASE("an edge that shows the table through it: no radius is reported as reliable",
@@ -204,27 +227,56 @@ TEST_CASE("an edge that shows the table through it: no radius is reported as rel
     CHECK(m.unreliable_directions.empty());
 }
 
-TEST_CASE("clear glass on white paper: the band of clear beads along the edge is pile",
+TEST_CASE("clear glass on white paper at full size: the edge from the beads' rims",
           "[vision][pile][lab][full]") {
-    // Full size (16.9 px/mm, 18.8 MP): the outermost beads lie in one layer and show the paper
-    // through them; only their rims and highlights (texture) tell them from the paper. With
-    // the discriminant fitted on the pile's interior alone this photo read r5 2.05 mm and r6
-    // 1.75 mm short (R_inf -0.79 %) at full confidence with the 4 px/mm top view, a radius 2.02 mm
-    // short with the 8 px/mm one; the texture alone adds the band.
-    check_pile(synth::LabPile::glass_on_white, 4, true, "texture alone", true);
+    // Full size (15.7 px/mm, 16.2 MP): the outermost beads lie in one layer and show the paper
+    // through them; only their rims and highlights (texture) tell them from the paper. The
+    // discriminant with the texture classifier ("texture alone", which made case 4 right at
+    // the working resolution) still lost the faintest edge beads here: r4 2.86 mm short, R_inf
+    // -1.19 %, every direction capped as unreliable by the see-through flag. Read from the
+    // beads' dark rims at the photo's own resolution, the edge is within 0.5 mm everywhere and
+    // no direction is flagged.
+    check_pile(synth::LabPile::glass_on_white, 9, Expect::rims, "texture alone", true);
+}
+
+TEST_CASE("clear glass on white paper at 8 px/mm: the edge from the beads' rims",
+          "[vision][pile][lab]") {
+    // The reduced-size scene 10 at 8 px/mm (16 px per grain, 2.8 MP): the discriminant's
+    // outline lay a row of faint beads inside along r6 (2.79 mm short, R_inf -1.31 %), every
+    // radius flagged; from the rims: within 0.6 mm, all reliable.
+    check_scene(lab_scene_at(synth::LabPile::glass_on_white, 10, 8.0),
+                std::mt19937_64(3000 + 10), Expect::rims);
+    // scene 6 at 8 px/mm: a missing bead at the edge leaves a notch between the rims of its
+    // neighbours along r5 (1.7 mm short): that direction is flagged, the others are not
+    const synth::PileScene sc = lab_scene_at(synth::LabPile::glass_on_white, 6, 8.0);
+    std::mt19937_64 rng(3000 + 6);
+    const synth::SynthPile sp = synth::make_pile_photo(sc, rng);
+    const PileMeasurement m = measure_pile(make_photo(sp.photo, "notch"), lab_settings(sc, sp));
+    INFO("r5 " << m.radii_mm[5] << " mm (truth " << sp.truth.radii_mm[5] << "), notch "
+               << m.rim_notch_mm[5] << " mm");
+    REQUIRE(m.rim_directions.size() == 8);
+    CHECK(m.confidence[5] <= 0.25);
+    CHECK(std::find(m.unreliable_directions.begin(), m.unreliable_directions.end(), 5) !=
+          m.unreliable_directions.end());
+    CHECK(m.unreliable_directions.size() <= 2);
+    for (std::size_t k = 0; k < 8; ++k)
+        if (m.confidence[k] >= 0.3) CHECK(std::abs(m.radii_mm[k] - sp.truth.radii_mm[k]) <= 1.5);
+    CHECK(std::any_of(m.warnings.begin(), m.warnings.end(), [](const std::string& w) {
+        return w.find("notch") != std::string::npos;
+    }));
 }
 
 TEST_CASE("glass-sand mixture on light paper", "[vision][pile][lab]") {
-    check_pile(synth::LabPile::mixture_on_light, 0, false);
-    check_pile(synth::LabPile::mixture_on_light, 2, true); // clear beads at the edge
+    check_pile(synth::LabPile::mixture_on_light, 0, Expect::clear);
+    check_pile(synth::LabPile::mixture_on_light, 2, Expect::flagged); // clear beads at the edge
 }
 
 TEST_CASE("sand on light paper", "[vision][pile][lab]") {
-    check_pile(synth::LabPile::sand_on_light, 0, false);
+    check_pile(synth::LabPile::sand_on_light, 0, Expect::clear);
     // a large soft shadow over a quarter of the scene: the table just outside the edge varies
     // so much there that part of the sand's outer band falls within its colour spread, and
     // the photo is flagged although its radii are within the bounds (a false alarm)
-    check_pile(synth::LabPile::sand_on_light, 1, true);
+    check_pile(synth::LabPile::sand_on_light, 1, Expect::flagged);
 }
 
 TEST_CASE("a pile cut by the frame: refused, or measured where whole", "[vision][pile][lab][cut]") {
