@@ -95,6 +95,7 @@ pv::PileSettings settings_for(const ps::PileScene& sc) {
     s.R_i_mm = sc.R_i_mm;
     s.H_i_mm = 50;
     if (const char* v = std::getenv("PL_VIEWRES")) s.view_px_per_mm = std::atof(v);
+    if (const char* v = std::getenv("PL_NORIM")) s.rim_edge = v[0] != '1';
     return s;
 }
 
@@ -200,12 +201,12 @@ int timing(int argc, char** argv) {
     cv::setNumThreads(1);
     const double mpx = std::atof(arg(argc, argv, "--mpx", "12"));
     const int repeat = std::atoi(arg(argc, argv, "--repeat", "5"));
-    // --scene glass: clear glass on white paper, straight above (lab_pile_scene case 0, its
-    // field at the resolution that gives --mpx), which the rim measurement runs on
+    // --scene glass: clear glass on white paper, straight above (lab_pile_scene case 9, its
+    // field at the resolution that gives --mpx), whose edge is read from the beads' rims
     const bool glass = std::string(arg(argc, argv, "--scene", "default")) == "glass";
     ps::PileScene sc;
     if (glass) {
-        sc = ps::lab_pile_scene(ps::LabPile::glass_on_white, 0, true);
+        sc = ps::lab_pile_scene(ps::LabPile::glass_on_white, 9, true);
         const double k = std::sqrt(mpx * 1e6 / sc.image_size.area());
         sc.image_size = cv::Size(static_cast<int>(sc.image_size.width * k),
                                  static_cast<int>(sc.image_size.height * k));
@@ -264,6 +265,10 @@ int timing(int argc, char** argv) {
         "  result: R_inf %.2f mm (truth %.2f), max |r_k error| %.2f mm, %s, view %.1f px/mm%s\n",
         m.R_inf_mm, sp.truth.R_inf_mm, mx, m.segmentation.c_str(), s.view_px_per_mm,
         m.unreliable_directions.empty() ? "" : ", some directions unreliable");
+    if (m.translucent_edge)
+        std::printf("  see-through edge (%.0f %%): %zu directions from the beads' rims at %.1f "
+                    "px/mm\n",
+                    100 * m.see_through_mean, m.rim_directions.size(), m.rim_px_per_mm);
     std::filesystem::remove(path);
     return 0;
 }
@@ -351,7 +356,6 @@ int lab_piles(int argc, char** argv) {
             if (std::getenv("PL_NATIVE")) ph.work = ph.image, ph.work_scale = 1;
             pv::PileSettings s = settings_for(sc);
             if (const char* v = std::getenv("PL_VIEWMPX")) s.max_view_mpx = std::atof(v);
-            if (const char* v = std::getenv("PL_NORIM")) s.rim_edge = v[0] != '1';
             s.center_px = sp.truth.center_px;
             s.allow_cut = ci == 3;
             if (!save.empty()) // the photo itself, for `pilelab measure-pile`

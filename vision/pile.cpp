@@ -238,14 +238,14 @@ std::array<double, 8> see_through(const cv::Mat& bgr_full, const cv::Mat& mask_f
 /// them), on a top view at the photo's own resolution over the pile's bounding box and 4 grains
 /// around it (see `RimEdge`).
 struct RimEdge {
-    bool measured = false; ///< false: too few table samples, or no rims at the axis
-    double px_per_mm = 0;  ///< resolution of the fine view
-    double megapixels = 0; ///< its size
-    std::array<double, 8> radius_mm{}; ///< the rim envelope's reach from the axis (NaN: none)
-    std::array<double, 8> notch_mm{};  ///< how deep the envelope's end lies in a notch (mm)
-    std::array<double, 8> spur_mm{};   ///< how far it reaches beyond the envelope opened at
-                                       ///< 1.5 grains (a spur of stray grains), mm
-    std::array<double, 8> opened_mm{}; ///< the opened envelope's reach (mm)
+    bool measured = false;               ///< false: too few table samples, or no rims at the axis
+    double px_per_mm = 0;                ///< resolution of the fine view
+    double megapixels = 0;               ///< its size
+    std::array<double, 8> radius_mm{};   ///< the rim envelope's reach from the axis (NaN: none)
+    std::array<double, 8> notch_mm{};    ///< how deep the envelope's end lies in a notch (mm)
+    std::array<double, 8> spur_mm{};     ///< how far it reaches beyond the envelope opened at
+                                         ///< 1.5 grains (a spur of stray grains), mm
+    std::array<double, 8> opened_mm{};   ///< the opened envelope's reach (mm)
     std::vector<cv::Point2d> outline_mm; ///< the envelope's outline on the plane
 };
 
@@ -276,8 +276,7 @@ RimEdge rim_edge(const Photo& photo, const PlaneMap& map, const TopView& v, cons
         const double k = v.px_per_mm / res;
         const cv::Point2d o = (f.origin_mm - v.origin_mm) * v.px_per_mm;
         cv::warpAffine(mask, mf, cv::Mat(cv::Matx23d(k, 0, o.x, 0, k, o.y)), f.bgr.size(),
-                       cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
-                       cv::Scalar(0));
+                       cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, cv::Scalar(0));
         mf = mf > 127;
     }
     const cv::Mat valid = f.footprint & ~f.target;
@@ -331,12 +330,14 @@ RimEdge rim_edge(const Photo& photo, const PlaneMap& map, const TopView& v, cons
     cv::Mat coarse, closed3, opened;
     const double cf = std::min(1.0, 5.0 / grain_px);
     cv::resize(net, coarse, cv::Size(), cf, cf, cv::INTER_AREA);
+    const double gc = grain_px * cf; // a grain on the copy (px)
+    const int k3 = static_cast<int>(3 * gc) | 1, k15 = static_cast<int>(1.5 * gc) | 1;
     cv::morphologyEx(coarse, closed3, cv::MORPH_CLOSE,
-                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(15, 15)));
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k3, k3)));
     // and the spurs: what an opening at 1.5 grains removes (a chain of stray grains whose rims
     // touch the edge's, not a band of edge beads)
     cv::morphologyEx(coarse, opened, cv::MORPH_OPEN,
-                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k15, k15)));
     const cv::Point2d cc = (c + cv::Point2d(0.5, 0.5)) * cf - cv::Point2d(0.5, 0.5);
     for (std::size_t k = 0; k < 8; ++k) {
         const double phi = phi0 + static_cast<double>(k) * pi / 4;
@@ -746,9 +747,10 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
     const double native_px = map.px_per_mm_at(m.center_px);
     if (m.translucent_edge && s.rim_edge &&
         native_px * s.segment.grain_mm >= s.rim_min_px_per_grain)
-        rim = rim_edge(photo, map, v, mask, *axis_mm, phi0, s.segment.grain_mm, s.rim_max_mpx,
-                       1.5);
-    if (rim && rim->measured) {
+        rim = rim_edge(photo, map, v, mask, *axis_mm, phi0, s.segment.grain_mm, s.rim_max_mpx, 1.5);
+    // the fine view may be coarser than the photo (its size is capped): the rims must still be
+    // resolved there
+    if (rim && rim->measured && rim->px_per_mm * s.segment.grain_mm >= s.rim_min_px_per_grain) {
         // the edge read from the bead rims at the photo's resolution: a direction keeps its
         // confidence where the rims are seen along its part of the edge and the envelope's end
         // is not at the bottom of a notch; otherwise it is unreliable
@@ -765,8 +767,9 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
                 const double phi = phi0 + k * pi / 4;
                 const cv::Point2d d(std::cos(phi), -std::sin(phi));
                 const cv::Point2d e = c + std::max(r, m.radii_mm[kk]) * res * d;
-                const cv::Point ei(std::clamp(static_cast<int>(std::lround(e.x)), 0, mask.cols - 1),
-                                   std::clamp(static_cast<int>(std::lround(e.y)), 0, mask.rows - 1));
+                const cv::Point ei(
+                    std::clamp(static_cast<int>(std::lround(e.x)), 0, mask.cols - 1),
+                    std::clamp(static_cast<int>(std::lround(e.y)), 0, mask.rows - 1));
                 // the envelope must end where the picture does not: else the lda's edge, flagged
                 use = photo_dist.at<float>(ei) >= grain_px && !radius_zone.at<unsigned char>(ei);
                 if (use && r > m.radii_mm[kk]) {

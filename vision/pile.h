@@ -83,7 +83,7 @@ struct PileMeasurement {
     /// dark rims on a view at the photo's resolution (`rim_px_per_mm`; 0 when not done)
     std::vector<int> rim_directions;
     double rim_px_per_mm = 0;
-    std::array<double, 8> rim_notch_mm{}; ///< depth of the notch the rim edge ends in (mm)
+    std::array<double, 8> rim_notch_mm{};   ///< depth of the notch the rim edge ends in (mm)
     std::vector<int> unreliable_directions; ///< whole directions with confidence < 0.3
     std::string error;                      ///< why the measurement failed (overlay of a failure)
     // for drawing

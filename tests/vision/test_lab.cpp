@@ -244,8 +244,8 @@ TEST_CASE("clear glass on white paper at 8 px/mm: the edge from the beads' rims"
     // The reduced-size scene 10 at 8 px/mm (16 px per grain, 2.8 MP): the discriminant's
     // outline lay a row of faint beads inside along r6 (2.79 mm short, R_inf -1.31 %), every
     // radius flagged; from the rims: within 0.6 mm, all reliable.
-    check_scene(lab_scene_at(synth::LabPile::glass_on_white, 10, 8.0),
-                std::mt19937_64(3000 + 10), Expect::rims);
+    check_scene(lab_scene_at(synth::LabPile::glass_on_white, 10, 8.0), std::mt19937_64(3000 + 10),
+                Expect::rims);
     // scene 6 at 8 px/mm: a missing bead at the edge leaves a notch between the rims of its
     // neighbours along r5 (1.7 mm short): that direction is flagged, the others are not
     const synth::PileScene sc = lab_scene_at(synth::LabPile::glass_on_white, 6, 8.0);
@@ -261,9 +261,8 @@ TEST_CASE("clear glass on white paper at 8 px/mm: the edge from the beads' rims"
     CHECK(m.unreliable_directions.size() <= 2);
     for (std::size_t k = 0; k < 8; ++k)
         if (m.confidence[k] >= 0.3) CHECK(std::abs(m.radii_mm[k] - sp.truth.radii_mm[k]) <= 1.5);
-    CHECK(std::any_of(m.warnings.begin(), m.warnings.end(), [](const std::string& w) {
-        return w.find("notch") != std::string::npos;
-    }));
+    CHECK(std::any_of(m.warnings.begin(), m.warnings.end(),
+                      [](const std::string& w) { return w.find("notch") != std::string::npos; }));
 }
 
 TEST_CASE("glass-sand mixture on light paper", "[vision][pile][lab]") {
