@@ -5,11 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
 #include <numeric>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "vision/sidecar.h"
@@ -752,8 +749,8 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
     // resolved there
     if (rim && rim->measured && rim->px_per_mm * s.segment.grain_mm >= s.rim_min_px_per_grain) {
         // the edge read from the bead rims at the photo's resolution: a direction keeps its
-        // confidence where the rims are seen along its part of the edge and the envelope's end
-        // is not at the bottom of a notch; otherwise it is unreliable
+        // confidence unless the envelope's end is on a spur of stray grains, at the bottom of a
+        // notch, or where the picture ends (or the discriminant's end was moved off a spur)
         m.rim_px_per_mm = rim->px_per_mm;
         m.rim_notch_mm = rim->notch_mm;
         std::vector<int> notched, spurs;
@@ -796,20 +793,14 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
             "rims on a view at " +
             fmt("%.1f", rim->px_per_mm) + " px/mm (" + std::to_string(m.rim_directions.size()) +
             " of the whole directions)");
-        auto list = [](const std::vector<int>& ks) {
-            std::string o;
-            for (std::size_t i = 0; i < ks.size(); ++i)
-                o += (i ? ", r" : "r") + std::to_string(ks[i]);
-            return o;
-        };
         if (!spurs.empty())
-            m.warnings.push_back(list(spurs) +
+            m.warnings.push_back(dirs(spurs) +
                                  ": the rims there run out along a spur narrower than 1.5 grains "
                                  "(stray grains touching the edge), left out: unreliable "
                                  "(confidence at most " +
                                  fmt("%.2f", translucent_confidence) + ")");
         if (!notched.empty())
-            m.warnings.push_back(list(notched) +
+            m.warnings.push_back(dirs(notched) +
                                  ": the edge ends in a notch between edge beads (a missing bead, "
                                  "or beads too faint to see): unreliable (confidence at most " +
                                  fmt("%.2f", translucent_confidence) + ")");
@@ -820,7 +811,7 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
                     m.rim_directions.end())
                 other.push_back(k);
         if (!other.empty())
-            m.warnings.push_back(list(other) +
+            m.warnings.push_back(dirs(other) +
                                  ": the rims could not be followed there (a spur, or the picture "
                                  "ends): unreliable (confidence at most " +
                                  fmt("%.2f", translucent_confidence) + ")");
