@@ -385,6 +385,7 @@ void PileSettings::validate() const {
     if (!(max_view_mpx > 0.05)) throw VisionError("max_view_mpx must be > 0.05");
     if (!(see_through_limit >= 0 && see_through_limit <= 1))
         throw VisionError("see_through_limit must be in [0, 1]");
+    if (!(sharp_px_per_grain >= 0)) throw VisionError("sharp_px_per_grain must be >= 0");
     if (!(rim_max_mpx > 0.05)) throw VisionError("rim_max_mpx must be > 0.05");
     if (!(rim_min_px_per_grain > 0)) throw VisionError("rim_min_px_per_grain must be > 0");
     if (!(rim_notch_grains >= 0)) throw VisionError("rim_notch_grains must be >= 0");
@@ -853,6 +854,15 @@ void measure_into(const Photo& photo, const PileSettings& s, PileMeasurement& m)
         if (std::isfinite(r)) ss += (r - m.R_inf_mm) * (r - m.R_inf_mm);
     m.spread_mm = std::sqrt(ss / std::max(1, nw - 1));
     m.Rr = m.R_i_mm > 0 ? (m.R_inf_mm - m.R_i_mm) / m.R_i_mm : std::nan("");
+    // last: the specific problems above come first
+    if (m.px_per_mm * s.segment.grain_mm < s.sharp_px_per_grain)
+        m.warnings.push_back(
+            "the photo has " + fmt("%.1f", m.px_per_mm) + " px/mm at the axis (" +
+            fmt("%.0f", m.px_per_mm * s.segment.grain_mm) + " px per grain): below " +
+            fmt("%.0f", s.sharp_px_per_grain) +
+            " px per grain an edge of light or clear grains on a light table can read up to a "
+            "grain short without being flagged (vision/README.md, Limitations); photograph at " +
+            fmt("%.0f", s.sharp_px_per_grain / s.segment.grain_mm) + " px/mm or more");
     if (m.tube_radius_mm > 0)
         m.tube_px = circle_px(map, *axis_mm, m.tube_radius_mm);
     else if (m.R_i_mm > 0)

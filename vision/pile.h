@@ -38,6 +38,11 @@ struct PileSettings {
     /// showing the table through them: every radius is unreliable (confidence <= 0.25).
     /// 1 = never.
     double see_through_limit = 0.05;
+    /// Below this many photo px per grain at the axis a warning says that an edge of light or
+    /// clear grains on a light table can read up to a grain short unflagged (generated lab photos,
+    /// 2 mm grains: 3 of 96 at 5 px/mm, 4 of 96 at 8 px/mm, none of 48 at 12-20 px/mm;
+    /// vision/README.md). 0 = never.
+    double sharp_px_per_grain = 24.0;
     /// Where it is exceeded and the photo has at least `rim_min_px_per_grain` px per grain on
     /// the table (the rims of clear beads are a few tenths of a mm wide), the edge is read from
     /// the beads' dark rims on a view at the photo's own resolution (at most `rim_max_mpx`)

@@ -78,6 +78,11 @@ void check_scene(const synth::PileScene& sc, std::mt19937_64 rng, Expect expect,
         CHECK(m.rim_directions.size() == (expect == Expect::rims ? 8u : 0u));
     }
     if (features) CHECK_THAT(m.segmentation, Catch::Contains(features));
+    // below 24 px per grain (12 px/mm for 2 mm grains) the photo is said to be coarse
+    const bool coarse = m.px_per_mm < 12.0; // the settings' grain: 2 mm
+    CHECK(std::any_of(m.warnings.begin(), m.warnings.end(), [](const std::string& w) {
+              return w.find("px per grain") != std::string::npos;
+          }) == coarse);
 }
 
 void check_pile(synth::LabPile c, int i, Expect expect, const char* features = nullptr,
