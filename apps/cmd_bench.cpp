@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
-#include <sstream>
 #include <sys/resource.h>
 
 #include <omp.h>
@@ -22,6 +21,7 @@
 #include "sim/poly_contacts.h"
 #include "sim/scenario.h"
 
+#include "bench/sphere_bench.h"
 #include "bench/voronoi_bench.h"
 
 namespace pilelab::apps {
@@ -80,19 +80,6 @@ std::string cache_dir(const std::string& given) {
     return "bench-cache";
 }
 
-/// Settings of a sphere column of about `n` grains at aspect ratio `alpha` (d = 2 mm).
-sim::Settings sphere_column(std::size_t n, double alpha) {
-    sim::Settings s;
-    const double d = s.grains.diameter_m, p = s.grains.polydispersity;
-    const double v = sim::pi / 6 * d * d * d * (1 + p * p);
-    const double R = std::cbrt(static_cast<double>(n) * v / (0.57 * sim::pi * alpha));
-    s.column.radius_m = R;
-    s.column.height_m = alpha * R;
-    s.column.settle_speed_m_s = 3e-3; // a benchmark column needs to be still, not perfectly so
-    s.seed = 1;
-    return s;
-}
-
 /// The packing and scenario of one benchmark column (built and cached on first use).
 struct Column {
     sim::Scenario sc;
@@ -100,19 +87,18 @@ struct Column {
 };
 
 Column sphere_bench_column(std::size_t n, double alpha, const std::string& dir, bool quiet) {
-    const sim::Settings s = sphere_column(n, alpha);
+    const sim::Settings s = bench::sphere_bench_settings(n, alpha);
     fs::create_directories(dir);
-    std::ostringstream name;
-    name << dir << "/bench_sphere_n" << n << "_a" << alpha << "_v1.h5";
+    const std::string name = bench::sphere_bench_cache_file(dir, n, alpha);
     Column c;
-    if (fs::exists(name.str())) {
-        c.pk = data::read_packing(name.str());
+    if (fs::exists(name)) {
+        c.pk = data::read_packing(name);
     } else {
         if (!quiet)
             std::fprintf(stderr,
                          "pilelab bench: pouring a column of ~%zu spheres (once; cached "
                          "in %s)\n",
-                         n, name.str().c_str());
+                         n, name.c_str());
         Progress prog(quiet);
         sim::PrepControl ctl;
         ctl.progress = [&](const sim::PrepProgress& p) { prog.fill(p); };
@@ -122,7 +108,7 @@ Column sphere_bench_column(std::size_t n, double alpha, const std::string& dir, 
         prog.done();
         c.pk = data::packing_of(w);
         c.pk.source = "pilelab bench: poured sphere column";
-        data::write_packing(name.str(), c.pk, {{"alpha", alpha}});
+        data::write_packing(name, c.pk, {{"alpha", alpha}});
     }
     const double z_ref = sim::packing_z_ref(c.pk, 0.0);
     c.sc = sim::resolve_scenario(s, sim::packing_stats(c.pk, z_ref));

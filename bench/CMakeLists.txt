@@ -11,3 +11,7 @@ target_link_libraries(pilelab_bench_render PRIVATE pilelab_render pilelab_warnin
 # bench_poly: the Voronoi engine alone, for profiling (callgrind) and state hashes.
 add_executable(bench_poly bench_poly.cpp)
 target_link_libraries(bench_poly PRIVATE pilelab_sim pilelab_warnings)
+
+# bench_sphere: the sphere engine alone, for profiling (callgrind) and state hashes.
+add_executable(bench_sphere bench_sphere.cpp)
+target_link_libraries(bench_sphere PRIVATE pilelab_apps pilelab_warnings)
