@@ -80,6 +80,14 @@ void SphereContacts::kick_drift(StepState& s) {
     const std::vector<Vec3>& x_ref = s.nl.reference_positions();
     const bool have_ref = x_ref.size() == p.n_mobile;
     const double lim2 = s.nl.rebuild_displacement2();
+    Vec3* x = p.x.data();
+    Vec3* v = p.v.data();
+    Vec3* w = p.w.data();
+    const Vec3* f = p.f.data();
+    const Vec3* tq = p.tq.data();
+    const double* inv_m = p.inv_m.data();
+    const Vec3* inv_i = p.inv_inertia.data();
+    const Vec3* xr = x_ref.data();
     double v2max = 0;
     int moved = 0;
 #pragma omp parallel for schedule(static) reduction(max                                            \
@@ -87,11 +95,13 @@ void SphereContacts::kick_drift(StepState& s) {
                                                                        : moved)                    \
     num_threads(threads_for(p.n_mobile))
     for (std::ptrdiff_t i = 0; i < n; ++i) {
-        p.v[i] += (h * p.inv_m[i]) * p.f[i];
-        p.x[i] += dt * p.v[i];
-        p.w[i] += h * p.tq[i].cwiseProduct(p.inv_inertia[i]);
-        v2max = std::max(v2max, p.v[i].squaredNorm());
-        if (have_ref) moved |= static_cast<int>((p.x[i] - x_ref[i]).squaredNorm() > lim2);
+        const Vec3 vi = v[i] + (h * inv_m[i]) * f[i];
+        const Vec3 xi = x[i] + dt * vi;
+        v[i] = vi;
+        x[i] = xi;
+        w[i] += h * tq[i].cwiseProduct(inv_i[i]);
+        v2max = std::max(v2max, vi.squaredNorm());
+        if (have_ref) moved |= static_cast<int>((xi - xr[i]).squaredNorm() > lim2);
     }
     s.vmax = 2.0 * std::sqrt(v2max); // bound on the relative speed of two grains
     if (moved || !have_ref) s.rebuild_needed = true;
@@ -261,29 +271,64 @@ void SphereContacts::gather_impl(StepState& s) {
     double max_wall_ov = 0;
     std::uint64_t bad = 0;
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.n_mobile);
+    // raw pointers: the stores below (doubles, and the wall stores' uint8_t flags, which may
+    // alias anything) would otherwise make GCC reload every vector's data pointer
+    const Vec3* x = p.x.data();
+    Vec3* v = p.v.data();
+    Vec3* w = p.w.data();
+    Vec3* fo = p.f.data();
+    Vec3* to = p.tq.data();
+    const double* r = p.r.data();
+    const double* m = p.m.data();
+    const double* inv_m = p.inv_m.data();
+    const Vec3* inv_i = p.inv_inertia.data();
+    const std::uint8_t* species = p.species.data();
+    const Vec3* rf = rf_.data();
+    const Vec3* rt = rt_.data();
+    const Vec3* row_f = row_f_.data();
+    const Vec3* row_t = row_t_.data();
+    // The wall stores' history, as raw columns. Their flag is 1 while a slot may hold values
+    // (set with the values, cleared with them; a checkpoint's put sets it), so a grain away
+    // from a wall costs one byte load instead of clearing 7 doubles every step.
+    struct WallStore {
+        Vec3* xi;
+        double* fn;
+        Vec3* mr;
+        std::uint8_t* active;
+        explicit WallStore(ContactStore& st)
+            : xi(st.xi.data()), fn(st.fn.data()), mr(st.mr.data()), active(st.active.data()) {}
+        void clear(std::size_t k) const {
+            if (!active[k]) return;
+            xi[k].setZero();
+            fn[k] = 0.0;
+            mr[k].setZero();
+            active[k] = 0;
+        }
+    };
+    const WallStore base(p.base_contact), tube_st(p.tube_contact);
 
     // One grain against one wall (a contact point with normal nrm, overlap delta): the
-    // grain-grain law with an infinitely heavy, moving wall. Zeroes the history (slot i of
-    // store; no flag: a uint8_t store may alias any array pointer, which GCC would then reload)
-    // and returns false when there is no contact in this step.
+    // grain-grain law with an infinitely heavy, moving wall. Clears the history (slot i of
+    // store) and returns false when there is no contact in this step.
     auto wall = [&](std::ptrdiff_t i, const Vec3& nrm, double delta, const Vec3& v_wall, double mu,
-                    ContactStore& store, const Vec3& f_old, Vec3& io_f, Vec3& io_t) {
-        const double ri = p.r[i];
+                    const WallStore& store, const Vec3& f_old, Vec3& io_f, Vec3& io_t) {
+        const double ri = r[i];
         const double dpos = delta > 0 ? delta : 0.0;
         const double a = FullLever ? ri : ri - 0.5 * dpos;
-        const Vec3 vrel = p.v[i] + a * nrm.cross(p.w[i]) - v_wall;
-        const PairShared sh = Law::shared(lp, p.m[i], 1.0);
-        const double a_n = D == DampingModel::restitution ? p.inv_m[i] * f_old.dot(nrm) : 0.0;
+        const Vec3 vrel = v[i] + a * nrm.cross(w[i]) - v_wall;
+        const PairShared sh = Law::shared(lp, m[i], 1.0);
+        const double a_n = D == DampingModel::restitution ? inv_m[i] * f_old.dot(nrm) : 0.0;
         PointForce pf;
         const auto k = static_cast<std::size_t>(i);
         if (!Law::force(lp, nrm, delta, vrel, sh, a_n, mu, store.xi[k], store.fn[k], pf)) {
-            store.clear_values(k);
+            store.clear(k); // force() writes no history when it returns false
             return false;
         }
+        store.active[k] = 1;
         io_f += pf.total(nrm);
         io_t -= a * nrm.cross(pf.ft);
         if constexpr (Law::rolling) {
-            Law::roll(lp, store.mr[k], nrm, p.w[i], ri, std::abs(pf.fn));
+            Law::roll(lp, store.mr[k], nrm, w[i], ri, std::abs(pf.fn));
             io_t += store.mr[k];
         }
         return true;
@@ -295,56 +340,59 @@ void SphereContacts::gather_impl(StepState& s) {
         Vec3 f = Vec3::Zero(), t = Vec3::Zero();
         // pairs in which i is second (partners with smaller ids), then first: id order
         for (std::uint32_t sl = rev_begin[i]; sl < rev_begin[i + 1]; ++sl) {
-            f -= rf_[sl];
-            t += rt_[sl];
+            f -= rf[sl];
+            t += rt[sl];
         }
-        f += row_f_[static_cast<std::size_t>(i)];
-        t += row_t_[static_cast<std::size_t>(i)];
-        const Vec3& x = p.x[i];
-        const Vec3 f_old = p.f[i];
-        const double ri = p.r[i];
-        const std::uint8_t sp = p.species[i];
+        f += row_f[i];
+        t += row_t[i];
+        const Vec3 xi = x[i];
+        const Vec3 f_old = fo[i];
+        const double ri = r[i];
+        const std::uint8_t sp = species[i];
         // sphere-plane: the flat base z = plane, normal +z
-        const double db = ri - (x.z() - plane);
+        const double db = ri - (xi.z() - plane);
         if (db > -margin &&
-            wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[sp], p.base_contact, f_old, f, t))
+            wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[sp], base, f_old, f, t))
             max_wall_ov = std::max(max_wall_ov, db);
         else
-            p.base_contact.clear_values(static_cast<std::size_t>(i));
+            base.clear(static_cast<std::size_t>(i));
         // sphere-tube: the inner cylinder above the rim, the rim circle below it
         bool touching_tube = false;
         if (tube.active) {
-            const double rho = std::hypot(x.x(), x.y());
+            const double rho = std::hypot(xi.x(), xi.y());
             if (rho > 0) {
-                const Vec3 u(x.x() / rho, x.y() / rho, 0.0);
+                const Vec3 u(xi.x() / rho, xi.y() / rho, 0.0);
                 const Vec3 vw(0.0, 0.0, tube.velocity);
-                if (x.z() >= tube.rim_z) {
+                if (xi.z() >= tube.rim_z) {
                     const double dc = rho + ri - tube.radius;
                     if (dc > -margin)
-                        touching_tube =
-                            wall(i, -u, dc, vw, ftab.mu_tube, p.tube_contact, f_old, f, t);
+                        touching_tube = wall(i, -u, dc, vw, ftab.mu_tube, tube_st, f_old, f, t);
                     if (touching_tube) max_wall_ov = std::max(max_wall_ov, dc);
                 } else {
                     const Vec3 rim(tube.radius * u.x(), tube.radius * u.y(), tube.rim_z);
-                    const Vec3 dv = x - rim;
+                    const Vec3 dv = xi - rim;
                     const double dist = dv.norm();
                     if (dist < ri + margin && dist > 0)
-                        touching_tube = wall(i, dv / dist, ri - dist, vw, ftab.mu_tube,
-                                             p.tube_contact, f_old, f, t);
+                        touching_tube =
+                            wall(i, dv / dist, ri - dist, vw, ftab.mu_tube, tube_st, f_old, f, t);
                     if (touching_tube) max_wall_ov = std::max(max_wall_ov, ri - dist);
                 }
             }
         }
-        if (!touching_tube) p.tube_contact.clear_values(static_cast<std::size_t>(i));
-        f.z() -= p.m[i] * grav;
-        p.f[i] = f;
-        p.tq[i] = t;
+        if (!touching_tube) tube_st.clear(static_cast<std::size_t>(i));
+        f.z() -= m[i] * grav;
+        fo[i] = f;
+        to[i] = t;
         // second half kick of velocity Verlet (not when priming the forces)
         if (kick) {
-            p.v[i] += (h * p.inv_m[i]) * f;
-            p.w[i] += h * t.cwiseProduct(p.inv_inertia[i]);
+            v[i] += (h * inv_m[i]) * f;
+            w[i] += h * t.cwiseProduct(inv_i[i]);
         }
-        bad += all_finite(p.x[i]) && all_finite(p.v[i]) && all_finite(f) && all_finite(t) ? 0 : 1;
+        // a - a is +0 for a finite a and NaN for inf or NaN, and NaN survives the sum: the sum
+        // is 0 exactly when all twelve numbers are finite
+        const Vec3 vi = v[i];
+        const Vec3 z = (xi - xi) + (vi - vi) + (f - f) + (t - t);
+        bad += z.x() + z.y() + z.z() == 0.0 ? 0 : 1;
     }
     s.stats.max_wall_overlap = std::max(s.stats.max_wall_overlap, max_wall_ov);
     s.stats.non_finite += bad;
