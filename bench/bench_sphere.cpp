@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <sys/resource.h>
 #include <vector>
 
 #include <omp.h>
@@ -28,6 +29,13 @@
 #include "bench/sphere_bench.h"
 
 namespace {
+
+double cpu_seconds() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 struct Hash {
     std::uint64_t h = 1469598103934665603ull; // FNV-1a
@@ -78,18 +86,19 @@ int main(int argc, char** argv) {
         sim::resolve_scenario(s, sim::packing_stats(pk, sim::packing_z_ref(pk, 0.0)));
     omp_set_num_threads(threads);
     sim::World w = sim::make_world(sc, pk);
+    if (const char* e = std::getenv("BENCH_SORT_EVERY")) w.set_sort_every(std::atoi(e));
     sim::release_tube(w, sc);
     w.prime();
     for (std::uint64_t k = 0; k < warm; ++k) w.step();
     w.reset_stage_times();
     const std::uint64_t builds0 = w.neighbors().builds();
-    const double t0 = omp_get_wtime();
+    const double c0 = cpu_seconds(), t0 = omp_get_wtime();
     double touching = 0;
     for (std::uint64_t k = 0; k < steps; ++k) {
         w.step();
         if (k % 10 == 0) touching += static_cast<double>(w.touching_pairs());
     }
-    const double wall = omp_get_wtime() - t0;
+    const double wall = omp_get_wtime() - t0, cpu = cpu_seconds() - c0;
     touching /= static_cast<double>((steps + 9) / 10);
     const sim::Particles& p = w.particles();
     const double gs = static_cast<double>(p.n_mobile) * static_cast<double>(steps);
@@ -104,9 +113,10 @@ int main(int argc, char** argv) {
     }
     const sim::StageTimes& t = w.stage_times();
     const double us = 1e6 / gs;
-    std::printf("grains %zu (+%zu fixed) threads %d steps %llu: wall %.4f us/gs (%.3e gs/s)\n",
+    std::printf("grains %zu (+%zu fixed) threads %d steps %llu: wall %.4f us/gs (%.3e gs/s), cpu "
+                "%.4f us/gs\n",
                 p.n_mobile, p.size() - p.n_mobile, threads, static_cast<unsigned long long>(steps),
-                wall * us, gs / wall);
+                wall * us, gs / wall, cpu * us);
     std::printf("stages (wall us/gs): kick_drift %.4f broad %.4f narrow %.4f gather %.4f\n",
                 t.kick_drift * us, t.broad_phase * us, t.narrow_phase * us, t.gather * us);
     std::printf("pairs %zu, touching %.0f (mean of every 10th step), rebuilds %llu\n",
