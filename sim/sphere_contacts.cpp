@@ -165,6 +165,8 @@ void SphereContacts::narrow(StepState& s) {
     const double* inv_m = p.inv_m.data();
     Vec3* rf = rf_.data();
     Vec3* rt = rt_.data();
+    Vec3* row_f = row_f_.data();
+    Vec3* row_t = row_t_.data();
     // restitution model: pairs approaching within this gap may touch during the step's window
     const double margin = D == DampingModel::restitution ? 1.05 * s.vmax * dt : 0.0;
     double max_ov = 0, max_wall_ov = 0;
@@ -181,27 +183,35 @@ void SphereContacts::narrow(StepState& s) {
 #pragma omp parallel for schedule(dynamic, 256) num_threads(nt) reduction(max : max_ov, max_wall_ov)
     for (std::ptrdiff_t a = 0; a < n_rows; ++a) {
         Vec3 acc_f = Vec3::Zero(), acc_t = Vec3::Zero();
+        const bool a_fixed = static_cast<std::size_t>(a) >= n_mobile;
+        const std::uint32_t k0 = row_begin[a], k1 = row_begin[a + 1];
+        if (k0 == k1) { // an empty row (most fixed grains deep in the base): nothing to load
+            if (!a_fixed) {
+                row_f[a] = acc_f;
+                row_t[a] = acc_t;
+            }
+            continue;
+        }
+        auto none = [&](std::uint32_t k) { // no force: clear the history and the slot (once)
+            if (active[k]) {
+                xi[k].setZero();
+                if constexpr (Law::rolling) mr[k].setZero();
+                fprev[k] = 0.0;
+                active[k] = 0;
+                rf[rev_slot[k]].setZero();
+                rt[rev_slot[k]].setZero();
+            }
+        };
         const Vec3 xa = x[a], va = v[a], wa = w[a];
         const double ra = r[a];
-        const bool a_fixed = static_cast<std::size_t>(a) >= n_mobile;
-        for (std::uint32_t k = row_begin[a]; k < row_begin[a + 1]; ++k) {
+        for (std::uint32_t k = k0; k < k1; ++k) {
             const std::uint32_t j = second[k];
             const Vec3 d = xa - x[j];
             const double rsq = d.squaredNorm();
             const double rs = ra + r[j];
-            const double reach = rs + margin;
-            auto none = [&] { // no force: clear the history and the slot (once)
-                if (active[k]) {
-                    xi[k].setZero();
-                    if constexpr (Law::rolling) mr[k].setZero();
-                    fprev[k] = 0.0;
-                    active[k] = 0;
-                    rf[rev_slot[k]].setZero();
-                    rt[rev_slot[k]].setZero();
-                }
-            };
+            const double reach = D == DampingModel::restitution ? rs + margin : rs;
             if (rsq >= reach * reach) {
-                none();
+                none(k);
                 continue;
             }
             // the contact point: normal, overlap, lever arms along the normal
@@ -220,7 +230,7 @@ void SphereContacts::narrow(StepState& s) {
                 a_n = (inv_m[a] * f[a] - inv_m[j] * f[j]).dot(nrm);
             PointForce pf;
             if (!Law::force(lp, nrm, delta, vrel, sh, a_n, pc.mu, xi[k], fprev[k], pf)) {
-                none();
+                none(k);
                 continue;
             }
             // force on a; torques (c - x_a) x F = a_a g and (c - x_j) x (-F) = a_j g with
@@ -245,8 +255,8 @@ void SphereContacts::narrow(StepState& s) {
                 max_ov = std::max(max_ov, dpos);
         }
         if (!a_fixed) {
-            row_f_[static_cast<std::size_t>(a)] = acc_f;
-            row_t_[static_cast<std::size_t>(a)] = acc_t;
+            row_f[a] = acc_f;
+            row_t[a] = acc_t;
         }
     }
     s.stats.max_overlap = std::max(s.stats.max_overlap, max_ov);
