@@ -17,4 +17,5 @@ pilelab_add_tests(test_sim
     test_rolling_tube.cpp
     test_settings_table.cpp
     test_tangential.cpp
+    test_wall_history.cpp
   LIBS pilelab_sim)
