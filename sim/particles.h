@@ -33,7 +33,8 @@ struct Particles {
     std::vector<double> m;     ///< mass (kg), also for fixed grains
     std::vector<Vec3> inertia; ///< principal moments of inertia (kg m^2)
     /// Sphere grains own their wall contacts' history (slot = storage index; sphero-polyhedra
-    /// keep one per vertex in PolyContacts): against the base plane and against the tube.
+    /// keep one per vertex in PolyContacts): against the base plane and against the tube. Their
+    /// flag is 1 while a slot may hold values (the gather clears only such slots).
     ContactStore base_contact, tube_contact;
     std::vector<std::uint32_t> index_of_id; ///< storage index of each stable id
 

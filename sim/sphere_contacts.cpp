@@ -417,7 +417,7 @@ ContactRecords SphereContacts::history(const StepState& s) const {
     const Particles& p = s.p;
     ContactRecords h = s.nl.history(p);
     for (std::size_t i = 0; i < p.n_mobile; ++i) {
-        // the grains' wall slots keep no flag: a slot of zeros is a slot without history
+        // a wall slot's flag only says it may hold values: a slot of zeros is no history
         if (p.base_contact.has_values(i))
             h.add({p.id[i], wall_body(Wall::base), 0}, p.base_contact, i);
         if (p.tube_contact.has_values(i))
