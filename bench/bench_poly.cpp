@@ -18,24 +18,13 @@
 #include "sim/scenario.h"
 #include "sim/world.h"
 
+#include "bench/bench_util.h"
 #include "bench/voronoi_bench.h"
 
 namespace {
 
-double cpu_seconds() {
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-           1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-struct Hash {
-    std::uint64_t h = 1469598103934665603ull; // FNV-1a
-    void add(const void* p, std::size_t n) {
-        const auto* c = static_cast<const unsigned char*>(p);
-        for (std::size_t i = 0; i < n; ++i) h = (h ^ c[i]) * 1099511628211ull;
-    }
-};
+using pilelab::bench::cpu_seconds;
+using pilelab::bench::Hash;
 
 } // namespace
 
