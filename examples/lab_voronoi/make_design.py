@@ -13,7 +13,9 @@
 import numpy as np
 
 rng = np.random.default_rng(20261221)
-A = [(2.17, mp, mw, 1) for mp in (0.1, 0.3, 0.5, 0.8) for mw in (0.06, 0.15, 0.3)]
+# Block A row by row, the tilt tests' middle first (a sweep runs in file order): mu_w 0.15, then
+# 0.06 (glass on PMMA or paper), then 0.3.
+A = [(2.17, mp, mw, 1) for mw in (0.15, 0.06, 0.3) for mp in (0.1, 0.3, 0.5, 0.8)]
 lo = np.array([np.log(0.3), 0.05, 0.05])
 hi = np.array([np.log(5.0), 0.8, 0.5])
 n, best, best_d = 16, None, -1.0
