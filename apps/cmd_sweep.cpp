@@ -404,7 +404,7 @@ void write_manifest(const SweepFile& f, const std::string& dir) {
 }
 
 struct SweepOpts {
-    std::string file, out, status, collect, shard;
+    std::string file, out, status, collect, shard, order = "longest";
     int parallel = 0, threads_per_case = 1;
     bool quiet = false, list = false, force = false;
 };
@@ -496,6 +496,9 @@ int sweep_main(const SweepOpts& so, const Globals& g) {
         return 0;
     }
     o.dir = dir;
+    o.order = so.order == "shortest" ? calib::CaseOrder::shortest
+              : so.order == "file"   ? calib::CaseOrder::file
+                                     : calib::CaseOrder::longest;
     o.parallel = so.parallel;
     o.threads_per_case = so.threads_per_case;
     o.command_line = g.command_line;
@@ -608,6 +611,12 @@ void add_sweep_command(CLI::App& app, Globals& g) {
         ->capture_default_str()
         ->check(whole_in(1, 4096, "a thread count"));
     cmd->add_option("--shard", so->shard, "run only shard i of n (cases k with k mod n = i)");
+    cmd->add_option("--order", so->order,
+                    "which unfinished cases start first: longest (the most grains x steps: "
+                    "the cores stay busy to the end), shortest (the most finished cases soonest, "
+                    "for a sweep that will be cut short and resumed), file (as listed)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"longest", "shortest", "file"}));
     cmd->add_option("--status", so->status, "print the progress of the sweep in folder DIR");
     cmd->add_option("--collect", so->collect,
                     "rebuild DIR/results.csv and .h5 from the finished case files (exit 3 if "

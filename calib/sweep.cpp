@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "calib/sweep.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -60,6 +61,20 @@ std::string case_file(const std::string& dir, const std::string& id) {
 double case_cost(const sim::Settings& s) {
     const double d = s.grains.diameter_m, R = s.column.radius_m, H = s.column.height_m;
     return R * R * H * std::sqrt(H) / std::pow(d, 3.5);
+}
+
+void sort_cases(std::vector<std::size_t>& todo, const std::vector<SweepCase>& cases,
+                CaseOrder order) {
+    // longest first keeps the cores busy to the end (costs differ by 100x between heights)
+    auto cost = [&](std::size_t k) { return case_cost(cases[k].settings); };
+    if (order == CaseOrder::longest)
+        std::stable_sort(todo.begin(), todo.end(),
+                         [&](std::size_t a, std::size_t b) { return cost(a) > cost(b); });
+    else if (order == CaseOrder::shortest)
+        std::stable_sort(todo.begin(), todo.end(),
+                         [&](std::size_t a, std::size_t b) { return cost(a) < cost(b); });
+    else
+        std::sort(todo.begin(), todo.end());
 }
 
 const char* to_string(CaseState s) {
@@ -159,10 +174,7 @@ SweepSummary run_sweep(const std::vector<SweepCase>& cases, const SweepOptions& 
         }
         todo.push_back(k);
     }
-    // longest first: the cores stay busy to the end (costs differ by 100x between heights)
-    std::stable_sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) {
-        return case_cost(cases[a].settings) > case_cost(cases[b].settings);
-    });
+    sort_cases(todo, cases, o.order);
     sum.total = o.next_case ? 0 : mine;
     sum.skipped = skipped;
 

@@ -37,11 +37,24 @@ struct SweepProgress {
     std::string last;  ///< the case that just finished (or failed)
 };
 
+/// In which order a sweep starts its unfinished cases.
+enum class CaseOrder {
+    longest,  ///< the most expensive first: the cores stay busy to the end (default)
+    shortest, ///< the cheapest first: the most finished cases soonest (runs cut short)
+    file,     ///< as listed in the sweep file: the user's priorities
+};
+
+/// The unfinished cases `todo` (indices into `cases`) sorted in `order` (stable: equal costs
+/// keep file order).
+void sort_cases(std::vector<std::size_t>& todo, const std::vector<SweepCase>& cases,
+                CaseOrder order);
+
 struct SweepOptions {
     std::string dir;          ///< output folder
     int parallel = 0;         ///< cases at once in this process; 0 = one per core
     int threads_per_case = 1; ///< OpenMP threads per case
     int shard_index = 0, shard_count = 1;
+    CaseOrder order = CaseOrder::longest;
     std::string command_line;
     double checkpoint_interval_wall_s =
         0; ///< (s); <= 0 = each case's output.checkpoint_interval_wall_s

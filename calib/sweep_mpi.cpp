@@ -83,9 +83,9 @@ MpiSweepResult run_sweep_mpi(const std::vector<SweepCase>& cases, const SweepOpt
                 else
                     queue.push_back(k);
             }
-            std::stable_sort(queue.begin(), queue.end(), [&](std::size_t a, std::size_t b) {
-                return case_cost(cases[a].settings) > case_cost(cases[b].settings);
-            });
+            std::vector<std::size_t> order(queue.begin(), queue.end());
+            sort_cases(order, cases, o.order);
+            queue.assign(order.begin(), order.end());
             std::mutex mu;
             SweepProgress prog;
             prog.total = cases.size();

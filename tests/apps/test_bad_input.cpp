@@ -242,6 +242,8 @@ TEST_CASE("bad settings, options and paths exit with 2 before any work", "[apps]
         {"sweep h18/sweep.toml -o g --list --shard abc", 2, "--shard abc: expected i/n"},
         {"sweep h18/sweep.toml -o g --list --shard 2/2", 2, "--shard 2/2: expected i/n"},
         {"sweep h18/sweep.toml -o g --list --shard 1/2", 0, ""}, // the control
+        {"sweep h18/sweep.toml -o g --list --order sideways", 2, "--order: sideways not in"},
+        {"sweep h18/sweep.toml -o g --list --order shortest", 0, ""}, // the control
         {"analyze h18/header_only.csv -o h18/an", 2, "h18/header_only.csv: no rows"},
         {"figures h18/results.csv -o h18/figs --cases h18/ts", 2,
          "a damaged case run file: h18/ts/c1.h5:/timeseries/ke_mean_J"},

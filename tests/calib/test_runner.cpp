@@ -6,6 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include "calib/runner.h"
+#include "calib/sweep.h"
 
 using namespace pilelab;
 
@@ -82,4 +83,25 @@ TEST_CASE("a bad case fails alone", "[calib][runner]") {
     CHECK_FALSE(r[0].ok);
     CHECK(r[0].error.find("contact.restitution") != std::string::npos);
     CHECK(r[1].ok);
+}
+
+TEST_CASE("a sweep starts its cases longest first, shortest first or in file order",
+          "[calib][sweep]") {
+    // costs by height (grains x steps ~ R^2 H^1.5): cases 1 and 3 tie, so stability shows
+    const double h[] = {0.01, 0.03, 0.02, 0.03, 0.005};
+    std::vector<calib::SweepCase> cases;
+    for (double hk : h) {
+        calib::SweepCase c;
+        c.settings.column.height_m = hk;
+        cases.push_back(c);
+    }
+    auto sorted = [&](calib::CaseOrder o, std::vector<std::size_t> todo) {
+        calib::sort_cases(todo, cases, o);
+        return todo;
+    };
+    using V = std::vector<std::size_t>;
+    CHECK(sorted(calib::CaseOrder::longest, {0, 1, 2, 3, 4}) == V{1, 3, 2, 0, 4});
+    CHECK(sorted(calib::CaseOrder::shortest, {0, 1, 2, 3, 4}) == V{4, 0, 2, 1, 3});
+    CHECK(sorted(calib::CaseOrder::file, {3, 0, 4, 2}) == V{0, 2, 3, 4});
+    CHECK(sorted(calib::CaseOrder::shortest, {3, 2}) == V{2, 3}); // only the unfinished ones
 }
