@@ -79,10 +79,12 @@ read_master_curve_table(const std::string& path, const std::string& shape, std::
         r.alpha = number("alpha", true);
         r.Rr = number("Rr", true);
         r.mu_11 = number("mu_11", true);
-        r.mu_22 = number("mu_22", true);
+        r.x_2 = number("x_2", true);
+        // one species (a sweep leaves mu_22 empty): mu_p = mu_11, whatever mu_22 would be
+        r.mu_22 = number("mu_22", r.x_2 != 0.0);
+        if (!std::isfinite(r.mu_22)) r.mu_22 = r.mu_11;
         r.mu_12 = number("mu_12", false);
         r.mu_w = number("mu_w", true);
-        r.x_2 = number("x_2", true);
         r.phi_i = number("phi_i", false);
         const double sd = number("seed", false);
         r.seed = std::isfinite(sd) ? static_cast<std::uint64_t>(std::max(sd, 0.0)) : 0;

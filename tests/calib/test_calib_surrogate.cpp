@@ -214,6 +214,25 @@ TEST_CASE("beta as a free parameter refits the curve, results tables round-trip"
     CHECK_THROWS_WITH(calib::read_master_curve_table(path, "voronoi"),
                       Catch::Contains("no rows of shape voronoi"));
 
+    // a sweep's table of one species leaves mu_22 empty: mu_p is mu_11; with a second species
+    // (x_2 > 0) mu_22 is needed
+    const std::string one = dir + "/one_species.csv";
+    {
+        std::ofstream f(one);
+        f << "case_id,shape,seed,mu_11,mu_22,mu_w,x_2,alpha,Rr\n"
+             "a,voronoi,1,0.3,,0.15,0,2.17,2.1\n";
+    }
+    const auto single = calib::read_master_curve_table(one, "voronoi");
+    REQUIRE(single.size() == 1);
+    CHECK(single[0].mu_22 == 0.3);
+    CHECK(calib::row_alpha_eff(single[0], 2.0) == Approx(2.17 / std::sqrt(0.15 + 2.0 * 0.3)));
+    {
+        std::ofstream f(one, std::ios::app);
+        f << "b,voronoi,1,0.3,,0.15,0.5,2.17,2.1\n";
+    }
+    CHECK_THROWS_WITH(calib::read_master_curve_table(one, "voronoi"),
+                      Catch::Contains("line 3), column mu_22: missing value"));
+
     // a free beta: the curve is refitted at that beta, the same as a surrogate made with it
     calib::SurrogateOptions at2, at3;
     at2.beta = 2.0;
