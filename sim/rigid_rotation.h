@@ -22,16 +22,34 @@
 
 namespace pilelab::sim {
 
+/// sin and cos of x (rad). A DEM step turns a grain by far less than 1/32 rad (200 rad/s over
+/// 5 us is 1e-3): there the Taylor series to x^7 and x^8, whose next terms are below 3e-18 of
+/// the result (x^8/9! and x^10/10! at x = 1/32), give them to rounding at a few
+/// multiplications instead of a libm call (10 per grain and step were 7 % of a flowing Voronoi
+/// column's time). Elsewhere libm. tests/sim/test_poly_engine.cpp compares both with libm.
+inline void sin_cos(double x, double& s, double& c) {
+    if (std::abs(x) <= 0.03125) {
+        const double x2 = x * x;
+        s = x * (1.0 - x2 * (1.0 / 6) * (1.0 - x2 * (1.0 / 20) * (1.0 - x2 * (1.0 / 42))));
+        c = 1.0 -
+            x2 * 0.5 * (1.0 - x2 * (1.0 / 12) * (1.0 - x2 * (1.0 / 30) * (1.0 - x2 * (1.0 / 56))));
+    } else {
+        s = std::sin(x);
+        c = std::cos(x);
+    }
+}
+
 /// Exact flow of H_k = L_k^2 / (2 I_k) over time tau (s): turns q and the body-frame angular
 /// momentum L (kg m^2/s) about principal axis k (0, 1, 2). I: principal moments (kg m^2).
 inline void rotate_about_principal_axis(int k, double tau, const Vec3& I, Vec3& L, Quat& q) {
     const double phi = tau * L[k] / I[k];
     const int a = (k + 1) % 3, b = (k + 2) % 3;
-    const double c = std::cos(phi), s = std::sin(phi);
+    double sh = 0, ch = 1; // of the half angle (the quaternion's); the full angle's from them
+    sin_cos(0.5 * phi, sh, ch);
+    const double c = 1.0 - 2.0 * sh * sh, s = 2.0 * sh * ch;
     const double la = L[a], lb = L[b];
     L[a] = c * la + s * lb; // dL_a/dt = w L_b, dL_b/dt = -w L_a
     L[b] = c * lb - s * la;
-    const double ch = std::cos(0.5 * phi), sh = std::sin(0.5 * phi);
     Vec3 e = Vec3::Zero();
     e[k] = sh;
     q = q * Quat(ch, e.x(), e.y(), e.z());

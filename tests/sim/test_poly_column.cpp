@@ -142,16 +142,21 @@ TEST_CASE("a flowing Voronoi column keeps its feature lists and misses no contac
 
 TEST_CASE("a Voronoi run whose grains interpenetrate fails instead of giving a result",
           "[sim][poly]") {
-    // twice the default time step (dt_multiplicity 1: t_c/20 of one spring) cannot hold the
-    // many-spring contacts of a tall column right after the release (data/timestep_study: 6 of
-    // 12 such runs blew up): the overlap reaches the two sphero-radii and the run must stop
+    // three times the default time step (t_c/13 of one spring, inside the t_c/10 that is
+    // accepted) cannot hold the many-spring contacts of a tall column right after the release
+    // (data/timestep_study: at only twice the default, 6 of 12 such runs blew up): the overlap
+    // reaches the two sphero-radii and the run must stop. (At twice the default whether a given
+    // column blows up is chaotic: it changed with the last bits of the rotation.)
     sim::Settings s = small_voronoi();
     s.column.radius_m = 0.006;
     s.column.height_m = 0.024;
     s.grains.species = {{"glass", 1.0, 2500, 0.3, 0.4}};
     s.seed = 1;
-    s.time.dt_multiplicity = 1.0;
     s.time.t_end_s = 0.05;
+    double dt = 0; // the default: the column runs
+    CHECK_NOTHROW(dt = collapse(1, s).result.dt);
+    REQUIRE(dt > 0);
+    s.time.dt_s = 3.0 * dt;
     try {
         collapse(1, s);
         FAIL("the run went on");
@@ -160,8 +165,6 @@ TEST_CASE("a Voronoi run whose grains interpenetrate fails instead of giving a r
                                  Catch::Contains("time.dt_multiplicity"));
         CHECK(e.failure.t < 0.05);
     }
-    s.time.dt_multiplicity = 4.0; // the default: the same column runs
-    CHECK_NOTHROW(collapse(1, s));
 }
 
 TEST_CASE("a Voronoi column collapses to a pile", "[sim][poly]") {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include <catch2/catch.hpp>
 #include <omp.h>
@@ -199,6 +200,27 @@ TEST_CASE("a vertex hitting a face head-on bounces with the configured restituti
         // momentum is conserved exactly by the pair force
         CHECK(std::abs(p.m[ia] * p.v[ia].z() + p.m[ib] * p.v[ib].z() - p.m[ia] * -0.2) <
               1e-12 * p.m[ia]);
+    }
+}
+
+TEST_CASE("the small-angle sine and cosine of the rotation are libm's to rounding", "[sim][poly]") {
+    // sim::sin_cos: Taylor series up to |x| = 1/32, libm beyond (the same numbers)
+    double worst_s = 0, worst_c = 0;
+    for (int k = 0; k <= 4000; ++k) {
+        const double x = (k % 2 ? -1.0 : 1.0) * 0.03125 * std::pow(1e-8, k / 4000.0);
+        double s = 0, c = 0;
+        sim::sin_cos(x, s, c);
+        worst_s = std::max(worst_s, std::abs(s - std::sin(x)) / std::abs(std::sin(x)));
+        worst_c = std::max(worst_c, std::abs(c - std::cos(x)));
+    }
+    INFO("largest relative error of sin " << worst_s << ", absolute of cos " << worst_c);
+    CHECK(worst_s <= 3.0 * std::numeric_limits<double>::epsilon());
+    CHECK(worst_c <= 2.0 * std::numeric_limits<double>::epsilon());
+    for (double x : {0.0313, 0.1, -0.5, 2.0, -3.0}) {
+        double s = 0, c = 0;
+        sim::sin_cos(x, s, c);
+        CHECK(std::abs(s - std::sin(x)) <= 2e-16);
+        CHECK(std::abs(c - std::cos(x)) <= 2e-16);
     }
 }
 
