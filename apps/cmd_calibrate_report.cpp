@@ -8,6 +8,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "apps/cmd_calibrate.h"
@@ -47,6 +48,16 @@ double combined_sd(const pc::DataPoint& d, const pc::CurvePoint& c, int seeds) {
     if (std::isfinite(c.Rr_dem_sd)) v += c.Rr_dem_sd * c.Rr_dem_sd / seeds;
     if (std::isfinite(c.Rr_param_sd)) v += c.Rr_param_sd * c.Rr_param_sd;
     return std::sqrt(v);
+}
+
+/// sd of the model's own Rr (without the lab's sigma): the DEM seed scatter / sqrt(seeds) and
+/// the parameters' uncertainty through the surrogate; NaN when neither is known.
+double prediction_sd(const pc::CurvePoint& c, int seeds) {
+    double v = 0;
+    bool any = false;
+    if (std::isfinite(c.Rr_dem_sd)) v += c.Rr_dem_sd * c.Rr_dem_sd / seeds, any = true;
+    if (std::isfinite(c.Rr_param_sd)) v += c.Rr_param_sd * c.Rr_param_sd, any = true;
+    return any ? std::sqrt(v) : std::numeric_limits<double>::quiet_NaN();
 }
 
 double model_value(const pc::CurvePoint& c) {
@@ -215,9 +226,14 @@ void write_calib_report(const CalibJob& job, const CalibOutcome& out) {
             const auto& c = out.at_data[i];
             const double sd = combined_sd(d, c, S.model.seeds);
             const double R_mm = 1000 * d.R_i_m * (1 + model_value(c));
+            const double psd = prediction_sd(c, S.model.seeds);
+            auto pm = [](double x, const char* f) {
+                return std::isfinite(x) ? " +- " + num(x, f) : std::string();
+            };
             m << "- " << d.id << " (glass fraction " << num(d.fraction_1) << ", alpha "
               << num(d.alpha, "%.3f") << "): " << (d.in_fit ? "fitted" : "predicted")
-              << " Rr = " << num(model_value(c), "%.3f") << " (R_inf = " << num(R_mm, "%.1f")
+              << " Rr = " << num(model_value(c), "%.3f") << pm(psd, "%.3f")
+              << " (R_inf = " << num(R_mm, "%.1f") << pm(1000 * d.R_i_m * psd, "%.1f")
               << " mm at the lab's R_i), measured " << num(d.Rr, "%.3f")
               << " (R_inf = " << num(1000 * d.R_i_m * (1 + d.Rr), "%.1f") << " mm): difference "
               << num(model_value(c) - d.Rr, "%+.3f") << " = "
@@ -395,8 +411,12 @@ std::string calib_summary_json(const CalibJob& job, const CalibOutcome& out) {
         const auto& d = job.settings.data[i];
         if (d.material != "mixture") continue;
         Json o;
-        o.str("id", d.id).num("Rr_measured", d.Rr).num("Rr_predicted", model_value(out.at_data[i]));
-        o.num("Rr_dem_seed_sd", out.at_data[i].Rr_dem_sd).boolean("fitted", d.in_fit);
+        const auto& c = out.at_data[i];
+        o.str("id", d.id).num("Rr_measured", d.Rr).num("Rr_predicted", model_value(c));
+        o.num("Rr_predicted_sd", prediction_sd(c, job.settings.model.seeds));
+        o.num("R_inf_measured_m", d.R_i_m * (1 + d.Rr));
+        o.num("R_inf_predicted_m", d.R_i_m * (1 + model_value(c)));
+        o.num("Rr_dem_seed_sd", c.Rr_dem_sd).boolean("fitted", d.in_fit);
         mix += (first ? "" : ", ") + o.text();
         first = false;
     }

@@ -4,8 +4,13 @@
 // exit with code 2 and name the file and the column or key. Also the example file it prints.
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
+#include <sstream>
 
 #include <catch2/catch.hpp>
+
+#include "calib/mixture.h"
+#include "sim/contact_law.h"
 
 #include "calib_cli.h"
 
@@ -172,4 +177,102 @@ TEST_CASE("bad --twin values name the item and exit with code 2 before any colum
         CHECK(r.err.find(word) != std::string::npos);
         CHECK_FALSE(std::filesystem::exists(std::string(PILELAB_TEST_TMP) + "/bad/twin/out"));
     }
+}
+
+TEST_CASE("a surrogate-only calibration on a one-species Voronoi table with tilt priors "
+          "recovers the friction and states the mixture's uncertainty",
+          "[calib][cli]") {
+    // examples/lab_calibration in small: a sweep's table of one species (mu_22 empty, as
+    // `pilelab sweep` writes it) on a known master curve Rr = 1.3 alpha_eff^0.9 (beta 2), lab
+    // piles made from it at mu_11 = 0.25, mu_22 = 0.55 on the P400 plate of a tilt table
+    const std::string dir = test::calib_tmp("lab_surrogate");
+    auto law = [](double alpha, double mu_w, double mu_p) {
+        return 1.3 * std::pow(calib::effective_aspect_ratio(alpha, mu_w, mu_p, 2.0), 0.9);
+    };
+    std::ostringstream design; // (string + to_string chains trip GCC 12's -Wrestrict)
+    design << "case_id,shape,seed,n_species,mu_11,mu_22,mu_w,x_2,alpha,Rr\n";
+    int k = 0;
+    for (double a : {1.5, 2.17, 3.0})
+        for (double mp : {0.1, 0.3, 0.5, 0.8})
+            for (double mw : {0.1, 0.3})
+                design << "c" << ++k << ",voronoi,1,1," << mp << ",," << mw << ",0," << a << ","
+                       << std::setprecision(17) << law(a, mw, mp) << std::setprecision(6) << "\n";
+    test::write_file(dir + "/design.csv", design.str());
+    const double R_i = 0.023, H_i = 0.05, alpha = H_i / R_i;
+    const double mw1 = 0.194, mw2 = 0.246; // the P400 rows below
+    const double mu_12 = sim::mix_friction(0.25, 0.55, sim::FrictionRule::harmonic);
+    const double mu_p_mix = 0.25 * 0.25 + 0.25 * 0.55 + 0.5 * mu_12;
+    std::ostringstream lab;
+    lab << std::setprecision(17)
+        << "id,material,fraction_1,base_material,R_i_m,H_i_m,R_inf_m,R_inf_sd_m\n"
+        << "g,glass,1,unspecified,0.023,0.05," << R_i * (1 + law(alpha, mw1, 0.25)) << ",\n"
+        << "s,sand,0,unspecified,0.023,0.05," << R_i * (1 + law(alpha, mw2, 0.55)) << ",\n"
+        << "m,mixture,0.5,unspecified,0.023,0.05,"
+        << R_i * (1 + law(alpha, 0.5 * (mw1 + mw2), mu_p_mix)) << ",\n";
+    test::write_file(dir + "/lab.csv", lab.str());
+    test::write_file(dir + "/tilt.csv",
+                     "id,material,base_material,n_trials,theta_s_deg_mean,theta_s_deg_sd,mu_mean,"
+                     "mu_sd,source\n"
+                     "g4,glass,P400,2,10.979,0.3865,0.194,0.007,test\n"
+                     "s4,sand,P400,2,13.8203,0.6483,0.246,0.012,test\n"
+                     "gp,glass,PMMA,2,4.2892,0.5698,0.075,0.01,test\n"
+                     "sp,sand,PMMA,2,5.5404,0.3406,0.097,0.006,test\n");
+    test::write_file(dir + "/base.toml", base_toml);
+    test::write_file(dir + "/calib.toml", R"([experiment]
+runout = "lab.csv"
+tilt = "tilt.csv"
+base_material = "P400"
+sigma = "floor"
+sigma_floor_m = 0.002
+[model]
+config = "base.toml"
+[parameters.mu_11]
+lower = 0.05
+upper = 0.8
+[parameters.mu_22]
+lower = 0.05
+upper = 0.8
+[parameters.mu_w_1]
+lower = 0.02
+upper = 0.6
+prior = "tilt"
+[parameters.mu_w_2]
+lower = 0.02
+upper = 0.6
+prior = "tilt"
+[surrogate]
+table = "design.csv"
+shape = "voronoi"
+beta = 2.0
+transitions = 0
+bootstrap = 0
+[dem]
+enabled = false
+[prediction]
+dem = false
+[output]
+plot = false
+)");
+    const auto c = test::pilelab(dir, "calibrate calib.toml -q --json -o out");
+    INFO(c.err);
+    REQUIRE(c.code == 0);
+    INFO(c.out);
+    CHECK(test::json_number(c.out, "mu_11", "best") == Approx(0.25).margin(0.005));
+    CHECK(test::json_number(c.out, "mu_22", "best") == Approx(0.55).margin(0.005));
+    CHECK(test::json_number(c.out, "mu_w_1", "best") == Approx(0.194).margin(0.002));
+    for (const char* p : {"mu_11", "mu_22"}) {
+        const double sd = test::json_number(c.out, p, "sd");
+        CHECK(std::isfinite(sd));
+        CHECK(sd > 0);
+        CHECK(sd < 0.3);
+    }
+    const double rr = test::json_number(c.out, "Rr_predicted", "mixtures");
+    CHECK(rr == Approx(law(alpha, 0.5 * (mw1 + mw2), mu_p_mix)).epsilon(0.01));
+    const double sd = test::json_number(c.out, "Rr_predicted_sd", "mixtures");
+    CHECK(std::isfinite(sd)); // the parameters' uncertainty through the surrogate
+    CHECK(sd > 0);
+    CHECK(test::json_number(c.out, "R_inf_predicted_m", "mixtures") ==
+          Approx(R_i * (1 + rr)).epsilon(1e-9));
+    CHECK(test::json_number(c.out, "R_inf_measured_m", "mixtures") ==
+          Approx(R_i * (1 + law(alpha, 0.5 * (mw1 + mw2), mu_p_mix))).epsilon(1e-5));
 }
