@@ -9,7 +9,8 @@
 // Releases the column, runs the warm-up and the measured steps, and prints the wall time per
 // grain-step, the stages, the pair list's size and rebuilds, and a hash of the final state (x, v,
 // w, f, tq by stable id): equal hashes on 1 and 2 threads, or before and after a change, mean
-// bitwise equal trajectories.
+// bitwise equal trajectories. BENCH_SIMD=0 runs the scalar contact law instead of the AVX2 one
+// (the same bits).
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +25,7 @@
 #include "data/lammps_dump.h"
 #include "data/packing_file.h"
 #include "sim/scenario.h"
+#include "sim/sphere_gamma_avx2.h"
 #include "sim/world.h"
 
 #include "bench/bench_util.h"
@@ -76,6 +78,7 @@ int main(int argc, char** argv) {
     omp_set_num_threads(threads);
     sim::World w = sim::make_world(sc, pk);
     if (const char* e = std::getenv("BENCH_SORT_EVERY")) w.set_sort_every(std::atoi(e));
+    if (const char* e = std::getenv("BENCH_SIMD")) sim::use_simd() = std::atoi(e) != 0;
     sim::release_tube(w, sc);
     w.prime();
     for (std::uint64_t k = 0; k < warm; ++k) w.step();

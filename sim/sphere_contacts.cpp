@@ -8,6 +8,7 @@
 
 #include "sim/parallel.h"
 #include "sim/pipeline.h"
+#include "sim/sphere_gamma_avx2.h"
 
 namespace pilelab::sim {
 namespace {
@@ -20,6 +21,20 @@ inline double pair_friction(const FrictionTable& ft, const Particles& p, std::ui
     if (i >= p.n_mobile) return ft.mu_base[p.species[j]];
     return ft.mu[p.species[i]][p.species[j]];
 }
+
+/// A force and a torque, padded to 32 bytes each (whole AVX2 stores; the pads stay 0).
+struct alignas(32) ForceTorque {
+    double f[4];
+    double t[4];
+    Eigen::Map<const Vec3> force() const { return Eigen::Map<const Vec3>(f); }
+    Eigen::Map<const Vec3> torque() const { return Eigen::Map<const Vec3>(t); }
+    void set(const Vec3& F, const Vec3& T) {
+        f[0] = F.x(), f[1] = F.y(), f[2] = F.z(), f[3] = 0.0;
+        t[0] = T.x(), t[1] = T.y(), t[2] = T.z(), t[3] = 0.0;
+    }
+    void clear() { set(Vec3::Zero(), Vec3::Zero()); }
+};
+static_assert(sizeof(ForceTorque) == 64 && sizeof(Vec3) == 3 * sizeof(double));
 
 class SphereContacts final : public ContactPipeline {
 public:
@@ -55,13 +70,18 @@ public:
 private:
     template <class Law, bool FullLever>
     void narrow(StepState& s);
+    template <bool FullLever>
+    void narrow_gamma_avx2(StepState& s);
     template <class Law, bool FullLever>
     void gather_impl(StepState& s);
 
-    // Results of narrow_phase. rf_/rt_ (indexed like NeighborList::rev_pair, zero for pairs
+    // Results of narrow_phase. slot_ (indexed like NeighborList::rev_pair, zero for pairs
     // without force): the force on the first grain of the pair and the torque on the second;
-    // row_f_/row_t_: each mobile grain's share as first grain, summed over its row.
-    std::vector<Vec3> rf_, rt_, row_f_, row_t_;
+    // row_: each grain's share as first grain, summed over its row (read for mobile grains).
+    std::vector<ForceTorque> slot_, row_;
+    /// The AVX2 path's candidates (pairs that passed the distance test) and their first grain,
+    /// written from the row's first pair index on, so each block of rows has its own range.
+    std::vector<std::uint32_t> cand_k_, cand_a_;
     /// Per-pair constants, computed when the list or the parameters change.
     struct PairConst {
         double m_eff; ///< reduced mass as contacts see it (kg)
@@ -70,6 +90,7 @@ private:
         double mu;    ///< friction (-)
     };
     std::vector<PairConst> pair_const_;
+    static_assert(sizeof(PairConst) == 4 * sizeof(double)); // the AVX2 kernel's stride
     bool list_changed_ = true;
 };
 
@@ -129,10 +150,10 @@ void SphereContacts::narrow(StepState& s) {
     const LawParams lp = law_params(c, false);
     if (list_changed_ || s.params_changed) { // constants per pair, empty slots
         pair_const_.resize(np);
-        rf_.assign(np, Vec3::Zero());
-        rt_.assign(np, Vec3::Zero());
-        row_f_.resize(n_mobile);
-        row_t_.resize(n_mobile);
+        slot_.assign(np, ForceTorque{});
+        row_.assign(n_all, ForceTorque{});
+        cand_k_.resize(np);
+        cand_a_.resize(np);
         const double* inv_mc = p.inv_m_contact.data();
         const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(n_all);
 #pragma omp parallel for schedule(static) num_threads(threads_for(np))
@@ -149,6 +170,10 @@ void SphereContacts::narrow(StepState& s) {
         list_changed_ = false;
         s.params_changed = false;
     }
+    if constexpr (D == DampingModel::gamma && !Law::rolling) {
+        static const bool avx2 = sphere_gamma_avx2_available();
+        if (avx2 && use_simd()) return narrow_gamma_avx2<FullLever>(s);
+    }
     // raw pointers to the pair history: the uint8_t stores below may alias anything, so the
     // vectors' data pointers are not reloaded from the store in the loop
     ContactStore& hist = nl.contacts;
@@ -163,10 +188,8 @@ void SphereContacts::narrow(StepState& s) {
     const Vec3* w = p.w.data();
     const Vec3* f = p.f.data();
     const double* inv_m = p.inv_m.data();
-    Vec3* rf = rf_.data();
-    Vec3* rt = rt_.data();
-    Vec3* row_f = row_f_.data();
-    Vec3* row_t = row_t_.data();
+    ForceTorque* slot = slot_.data();
+    ForceTorque* row = row_.data();
     // restitution model: pairs approaching within this gap may touch during the step's window
     const double margin = D == DampingModel::restitution ? 1.05 * s.vmax * dt : 0.0;
     double max_ov = 0, max_wall_ov = 0;
@@ -186,10 +209,7 @@ void SphereContacts::narrow(StepState& s) {
         const bool a_fixed = static_cast<std::size_t>(a) >= n_mobile;
         const std::uint32_t k0 = row_begin[a], k1 = row_begin[a + 1];
         if (k0 == k1) { // an empty row (most fixed grains deep in the base): nothing to load
-            if (!a_fixed) {
-                row_f[a] = acc_f;
-                row_t[a] = acc_t;
-            }
+            if (!a_fixed) row[a].set(acc_f, acc_t);
             continue;
         }
         auto none = [&](std::uint32_t k) { // no force: clear the history and the slot (once)
@@ -198,8 +218,7 @@ void SphereContacts::narrow(StepState& s) {
                 if constexpr (Law::rolling) mr[k].setZero();
                 fprev[k] = 0.0;
                 active[k] = 0;
-                rf[rev_slot[k]].setZero();
-                rt[rev_slot[k]].setZero();
+                slot[rev_slot[k]].clear();
             }
         };
         // the grain's own x, v and w are read where used (from L1): copies held in registers
@@ -250,19 +269,111 @@ void SphereContacts::narrow(StepState& s) {
             }
             acc_f += F;
             acc_t += ta;
-            const std::uint32_t sl = rev_slot[k];
-            rf[sl] = F;
-            rt[sl] = tj;
+            slot[rev_slot[k]].set(F, tj);
             active[k] = delta > 0 ? 2 : 1;
             if (a_fixed || j >= n_mobile)
                 max_wall_ov = std::max(max_wall_ov, dpos);
             else
                 max_ov = std::max(max_ov, dpos);
         }
-        if (!a_fixed) {
-            row_f[a] = acc_f;
-            row_t[a] = acc_t;
+        if (!a_fixed) row[a].set(acc_f, acc_t);
+    }
+    s.stats.max_overlap = std::max(s.stats.max_overlap, max_ov);
+    s.stats.max_wall_overlap = std::max(s.stats.max_wall_overlap, max_wall_ov);
+}
+
+// The gamma law's narrow phase with the AVX2 kernel: per block of 256 rows, the distance test
+// (scalar) lists the candidate pairs, then the kernel runs the law on them four at a time
+// across rows, so the lanes are full although a row has 1-3 touching pairs. Each row's sum is
+// still taken in partner-id order (the kernel adds lane by lane, in candidate order, into the
+// row's record, zeroed here), so the results are the scalar path's bits.
+template <bool FullLever>
+void SphereContacts::narrow_gamma_avx2(StepState& s) {
+    const Particles& p = s.p;
+    NeighborList& nl = s.nl;
+    const ContactParams& c = s.c;
+    const std::size_t np = nl.size();
+    const std::size_t n_all = p.size();
+    const std::size_t n_mobile = p.n_mobile;
+    const std::uint32_t* row_begin = nl.row_begin.data();
+    const std::uint32_t* second = nl.second.data();
+    const std::uint32_t* rev_slot = nl.rev_slot.data();
+    const double* r = p.r.data();
+    const LawParams lp = law_params(c, false);
+    ContactStore& hist = nl.contacts;
+    std::uint8_t* active = hist.active.data();
+    Vec3* xi = hist.xi.data();
+    double* fprev = hist.fn.data();
+    const Vec3* x = p.x.data();
+    ForceTorque* slot = slot_.data();
+    ForceTorque* row = row_.data();
+    std::uint32_t* cand_k = cand_k_.data();
+    std::uint32_t* cand_a = cand_a_.data();
+    double max_ov = 0, max_wall_ov = 0;
+    constexpr std::ptrdiff_t block = 256;
+    const std::ptrdiff_t n_blocks = (static_cast<std::ptrdiff_t>(n_all) + block - 1) / block;
+    const int nt = threads_for(np);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt) reduction(max : max_ov, max_wall_ov)
+    for (std::ptrdiff_t blk = 0; blk < n_blocks; ++blk) {
+        const std::size_t a0 = static_cast<std::size_t>(blk * block);
+        const std::size_t a1 = std::min(n_all, a0 + static_cast<std::size_t>(block));
+        const std::uint32_t base = row_begin[a0];
+        std::uint32_t nc = base;
+        for (std::size_t a = a0; a < a1; ++a) {
+            const std::uint32_t k0 = row_begin[a], k1 = row_begin[a + 1];
+            if (a < n_mobile) row[a].clear();
+            if (k0 == k1) continue;
+            const Vec3& xa = x[a];
+            const double ra = r[a];
+            bool zeroed = a < n_mobile;
+            for (std::uint32_t k = k0; k < k1; ++k) {
+                const std::uint32_t j = second[k];
+                const Vec3 d = xa - x[j];
+                const double rsq = d.squaredNorm();
+                const double rs = ra + r[j];
+                if (rsq >= rs * rs) { // no force: clear the history and the slot (once)
+                    if (active[k]) {
+                        xi[k].setZero();
+                        fprev[k] = 0.0;
+                        active[k] = 0;
+                        slot[rev_slot[k]].clear();
+                    }
+                    continue;
+                }
+                if (!zeroed) { // a fixed grain's row: its record takes the sums
+                    row[a].clear();
+                    zeroed = true;
+                }
+                cand_k[nc] = k;
+                cand_a[nc] = static_cast<std::uint32_t>(a);
+                ++nc;
+            }
         }
+        GammaBatch b{cand_k + base,
+                     cand_a + base,
+                     nc - base,
+                     second,
+                     rev_slot,
+                     p.x.data()->data(),
+                     p.v.data()->data(),
+                     p.w.data()->data(),
+                     r,
+                     &pair_const_.data()->m_eff,
+                     xi->data(),
+                     fprev,
+                     active,
+                     slot->f,
+                     row->f,
+                     n_mobile,
+                     lp.kn,
+                     lp.kt,
+                     lp.dt,
+                     FullLever,
+                     max_ov,
+                     max_wall_ov};
+        sphere_gamma_avx2(b);
+        max_ov = b.max_ov;
+        max_wall_ov = b.max_wall_ov;
     }
     s.stats.max_overlap = std::max(s.stats.max_overlap, max_ov);
     s.stats.max_wall_overlap = std::max(s.stats.max_wall_overlap, max_wall_ov);
@@ -298,10 +409,8 @@ void SphereContacts::gather_impl(StepState& s) {
     const double* inv_m = p.inv_m.data();
     const Vec3* inv_i = p.inv_inertia.data();
     const std::uint8_t* species = p.species.data();
-    const Vec3* rf = rf_.data();
-    const Vec3* rt = rt_.data();
-    const Vec3* row_f = row_f_.data();
-    const Vec3* row_t = row_t_.data();
+    const ForceTorque* slot = slot_.data();
+    const ForceTorque* row = row_.data();
     // The wall stores' history, as raw columns. Their flag is 1 while a slot may hold values
     // (set with the values, cleared with them; a checkpoint's put sets it), so a grain away
     // from a wall costs one byte load instead of clearing 7 doubles every step.
@@ -355,11 +464,11 @@ void SphereContacts::gather_impl(StepState& s) {
         Vec3 f = Vec3::Zero(), t = Vec3::Zero();
         // pairs in which i is second (partners with smaller ids), then first: id order
         for (std::uint32_t sl = rev_begin[i]; sl < rev_begin[i + 1]; ++sl) {
-            f -= rf[sl];
-            t += rt[sl];
+            f -= slot[sl].force();
+            t += slot[sl].torque();
         }
-        f += row_f[i];
-        t += row_t[i];
+        f += row[i].force();
+        t += row[i].torque();
         const Vec3 xi = x[i];
         const Vec3 f_old = fo[i];
         const double ri = r[i];
@@ -531,6 +640,15 @@ void SphereContacts::remove_mobile(StepState& s, const std::vector<char>& drop) 
 }
 
 } // namespace
+
+bool sphere_gamma_avx2_available() {
+    return __builtin_cpu_supports("avx2");
+}
+
+bool& use_simd() {
+    static bool on = true;
+    return on;
+}
 
 std::unique_ptr<ContactPipeline> make_sphere_pipeline() {
     return std::make_unique<SphereContacts>();

@@ -16,6 +16,7 @@ pilelab_add_tests(test_sim
     test_rest.cpp
     test_rolling_tube.cpp
     test_settings_table.cpp
+    test_sphere_simd.cpp
     test_tangential.cpp
     test_wall_history.cpp
   LIBS pilelab_sim)

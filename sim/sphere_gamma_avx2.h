@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: MIT
+// The sphere pipeline's gamma law (LAMMPS gran/hooke/history, no rolling resistance) on four
+// touching pairs at once, one per lane of a 256-bit AVX2 register. sphere_gamma_avx2.cpp is the
+// only file compiled with -mavx2; it includes no C++ library or Eigen header (an inline function
+// compiled there could otherwise replace the baseline one in the whole program), and it is only
+// called when the CPU has AVX2 (sphere_gamma_avx2_available).
+//
+// Bitwise: every lane performs the operations of the scalar law (sphere_contacts.cpp,
+// ContactLaw<gamma, false>::force and tangential_force_gamma) in the same order; nothing is
+// contracted (-ffp-contract=off, no FMA), and +, -, *, /, sqrt are correctly rounded in both
+// forms, so the results are the scalar results. tests/sim/test_sphere_simd.cpp compares the two.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace pilelab::sim {
+
+/// What the batch kernel reads and writes; arrays of Vec3 are passed as doubles (stride 3),
+/// the pair constants with stride 4 (m_eff, c_n, c_t, mu), the slot and row records with
+/// stride 8 (force x, y, z, 0, torque x, y, z, 0), 32-byte aligned.
+struct GammaBatch {
+    const std::uint32_t* cand_k; ///< candidate pairs (the distance test passed), in row order
+    const std::uint32_t* cand_a; ///< their first grain
+    std::size_t n;               ///< number of candidates
+    const std::uint32_t* second;
+    const std::uint32_t* rev_slot;
+    const double* x;
+    const double* v;
+    const double* w;
+    const double* r;
+    const double* pair_const;
+    double* xi;
+    double* fn;
+    std::uint8_t* active;
+    double* slot; ///< per reverse slot: force on the first grain, torque on the second
+    double* row;  ///< per first grain: += force and torque (zeroed by the caller)
+    std::size_t n_mobile;
+    double kn, kt, dt;
+    bool full_lever;
+    double max_ov, max_wall_ov; ///< in/out: largest overlaps (grain-grain, grain-fixed grain)
+};
+
+/// True if this CPU (and OS) runs AVX2 code.
+bool sphere_gamma_avx2_available();
+/// Use the kernel where the CPU has it (default true). Results are the same bits either way;
+/// tests and bench_sphere (BENCH_SIMD=0) switch it off to compare.
+bool& use_simd();
+/// The gamma law on b.n candidates; a candidate that does not touch (overlap <= 0 after the
+/// square root) has its history and slot cleared as the scalar path does.
+void sphere_gamma_avx2(GammaBatch& b);
+
+} // namespace pilelab::sim
