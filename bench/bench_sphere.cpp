@@ -10,7 +10,8 @@
 // grain-step, the stages, the pair list's size and rebuilds, and a hash of the final state (x, v,
 // w, f, tq by stable id): equal hashes on 1 and 2 threads, or before and after a change, mean
 // bitwise equal trajectories. BENCH_SIMD=0 runs the scalar contact law instead of the AVX2 one
-// (the same bits).
+// (the same bits). BENCH_STATE=FILE saves the state after the warm-up (first run) or starts
+// from it (later runs, which then skip the warm-up).
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +25,7 @@
 #include "apps/config.h"
 #include "data/lammps_dump.h"
 #include "data/packing_file.h"
+#include "data/run_file.h"
 #include "sim/scenario.h"
 #include "sim/sphere_gamma_avx2.h"
 #include "sim/world.h"
@@ -76,12 +78,21 @@ int main(int argc, char** argv) {
     const sim::Scenario sc =
         sim::resolve_scenario(s, sim::packing_stats(pk, sim::packing_z_ref(pk, 0.0)));
     omp_set_num_threads(threads);
-    sim::World w = sim::make_world(sc, pk);
-    if (const char* e = std::getenv("BENCH_SORT_EVERY")) w.set_sort_every(std::atoi(e));
     if (const char* e = std::getenv("BENCH_SIMD")) sim::use_simd() = std::atoi(e) != 0;
-    sim::release_tube(w, sc);
-    w.prime();
-    for (std::uint64_t k = 0; k < warm; ++k) w.step();
+    // BENCH_STATE=FILE: the state after the warm-up, written by the first run and read by the
+    // next ones (a late window of a long run without its warm-up; the same bits as running it)
+    const char* state_file = std::getenv("BENCH_STATE");
+    const bool have_state = state_file && std::filesystem::exists(state_file);
+    sim::World w = have_state ? sim::restore_world(data::read_fill_checkpoint(state_file).world, sc)
+                              : sim::make_world(sc, pk);
+    if (const char* e = std::getenv("BENCH_SORT_EVERY")) w.set_sort_every(std::atoi(e));
+    if (!have_state) {
+        sim::release_tube(w, sc);
+        w.prime();
+        for (std::uint64_t k = 0; k < warm; ++k) w.step();
+        if (state_file)
+            data::write_fill_checkpoint(state_file, "", {"grain"}, sim::save_state(w), {});
+    }
     w.reset_stage_times();
     const std::uint64_t builds0 = w.neighbors().builds();
     const double c0 = cpu_seconds(), t0 = omp_get_wtime();

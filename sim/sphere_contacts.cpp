@@ -282,11 +282,11 @@ void SphereContacts::narrow(StepState& s) {
     s.stats.max_wall_overlap = std::max(s.stats.max_wall_overlap, max_wall_ov);
 }
 
-// The gamma law's narrow phase with the AVX2 kernel: per block of 256 rows, the distance test
-// (scalar) lists the candidate pairs, then the kernel runs the law on them four at a time
-// across rows, so the lanes are full although a row has 1-3 touching pairs. Each row's sum is
-// still taken in partner-id order (the kernel adds lane by lane, in candidate order, into the
-// row's record, zeroed here), so the results are the scalar path's bits.
+// The gamma law's narrow phase with the AVX2 kernel, per block of 256 rows: the distance test
+// lists the candidate pairs, then the law runs on them four at a time across rows, so the
+// lanes are full although a row has 1-3 touching pairs. Each row's sum is still taken in
+// partner-id order (the kernel adds lane by lane, in candidate order, into the row's record,
+// zeroed first), so the results are the scalar path's bits.
 template <bool FullLever>
 void SphereContacts::narrow_gamma_avx2(StepState& s) {
     const Particles& p = s.p;
@@ -295,20 +295,8 @@ void SphereContacts::narrow_gamma_avx2(StepState& s) {
     const std::size_t np = nl.size();
     const std::size_t n_all = p.size();
     const std::size_t n_mobile = p.n_mobile;
-    const std::uint32_t* row_begin = nl.row_begin.data();
-    const std::uint32_t* second = nl.second.data();
-    const std::uint32_t* rev_slot = nl.rev_slot.data();
-    const double* r = p.r.data();
     const LawParams lp = law_params(c, false);
     ContactStore& hist = nl.contacts;
-    std::uint8_t* active = hist.active.data();
-    Vec3* xi = hist.xi.data();
-    double* fprev = hist.fn.data();
-    const Vec3* x = p.x.data();
-    ForceTorque* slot = slot_.data();
-    ForceTorque* row = row_.data();
-    std::uint32_t* cand_k = cand_k_.data();
-    std::uint32_t* cand_a = cand_a_.data();
     double max_ov = 0, max_wall_ov = 0;
     constexpr std::ptrdiff_t block = 256;
     const std::ptrdiff_t n_blocks = (static_cast<std::ptrdiff_t>(n_all) + block - 1) / block;
@@ -316,54 +304,24 @@ void SphereContacts::narrow_gamma_avx2(StepState& s) {
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt) reduction(max : max_ov, max_wall_ov)
     for (std::ptrdiff_t blk = 0; blk < n_blocks; ++blk) {
         const std::size_t a0 = static_cast<std::size_t>(blk * block);
-        const std::size_t a1 = std::min(n_all, a0 + static_cast<std::size_t>(block));
-        const std::uint32_t base = row_begin[a0];
-        std::uint32_t nc = base;
-        for (std::size_t a = a0; a < a1; ++a) {
-            const std::uint32_t k0 = row_begin[a], k1 = row_begin[a + 1];
-            if (a < n_mobile) row[a].clear();
-            if (k0 == k1) continue;
-            const Vec3& xa = x[a];
-            const double ra = r[a];
-            bool zeroed = a < n_mobile;
-            for (std::uint32_t k = k0; k < k1; ++k) {
-                const std::uint32_t j = second[k];
-                const Vec3 d = xa - x[j];
-                const double rsq = d.squaredNorm();
-                const double rs = ra + r[j];
-                if (rsq >= rs * rs) { // no force: clear the history and the slot (once)
-                    if (active[k]) {
-                        xi[k].setZero();
-                        fprev[k] = 0.0;
-                        active[k] = 0;
-                        slot[rev_slot[k]].clear();
-                    }
-                    continue;
-                }
-                if (!zeroed) { // a fixed grain's row: its record takes the sums
-                    row[a].clear();
-                    zeroed = true;
-                }
-                cand_k[nc] = k;
-                cand_a[nc] = static_cast<std::uint32_t>(a);
-                ++nc;
-            }
-        }
-        GammaBatch b{cand_k + base,
-                     cand_a + base,
-                     nc - base,
-                     second,
-                     rev_slot,
+        GammaBlock b{a0,
+                     std::min(n_all, a0 + static_cast<std::size_t>(block)),
+                     nl.row_begin.data(),
+                     nl.first.data(),
+                     nl.second.data(),
+                     nl.rev_slot.data(),
                      p.x.data()->data(),
                      p.v.data()->data(),
                      p.w.data()->data(),
-                     r,
+                     p.r.data(),
                      &pair_const_.data()->m_eff,
-                     xi->data(),
-                     fprev,
-                     active,
-                     slot->f,
-                     row->f,
+                     hist.xi.data()->data(),
+                     hist.fn.data(),
+                     hist.active.data(),
+                     slot_.data()->f,
+                     row_.data()->f,
+                     cand_k_.data(),
+                     cand_a_.data(),
                      n_mobile,
                      lp.kn,
                      lp.kt,

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The gamma law 4 wide (sphere_gamma_avx2.h). Compiled with -mavx2 (no FMA) and called only
-// after a run-time check. Lane l of every register is candidate 4 g + l.
+// after a run-time check. Lane l of every register is pair (or candidate) 4 g + l.
 #include "sim/sphere_gamma_avx2.h"
 
 #include <immintrin.h>
@@ -66,7 +66,73 @@ using V = __m256d;
 
 } // namespace
 
-void sphere_gamma_avx2(GammaBatch& b) {
+namespace {
+
+/// No force: clear pair k's history and its slot, once.
+[[gnu::always_inline]] inline void no_force(const GammaBlock& b, std::uint32_t k) {
+    if (!b.active[k]) return;
+    _mm_storeu_pd(b.xi + 3 * k, _mm_setzero_pd());
+    b.xi[3 * k + 2] = 0.0;
+    b.fn[k] = 0.0;
+    b.active[k] = 0;
+    double* sl = b.slot + 8 * static_cast<std::size_t>(b.rev_slot[k]);
+    _mm256_store_pd(sl, _mm256_setzero_pd());
+    _mm256_store_pd(sl + 4, _mm256_setzero_pd());
+}
+
+/// The distance test of the block's pairs, four at a time: |x_a - x_j|^2 >= (r_a + r_j)^2
+/// means no force (the scalar test; a NaN passes, as there). Returns the candidates' count.
+std::size_t distance_test(const GammaBlock& in) {
+    const GammaBlock b = in; // a local copy: the byte stores below cannot alias it
+    const std::uint32_t k0 = b.row_begin[b.a0], k1 = b.row_begin[b.a1];
+    const double* x = b.x;
+    const double* r = b.r;
+    std::uint32_t* ck = b.cand_k + k0;
+    std::uint32_t* ca = b.cand_a + k0;
+    std::size_t nc = 0;
+    for (std::uint32_t k = k0; k < k1; k += 4) {
+        const std::uint32_t m = k1 - k < 4 ? k1 - k : 4; // lanes in use
+        std::uint32_t a[4], j[4];
+        for (std::uint32_t l = 0; l < 4; ++l) {
+            const std::uint32_t kl = k + (l < m ? l : 0); // unused lanes repeat lane 0
+            a[l] = b.first[kl];
+            j[l] = b.second[kl];
+        }
+        V xax, xay, xaz, xjx, xjy, xjz;
+        to_columns(load3(x + 3 * a[0]), load3(x + 3 * a[1]), load3(x + 3 * a[2]),
+                   load3(x + 3 * a[3]), xax, xay, xaz);
+        to_columns(load3(x + 3 * j[0]), load3(x + 3 * j[1]), load3(x + 3 * j[2]),
+                   load3(x + 3 * j[3]), xjx, xjy, xjz);
+        const V ra = _mm256_setr_pd(r[a[0]], r[a[1]], r[a[2]], r[a[3]]);
+        const V rj = _mm256_setr_pd(r[j[0]], r[j[1]], r[j[2]], r[j[3]]);
+        const V dx = sub(xax, xjx), dy = sub(xay, xjy), dz = sub(xaz, xjz);
+        const V rsq = dot(dx, dy, dz, dx, dy, dz);
+        const V rs = add(ra, rj);
+        const int pass = _mm256_movemask_pd(_mm256_cmp_pd(rsq, mul(rs, rs), _CMP_NGE_UQ));
+        for (std::uint32_t l = 0; l < m; ++l) {
+            ck[nc] = k + l;
+            ca[nc] = a[l];
+            if (pass >> l & 1)
+                ++nc;
+            else
+                no_force(b, k + l);
+        }
+    }
+    return nc;
+}
+
+} // namespace
+
+void sphere_gamma_avx2(GammaBlock& io) {
+    const GammaBlock b = io; // a local copy: the byte stores below cannot alias it
+    const std::size_t mobile_end = b.a1 < b.n_mobile ? b.a1 : b.n_mobile;
+    for (std::size_t a = b.a0; a < mobile_end; ++a) { // the rows' sums start at +0
+        _mm256_store_pd(b.row + 8 * a, _mm256_setzero_pd());
+        _mm256_store_pd(b.row + 8 * a + 4, _mm256_setzero_pd());
+    }
+    const std::size_t n_cand = distance_test(b);
+    const std::uint32_t* cand_k = b.cand_k + b.row_begin[b.a0];
+    const std::uint32_t* cand_a = b.cand_a + b.row_begin[b.a0];
     const V kn = _mm256_set1_pd(b.kn), kt = _mm256_set1_pd(b.kt), dt = _mm256_set1_pd(b.dt);
     const V zero = _mm256_setzero_pd(), half = _mm256_set1_pd(0.5), one = _mm256_set1_pd(1.0);
     const V sign = _mm256_set1_pd(-0.0);
@@ -76,13 +142,13 @@ void sphere_gamma_avx2(GammaBatch& b) {
     const double* v = b.v;
     const double* w = b.w;
     const double* r = b.r;
-    for (std::size_t g = 0; g < b.n; g += 4) {
-        const std::size_t m = b.n - g < 4 ? b.n - g : 4; // lanes in use
+    for (std::size_t g = 0; g < n_cand; g += 4) {
+        const std::size_t m = n_cand - g < 4 ? n_cand - g : 4; // lanes in use
         std::uint32_t k[4], a[4], j[4];
         for (std::size_t l = 0; l < 4; ++l) {
             const std::size_t c = g + (l < m ? l : 0); // unused lanes repeat lane 0
-            k[l] = b.cand_k[c];
-            a[l] = b.cand_a[c];
+            k[l] = cand_k[c];
+            a[l] = cand_a[c];
             j[l] = b.second[k[l]];
         }
         V xax, xay, xaz, xjx, xjy, xjz;
@@ -185,18 +251,11 @@ void sphere_gamma_avx2(GammaBatch& b) {
         const int overlapping = _mm256_movemask_pd(overlap);
         for (std::size_t l = 0; l < m; ++l) {
             const std::uint32_t kl = k[l];
-            double* sl = b.slot + 8 * static_cast<std::size_t>(b.rev_slot[kl]);
-            if (!(touching >> l & 1)) { // no force: clear the history and the slot (once)
-                if (b.active[kl]) {
-                    _mm_storeu_pd(b.xi + 3 * kl, _mm_setzero_pd());
-                    b.xi[3 * kl + 2] = 0.0;
-                    b.fn[kl] = 0.0;
-                    b.active[kl] = 0;
-                    _mm256_store_pd(sl, zero);
-                    _mm256_store_pd(sl + 4, zero);
-                }
+            if (!(touching >> l & 1)) {
+                no_force(b, kl);
                 continue;
             }
+            double* sl = b.slot + 8 * static_cast<std::size_t>(b.rev_slot[kl]);
             double* xo = b.xi + 3 * kl;
             _mm_storeu_pd(xo, _mm256_castpd256_pd128(XI[l]));
             _mm_store_sd(xo + 2, _mm256_extractf128_pd(XI[l], 1));
@@ -204,10 +263,12 @@ void sphere_gamma_avx2(GammaBatch& b) {
             b.active[kl] = overlapping >> l & 1 ? 2 : 1;
             _mm256_store_pd(sl, F[l]);
             _mm256_store_pd(sl + 4, TJ[l]);
-            double* ro = b.row + 8 * static_cast<std::size_t>(a[l]);
-            _mm256_store_pd(ro, add(_mm256_load_pd(ro), F[l]));
-            _mm256_store_pd(ro + 4, add(_mm256_load_pd(ro + 4), TA[l]));
             const V d1 = _mm256_set1_pd(dp[l]);
+            if (a[l] < n_mobile) { // a fixed grain's sums are not used
+                double* ro = b.row + 8 * static_cast<std::size_t>(a[l]);
+                _mm256_store_pd(ro, add(_mm256_load_pd(ro), F[l]));
+                _mm256_store_pd(ro + 4, add(_mm256_load_pd(ro + 4), TA[l]));
+            }
             if (a[l] >= n_mobile || j[l] >= n_mobile)
                 max_wall_ov = _mm256_max_pd(d1, max_wall_ov);
             else
@@ -217,8 +278,8 @@ void sphere_gamma_avx2(GammaBatch& b) {
     alignas(32) double o[4], ow[4];
     _mm256_store_pd(o, max_ov);
     _mm256_store_pd(ow, max_wall_ov);
-    b.max_ov = o[0];
-    b.max_wall_ov = ow[0];
+    io.max_ov = o[0];
+    io.max_wall_ov = ow[0];
 }
 
 } // namespace pilelab::sim

@@ -16,13 +16,14 @@
 
 namespace pilelab::sim {
 
-/// What the batch kernel reads and writes; arrays of Vec3 are passed as doubles (stride 3),
-/// the pair constants with stride 4 (m_eff, c_n, c_t, mu), the slot and row records with
-/// stride 8 (force x, y, z, 0, torque x, y, z, 0), 32-byte aligned.
-struct GammaBatch {
-    const std::uint32_t* cand_k; ///< candidate pairs (the distance test passed), in row order
-    const std::uint32_t* cand_a; ///< their first grain
-    std::size_t n;               ///< number of candidates
+/// What the kernel reads and writes for one block of rows [a0, a1), whose pairs are
+/// [row_begin[a0], row_begin[a1]). Arrays of Vec3 are passed as doubles (stride 3), the pair
+/// constants with stride 4 (m_eff, c_n, c_t, mu), the slot and row records with stride 8
+/// (force x, y, z, 0, torque x, y, z, 0), 32-byte aligned.
+struct GammaBlock {
+    std::size_t a0, a1;
+    const std::uint32_t* row_begin;
+    const std::uint32_t* first;
     const std::uint32_t* second;
     const std::uint32_t* rev_slot;
     const double* x;
@@ -33,8 +34,10 @@ struct GammaBatch {
     double* xi;
     double* fn;
     std::uint8_t* active;
-    double* slot; ///< per reverse slot: force on the first grain, torque on the second
-    double* row;  ///< per first grain: += force and torque (zeroed by the caller)
+    double* slot;          ///< per reverse slot: force on the first grain, torque on the second
+    double* row;           ///< per mobile grain: the sums over its row (set here)
+    std::uint32_t* cand_k; ///< scratch, indexed by pair: the pairs that pass the distance test
+    std::uint32_t* cand_a; ///< scratch: their first grain
     std::size_t n_mobile;
     double kn, kt, dt;
     bool full_lever;
@@ -46,8 +49,10 @@ bool sphere_gamma_avx2_available();
 /// Use the kernel where the CPU has it (default true). Results are the same bits either way;
 /// tests and bench_sphere (BENCH_SIMD=0) switch it off to compare.
 bool& use_simd();
-/// The gamma law on b.n candidates; a candidate that does not touch (overlap <= 0 after the
-/// square root) has its history and slot cleared as the scalar path does.
-void sphere_gamma_avx2(GammaBatch& b);
+/// The narrow phase of one block of rows: the distance test four pairs at a time (the pairs
+/// that pass are listed in cand_k, cand_a from row_begin[a0] on), then the gamma law four
+/// candidates at a time, across rows. A pair without force has its history and slot cleared
+/// (once) as the scalar path does; each mobile row's sum is taken in partner order.
+void sphere_gamma_avx2(GammaBlock& b);
 
 } // namespace pilelab::sim
