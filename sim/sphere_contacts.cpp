@@ -79,9 +79,9 @@ private:
     // without force): the force on the first grain of the pair and the torque on the second;
     // row_: each grain's share as first grain, summed over its row (read for mobile grains).
     std::vector<ForceTorque> slot_, row_;
-    /// The AVX2 path's candidates (pairs that passed the distance test) and their first grain,
-    /// written from the row's first pair index on, so each block of rows has its own range.
-    std::vector<std::uint32_t> cand_k_, cand_a_;
+    /// The AVX2 path's candidates (pairs that passed the distance test), written from the
+    /// block's first pair index on, so each block of rows has its own range.
+    std::vector<std::uint32_t> cand_k_;
     /// Per-pair constants, computed when the list or the parameters change.
     struct PairConst {
         double m_eff; ///< reduced mass as contacts see it (kg)
@@ -152,8 +152,7 @@ void SphereContacts::narrow(StepState& s) {
         pair_const_.resize(np);
         slot_.assign(np, ForceTorque{});
         row_.assign(n_all, ForceTorque{});
-        cand_k_.resize(np);
-        cand_a_.resize(np);
+        cand_k_.resize(np + 3); // the kernel stores four at a time
         const double* inv_mc = p.inv_m_contact.data();
         const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(n_all);
 #pragma omp parallel for schedule(static) num_threads(threads_for(np))
@@ -321,7 +320,6 @@ void SphereContacts::narrow_gamma_avx2(StepState& s) {
                      slot_.data()->f,
                      row_.data()->f,
                      cand_k_.data(),
-                     cand_a_.data(),
                      n_mobile,
                      lp.kn,
                      lp.kt,

@@ -80,40 +80,76 @@ namespace {
     _mm256_store_pd(sl + 4, _mm256_setzero_pd());
 }
 
-/// The distance test of the block's pairs, four at a time: |x_a - x_j|^2 >= (r_a + r_j)^2
-/// means no force (the scalar test; a NaN passes, as there). Returns the candidates' count.
+/// pshufb patterns that move the 32-bit lanes set in a 4-bit mask to the front
+struct PackTable {
+    alignas(16) std::uint8_t p[16][16];
+    constexpr PackTable() : p{} {
+        for (int mask = 0; mask < 16; ++mask) {
+            int out = 0;
+            for (int l = 0; l < 4; ++l)
+                if (mask >> l & 1) {
+                    for (int c = 0; c < 4; ++c)
+                        p[mask][4 * out + c] = static_cast<std::uint8_t>(4 * l + c);
+                    ++out;
+                }
+            for (int c = 4 * out; c < 16; ++c) p[mask][c] = 0x80;
+        }
+    }
+};
+constexpr PackTable pack_table{};
+
+/// The distance test of four pairs: bit l set if pair (a[l], j[l]) may touch, i.e. not
+/// |x_a - x_j|^2 >= (r_a + r_j)^2 (the scalar test; a NaN passes, as there).
+[[gnu::always_inline]] inline int may_touch(const double* x, const double* r,
+                                            const std::uint32_t* a, const std::uint32_t* j) {
+    V xax, xay, xaz, xjx, xjy, xjz;
+    to_columns(load3(x + 3 * a[0]), load3(x + 3 * a[1]), load3(x + 3 * a[2]), load3(x + 3 * a[3]),
+               xax, xay, xaz);
+    to_columns(load3(x + 3 * j[0]), load3(x + 3 * j[1]), load3(x + 3 * j[2]), load3(x + 3 * j[3]),
+               xjx, xjy, xjz);
+    const V ra = _mm256_setr_pd(r[a[0]], r[a[1]], r[a[2]], r[a[3]]);
+    const V rj = _mm256_setr_pd(r[j[0]], r[j[1]], r[j[2]], r[j[3]]);
+    const V dx = sub(xax, xjx), dy = sub(xay, xjy), dz = sub(xaz, xjz);
+    const V rsq = dot(dx, dy, dz, dx, dy, dz);
+    const V rs = add(ra, rj);
+    return _mm256_movemask_pd(_mm256_cmp_pd(rsq, mul(rs, rs), _CMP_NGE_UQ));
+}
+
+/// The distance test of the block's pairs, four at a time: the pairs that may touch are listed
+/// in cand_k (from row_begin[a0] on, in pair order), the others lose their history and slot.
+/// Returns the candidates' count.
 std::size_t distance_test(const GammaBlock& in) {
     const GammaBlock b = in; // a local copy: the byte stores below cannot alias it
     const std::uint32_t k0 = b.row_begin[b.a0], k1 = b.row_begin[b.a1];
-    const double* x = b.x;
-    const double* r = b.r;
     std::uint32_t* ck = b.cand_k + k0;
-    std::uint32_t* ca = b.cand_a + k0;
     std::size_t nc = 0;
-    for (std::uint32_t k = k0; k < k1; k += 4) {
-        const std::uint32_t m = k1 - k < 4 ? k1 - k : 4; // lanes in use
+    std::uint32_t k = k0;
+    const __m128i step = _mm_setr_epi32(0, 1, 2, 3);
+    for (; k + 4 <= k1; k += 4) {
+        const int pass = may_touch(b.x, b.r, b.first + k, b.second + k);
+        // k..k+3 packed to the pairs that pass, stored at once
+        const __m128i idx = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(k)), step);
+        const __m128i sel = _mm_load_si128(reinterpret_cast<const __m128i*>(pack_table.p[pass]));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(ck + nc), _mm_shuffle_epi8(idx, sel));
+        nc += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(pass)));
+        if (pass == 0xf) continue;
+        std::uint32_t act; // the four pairs' flags: clear only those with history
+        __builtin_memcpy(&act, b.active + k, 4);
+        for (int l = 0; l < 4; ++l)
+            if (!(pass >> l & 1) && (act >> (8 * l) & 0xff))
+                no_force(b, k + static_cast<std::uint32_t>(l));
+    }
+    if (k < k1) { // the last 1-3 pairs; unused lanes repeat the last pair
         std::uint32_t a[4], j[4];
         for (std::uint32_t l = 0; l < 4; ++l) {
-            const std::uint32_t kl = k + (l < m ? l : 0); // unused lanes repeat lane 0
+            const std::uint32_t kl = k + l < k1 ? k + l : k1 - 1;
             a[l] = b.first[kl];
             j[l] = b.second[kl];
         }
-        V xax, xay, xaz, xjx, xjy, xjz;
-        to_columns(load3(x + 3 * a[0]), load3(x + 3 * a[1]), load3(x + 3 * a[2]),
-                   load3(x + 3 * a[3]), xax, xay, xaz);
-        to_columns(load3(x + 3 * j[0]), load3(x + 3 * j[1]), load3(x + 3 * j[2]),
-                   load3(x + 3 * j[3]), xjx, xjy, xjz);
-        const V ra = _mm256_setr_pd(r[a[0]], r[a[1]], r[a[2]], r[a[3]]);
-        const V rj = _mm256_setr_pd(r[j[0]], r[j[1]], r[j[2]], r[j[3]]);
-        const V dx = sub(xax, xjx), dy = sub(xay, xjy), dz = sub(xaz, xjz);
-        const V rsq = dot(dx, dy, dz, dx, dy, dz);
-        const V rs = add(ra, rj);
-        const int pass = _mm256_movemask_pd(_mm256_cmp_pd(rsq, mul(rs, rs), _CMP_NGE_UQ));
-        for (std::uint32_t l = 0; l < m; ++l) {
-            ck[nc] = k + l;
-            ca[nc] = a[l];
+        const int pass = may_touch(b.x, b.r, a, j);
+        for (std::uint32_t l = 0; k + l < k1; ++l) {
             if (pass >> l & 1)
-                ++nc;
+                ck[nc++] = k + l;
             else
                 no_force(b, k + l);
         }
@@ -132,7 +168,6 @@ void sphere_gamma_avx2(GammaBlock& io) {
     }
     const std::size_t n_cand = distance_test(b);
     const std::uint32_t* cand_k = b.cand_k + b.row_begin[b.a0];
-    const std::uint32_t* cand_a = b.cand_a + b.row_begin[b.a0];
     const V kn = _mm256_set1_pd(b.kn), kt = _mm256_set1_pd(b.kt), dt = _mm256_set1_pd(b.dt);
     const V zero = _mm256_setzero_pd(), half = _mm256_set1_pd(0.5), one = _mm256_set1_pd(1.0);
     const V sign = _mm256_set1_pd(-0.0);
@@ -148,7 +183,7 @@ void sphere_gamma_avx2(GammaBlock& io) {
         for (std::size_t l = 0; l < 4; ++l) {
             const std::size_t c = g + (l < m ? l : 0); // unused lanes repeat lane 0
             k[l] = cand_k[c];
-            a[l] = cand_a[c];
+            a[l] = b.first[k[l]];
             j[l] = b.second[k[l]];
         }
         V xax, xay, xaz, xjx, xjy, xjz;

@@ -34,10 +34,10 @@ struct GammaBlock {
     double* xi;
     double* fn;
     std::uint8_t* active;
-    double* slot;          ///< per reverse slot: force on the first grain, torque on the second
-    double* row;           ///< per mobile grain: the sums over its row (set here)
-    std::uint32_t* cand_k; ///< scratch, indexed by pair: the pairs that pass the distance test
-    std::uint32_t* cand_a; ///< scratch: their first grain
+    double* slot; ///< per reverse slot: force on the first grain, torque on the second
+    double* row;  ///< per mobile grain: the sums over its row (set here)
+    /// scratch, indexed by pair (+ 3 spare): the pairs that pass the distance test
+    std::uint32_t* cand_k;
     std::size_t n_mobile;
     double kn, kt, dt;
     bool full_lever;
@@ -50,7 +50,7 @@ bool sphere_gamma_avx2_available();
 /// tests and bench_sphere (BENCH_SIMD=0) switch it off to compare.
 bool& use_simd();
 /// The narrow phase of one block of rows: the distance test four pairs at a time (the pairs
-/// that pass are listed in cand_k, cand_a from row_begin[a0] on), then the gamma law four
+/// that pass are listed in cand_k from row_begin[a0] on), then the gamma law four
 /// candidates at a time, across rows. A pair without force has its history and slot cleared
 /// (once) as the scalar path does; each mobile row's sum is taken in partner order.
 void sphere_gamma_avx2(GammaBlock& b);
