@@ -414,65 +414,85 @@ void SphereContacts::gather_impl(StepState& s) {
         return true;
     };
 
+    // Grains in chunks of 256: with AVX2 the contact sums of a chunk are taken first, a
+    // 256-bit record at a time (sphere_sums_avx2: the same order, the same bits).
+    static const bool avx2 = sphere_gamma_avx2_available();
+    const bool simd_sums = avx2 && use_simd();
+    constexpr std::ptrdiff_t chunk = 256;
+    const std::ptrdiff_t n_chunks = (n + chunk - 1) / chunk;
 #pragma omp parallel for schedule(static) reduction(max : max_wall_ov) reduction(+ : bad)        \
     num_threads(threads_for(p.n_mobile))
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-        // pairs in which i is second (partners with smaller ids), then first: id order
-        for (std::uint32_t sl = rev_begin[i]; sl < rev_begin[i + 1]; ++sl) {
-            f -= slot[sl].force();
-            t += slot[sl].torque();
-        }
-        f += row[i].force();
-        t += row[i].torque();
-        const Vec3 xi = x[i];
-        const Vec3 f_old = fo[i];
-        const double ri = r[i];
-        const std::uint8_t sp = species[i];
-        // sphere-plane: the flat base z = plane, normal +z
-        const double db = ri - (xi.z() - plane);
-        if (db > -margin &&
-            wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[sp], base, f_old, f, t))
-            max_wall_ov = std::max(max_wall_ov, db);
-        else
-            base.clear(static_cast<std::size_t>(i));
-        // sphere-tube: the inner cylinder above the rim, the rim circle below it
-        bool touching_tube = false;
-        if (tube.active) {
-            const double rho = std::hypot(xi.x(), xi.y());
-            if (rho > 0) {
-                const Vec3 u(xi.x() / rho, xi.y() / rho, 0.0);
-                const Vec3 vw(0.0, 0.0, tube.velocity);
-                if (xi.z() >= tube.rim_z) {
-                    const double dc = rho + ri - tube.radius;
-                    if (dc > -margin)
-                        touching_tube = wall(i, -u, dc, vw, ftab.mu_tube, tube_st, f_old, f, t);
-                    if (touching_tube) max_wall_ov = std::max(max_wall_ov, dc);
-                } else {
-                    const Vec3 rim(tube.radius * u.x(), tube.radius * u.y(), tube.rim_z);
-                    const Vec3 dv = xi - rim;
-                    const double dist = dv.norm();
-                    if (dist < ri + margin && dist > 0)
-                        touching_tube =
-                            wall(i, dv / dist, ri - dist, vw, ftab.mu_tube, tube_st, f_old, f, t);
-                    if (touching_tube) max_wall_ov = std::max(max_wall_ov, ri - dist);
+    for (std::ptrdiff_t ch = 0; ch < n_chunks; ++ch) {
+        const std::ptrdiff_t i0 = ch * chunk, i1 = std::min(n, i0 + chunk);
+        ForceTorque sums[chunk];
+        if (simd_sums)
+            sphere_sums_avx2(slot->f, row->f, rev_begin, static_cast<std::size_t>(i0),
+                             static_cast<std::size_t>(i1), sums->f);
+        for (std::ptrdiff_t i = i0; i < i1; ++i) {
+            Vec3 f, t;
+            if (simd_sums) {
+                f = sums[i - i0].force();
+                t = sums[i - i0].torque();
+            } else {
+                f.setZero();
+                t.setZero();
+                // pairs in which i is second (partners with smaller ids), then first: id order
+                for (std::uint32_t sl = rev_begin[i]; sl < rev_begin[i + 1]; ++sl) {
+                    f -= slot[sl].force();
+                    t += slot[sl].torque();
+                }
+                f += row[i].force();
+                t += row[i].torque();
+            }
+            const Vec3 xi = x[i];
+            const Vec3 f_old = fo[i];
+            const double ri = r[i];
+            const std::uint8_t sp = species[i];
+            // sphere-plane: the flat base z = plane, normal +z
+            const double db = ri - (xi.z() - plane);
+            if (db > -margin &&
+                wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[sp], base, f_old, f, t))
+                max_wall_ov = std::max(max_wall_ov, db);
+            else
+                base.clear(static_cast<std::size_t>(i));
+            // sphere-tube: the inner cylinder above the rim, the rim circle below it
+            bool touching_tube = false;
+            if (tube.active) {
+                const double rho = std::hypot(xi.x(), xi.y());
+                if (rho > 0) {
+                    const Vec3 u(xi.x() / rho, xi.y() / rho, 0.0);
+                    const Vec3 vw(0.0, 0.0, tube.velocity);
+                    if (xi.z() >= tube.rim_z) {
+                        const double dc = rho + ri - tube.radius;
+                        if (dc > -margin)
+                            touching_tube = wall(i, -u, dc, vw, ftab.mu_tube, tube_st, f_old, f, t);
+                        if (touching_tube) max_wall_ov = std::max(max_wall_ov, dc);
+                    } else {
+                        const Vec3 rim(tube.radius * u.x(), tube.radius * u.y(), tube.rim_z);
+                        const Vec3 dv = xi - rim;
+                        const double dist = dv.norm();
+                        if (dist < ri + margin && dist > 0)
+                            touching_tube = wall(i, dv / dist, ri - dist, vw, ftab.mu_tube, tube_st,
+                                                 f_old, f, t);
+                        if (touching_tube) max_wall_ov = std::max(max_wall_ov, ri - dist);
+                    }
                 }
             }
+            if (!touching_tube) tube_st.clear(static_cast<std::size_t>(i));
+            f.z() -= m[i] * grav;
+            fo[i] = f;
+            to[i] = t;
+            // second half kick of velocity Verlet (not when priming the forces)
+            if (kick) {
+                v[i] += (h * inv_m[i]) * f;
+                w[i] += h * t.cwiseProduct(inv_i[i]);
+            }
+            // a - a is +0 for a finite a and NaN for inf or NaN, and NaN survives the sum: the sum
+            // is 0 exactly when all twelve numbers are finite
+            const Vec3 vi = v[i];
+            const Vec3 z = (xi - xi) + (vi - vi) + (f - f) + (t - t);
+            bad += z.x() + z.y() + z.z() == 0.0 ? 0 : 1;
         }
-        if (!touching_tube) tube_st.clear(static_cast<std::size_t>(i));
-        f.z() -= m[i] * grav;
-        fo[i] = f;
-        to[i] = t;
-        // second half kick of velocity Verlet (not when priming the forces)
-        if (kick) {
-            v[i] += (h * inv_m[i]) * f;
-            w[i] += h * t.cwiseProduct(inv_i[i]);
-        }
-        // a - a is +0 for a finite a and NaN for inf or NaN, and NaN survives the sum: the sum
-        // is 0 exactly when all twelve numbers are finite
-        const Vec3 vi = v[i];
-        const Vec3 z = (xi - xi) + (vi - vi) + (f - f) + (t - t);
-        bad += z.x() + z.y() + z.z() == 0.0 ? 0 : 1;
     }
     s.stats.max_wall_overlap = std::max(s.stats.max_wall_overlap, max_wall_ov);
     s.stats.non_finite += bad;

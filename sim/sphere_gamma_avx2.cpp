@@ -317,4 +317,19 @@ void sphere_gamma_avx2(GammaBlock& io) {
     io.max_wall_ov = ow[0];
 }
 
+void sphere_sums_avx2(const double* slot, const double* row, const std::uint32_t* rev_begin,
+                      std::size_t i0, std::size_t i1, double* out) {
+    for (std::size_t i = i0; i < i1; ++i) {
+        V f = _mm256_setzero_pd(), t = _mm256_setzero_pd();
+        for (std::uint32_t sl = rev_begin[i]; sl < rev_begin[i + 1]; ++sl) {
+            f = sub(f, _mm256_load_pd(slot + 8 * static_cast<std::size_t>(sl)));
+            t = add(t, _mm256_load_pd(slot + 8 * static_cast<std::size_t>(sl) + 4));
+        }
+        f = add(f, _mm256_load_pd(row + 8 * i));
+        t = add(t, _mm256_load_pd(row + 8 * i + 4));
+        _mm256_store_pd(out + 8 * (i - i0), f);
+        _mm256_store_pd(out + 8 * (i - i0) + 4, t);
+    }
+}
+
 } // namespace pilelab::sim

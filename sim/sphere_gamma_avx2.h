@@ -55,4 +55,10 @@ bool& use_simd();
 /// (once) as the scalar path does; each mobile row's sum is taken in partner order.
 void sphere_gamma_avx2(GammaBlock& b);
 
+/// The gather's sums for mobile grains [i0, i1): out[i - i0] (stride 8, as the records) =
+/// 0 - (the slot forces of i's reverse row, in slot order) + its row force, and likewise the
+/// torques with +; the scalar gather's order, so its bits.
+void sphere_sums_avx2(const double* slot, const double* row, const std::uint32_t* rev_begin,
+                      std::size_t i0, std::size_t i1, double* out);
+
 } // namespace pilelab::sim
