@@ -180,9 +180,12 @@ void sphere_gamma_avx2(GammaBlock& io) {
     for (std::size_t g = 0; g < n_cand; g += 4) {
         const std::size_t m = n_cand - g < 4 ? n_cand - g : 4; // lanes in use
         std::uint32_t k[4], a[4], j[4];
+        if (m == 4) {
+            for (std::size_t l = 0; l < 4; ++l) k[l] = cand_k[g + l];
+        } else {
+            for (std::size_t l = 0; l < 4; ++l) k[l] = cand_k[g + (l < m ? l : 0)]; // repeat lane 0
+        }
         for (std::size_t l = 0; l < 4; ++l) {
-            const std::size_t c = g + (l < m ? l : 0); // unused lanes repeat lane 0
-            k[l] = cand_k[c];
             a[l] = b.first[k[l]];
             j[l] = b.second[k[l]];
         }
@@ -279,35 +282,50 @@ void sphere_gamma_avx2(GammaBlock& io) {
         to_rows(mul(ai, gx), mul(ai, gy), mul(ai, gz), zero, TA);
         to_rows(mul(aj, gx), mul(aj, gy), mul(aj, gz), zero, TJ);
         to_rows(xix, xiy, xiz, zero, XI);
-        alignas(32) double fnl[4], dp[4];
+        // largest overlaps: a lane of a fixed grain's pair counts as a wall overlap; lanes
+        // without overlap add dpos = 0 and unused lanes repeat lane 0, which changes no maximum
+        {
+            const __m128i last_mobile = _mm_set1_epi32(static_cast<int>(n_mobile) - 1);
+            const __m128i wa =
+                _mm_cmpgt_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a)), last_mobile);
+            const __m128i wj =
+                _mm_cmpgt_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(j)), last_mobile);
+            const V wall = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(_mm_or_si128(wa, wj)));
+            max_wall_ov = _mm256_max_pd(_mm256_and_pd(wall, dpos), max_wall_ov);
+            max_ov = _mm256_max_pd(_mm256_andnot_pd(wall, dpos), max_ov);
+        }
+        alignas(32) double fnl[4];
         _mm256_store_pd(fnl, fn);
-        _mm256_store_pd(dp, dpos);
         const int touching = _mm256_movemask_pd(touch);
         const int overlapping = _mm256_movemask_pd(overlap);
-        for (std::size_t l = 0; l < m; ++l) {
+        auto put = [&](std::size_t l, std::uint8_t flag) { // lane l's force and history
             const std::uint32_t kl = k[l];
-            if (!(touching >> l & 1)) {
-                no_force(b, kl);
-                continue;
-            }
-            double* sl = b.slot + 8 * static_cast<std::size_t>(b.rev_slot[kl]);
             double* xo = b.xi + 3 * kl;
             _mm_storeu_pd(xo, _mm256_castpd256_pd128(XI[l]));
             _mm_store_sd(xo + 2, _mm256_extractf128_pd(XI[l], 1));
             b.fn[kl] = fnl[l];
-            b.active[kl] = overlapping >> l & 1 ? 2 : 1;
+            b.active[kl] = flag;
+            double* sl = b.slot + 8 * static_cast<std::size_t>(b.rev_slot[kl]);
             _mm256_store_pd(sl, F[l]);
             _mm256_store_pd(sl + 4, TJ[l]);
-            const V d1 = _mm256_set1_pd(dp[l]);
             if (a[l] < n_mobile) { // a fixed grain's sums are not used
                 double* ro = b.row + 8 * static_cast<std::size_t>(a[l]);
                 _mm256_store_pd(ro, add(_mm256_load_pd(ro), F[l]));
                 _mm256_store_pd(ro + 4, add(_mm256_load_pd(ro + 4), TA[l]));
             }
-            if (a[l] >= n_mobile || j[l] >= n_mobile)
-                max_wall_ov = _mm256_max_pd(d1, max_wall_ov);
+        };
+        if (m == 4 && (touching & overlapping) == 0xf) { // the common case: four overlaps
+            put(0, 2);
+            put(1, 2);
+            put(2, 2);
+            put(3, 2);
+            continue;
+        }
+        for (std::size_t l = 0; l < m; ++l) {
+            if (!(touching >> l & 1))
+                no_force(b, k[l]);
             else
-                max_ov = _mm256_max_pd(d1, max_ov);
+                put(l, overlapping >> l & 1 ? 2 : 1);
         }
     }
     alignas(32) double o[4], ow[4];
