@@ -8,6 +8,7 @@
 
 #include "sim/parallel.h"
 #include "sim/pipeline.h"
+#include "sim/sphere_gamma_avx2.h"
 
 namespace pilelab::sim {
 namespace {
@@ -20,6 +21,20 @@ inline double pair_friction(const FrictionTable& ft, const Particles& p, std::ui
     if (i >= p.n_mobile) return ft.mu_base[p.species[j]];
     return ft.mu[p.species[i]][p.species[j]];
 }
+
+/// A force and a torque, padded to 32 bytes each (whole AVX2 stores; the pads stay 0).
+struct alignas(32) ForceTorque {
+    double f[4];
+    double t[4];
+    Eigen::Map<const Vec3> force() const { return Eigen::Map<const Vec3>(f); }
+    Eigen::Map<const Vec3> torque() const { return Eigen::Map<const Vec3>(t); }
+    void set(const Vec3& F, const Vec3& T) {
+        f[0] = F.x(), f[1] = F.y(), f[2] = F.z(), f[3] = 0.0;
+        t[0] = T.x(), t[1] = T.y(), t[2] = T.z(), t[3] = 0.0;
+    }
+    void clear() { set(Vec3::Zero(), Vec3::Zero()); }
+};
+static_assert(sizeof(ForceTorque) == 64 && sizeof(Vec3) == 3 * sizeof(double));
 
 class SphereContacts final : public ContactPipeline {
 public:
@@ -55,13 +70,18 @@ public:
 private:
     template <class Law, bool FullLever>
     void narrow(StepState& s);
+    template <bool FullLever>
+    void narrow_gamma_avx2(StepState& s);
     template <class Law, bool FullLever>
     void gather_impl(StepState& s);
 
-    // Results of narrow_phase. rf_/rt_ (indexed like NeighborList::rev_pair, zero for pairs
+    // Results of narrow_phase. slot_ (indexed like NeighborList::rev_pair, zero for pairs
     // without force): the force on the first grain of the pair and the torque on the second;
-    // row_f_/row_t_: each mobile grain's share as first grain, summed over its row.
-    std::vector<Vec3> rf_, rt_, row_f_, row_t_;
+    // row_: each grain's share as first grain, summed over its row (read for mobile grains).
+    std::vector<ForceTorque> slot_, row_;
+    /// The AVX2 path's candidates (pairs that passed the distance test), written from the
+    /// block's first pair index on, so each block of rows has its own range.
+    std::vector<std::uint32_t> cand_k_;
     /// Per-pair constants, computed when the list or the parameters change.
     struct PairConst {
         double m_eff; ///< reduced mass as contacts see it (kg)
@@ -70,6 +90,7 @@ private:
         double mu;    ///< friction (-)
     };
     std::vector<PairConst> pair_const_;
+    static_assert(sizeof(PairConst) == 4 * sizeof(double)); // the AVX2 kernel's stride
     bool list_changed_ = true;
 };
 
@@ -129,10 +150,9 @@ void SphereContacts::narrow(StepState& s) {
     const LawParams lp = law_params(c, false);
     if (list_changed_ || s.params_changed) { // constants per pair, empty slots
         pair_const_.resize(np);
-        rf_.assign(np, Vec3::Zero());
-        rt_.assign(np, Vec3::Zero());
-        row_f_.resize(n_mobile);
-        row_t_.resize(n_mobile);
+        slot_.assign(np, ForceTorque{});
+        row_.assign(n_all, ForceTorque{});
+        cand_k_.resize(np + 3); // the kernel stores four at a time
         const double* inv_mc = p.inv_m_contact.data();
         const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(n_all);
 #pragma omp parallel for schedule(static) num_threads(threads_for(np))
@@ -149,6 +169,10 @@ void SphereContacts::narrow(StepState& s) {
         list_changed_ = false;
         s.params_changed = false;
     }
+    if constexpr (D == DampingModel::gamma && !Law::rolling) {
+        static const bool avx2 = sphere_gamma_avx2_available();
+        if (avx2 && use_simd()) return narrow_gamma_avx2<FullLever>(s);
+    }
     // raw pointers to the pair history: the uint8_t stores below may alias anything, so the
     // vectors' data pointers are not reloaded from the store in the loop
     ContactStore& hist = nl.contacts;
@@ -163,10 +187,8 @@ void SphereContacts::narrow(StepState& s) {
     const Vec3* w = p.w.data();
     const Vec3* f = p.f.data();
     const double* inv_m = p.inv_m.data();
-    Vec3* rf = rf_.data();
-    Vec3* rt = rt_.data();
-    Vec3* row_f = row_f_.data();
-    Vec3* row_t = row_t_.data();
+    ForceTorque* slot = slot_.data();
+    ForceTorque* row = row_.data();
     // restitution model: pairs approaching within this gap may touch during the step's window
     const double margin = D == DampingModel::restitution ? 1.05 * s.vmax * dt : 0.0;
     double max_ov = 0, max_wall_ov = 0;
@@ -186,10 +208,7 @@ void SphereContacts::narrow(StepState& s) {
         const bool a_fixed = static_cast<std::size_t>(a) >= n_mobile;
         const std::uint32_t k0 = row_begin[a], k1 = row_begin[a + 1];
         if (k0 == k1) { // an empty row (most fixed grains deep in the base): nothing to load
-            if (!a_fixed) {
-                row_f[a] = acc_f;
-                row_t[a] = acc_t;
-            }
+            if (!a_fixed) row[a].set(acc_f, acc_t);
             continue;
         }
         auto none = [&](std::uint32_t k) { // no force: clear the history and the slot (once)
@@ -198,8 +217,7 @@ void SphereContacts::narrow(StepState& s) {
                 if constexpr (Law::rolling) mr[k].setZero();
                 fprev[k] = 0.0;
                 active[k] = 0;
-                rf[rev_slot[k]].setZero();
-                rt[rev_slot[k]].setZero();
+                slot[rev_slot[k]].clear();
             }
         };
         // the grain's own x, v and w are read where used (from L1): copies held in registers
@@ -250,19 +268,68 @@ void SphereContacts::narrow(StepState& s) {
             }
             acc_f += F;
             acc_t += ta;
-            const std::uint32_t sl = rev_slot[k];
-            rf[sl] = F;
-            rt[sl] = tj;
+            slot[rev_slot[k]].set(F, tj);
             active[k] = delta > 0 ? 2 : 1;
             if (a_fixed || j >= n_mobile)
                 max_wall_ov = std::max(max_wall_ov, dpos);
             else
                 max_ov = std::max(max_ov, dpos);
         }
-        if (!a_fixed) {
-            row_f[a] = acc_f;
-            row_t[a] = acc_t;
-        }
+        if (!a_fixed) row[a].set(acc_f, acc_t);
+    }
+    s.stats.max_overlap = std::max(s.stats.max_overlap, max_ov);
+    s.stats.max_wall_overlap = std::max(s.stats.max_wall_overlap, max_wall_ov);
+}
+
+// The gamma law's narrow phase with the AVX2 kernel, per block of 256 rows: the distance test
+// lists the candidate pairs, then the law runs on them four at a time across rows, so the
+// lanes are full although a row has 1-3 touching pairs. Each row's sum is still taken in
+// partner-id order (the kernel adds lane by lane, in candidate order, into the row's record,
+// zeroed first), so the results are the scalar path's bits.
+template <bool FullLever>
+void SphereContacts::narrow_gamma_avx2(StepState& s) {
+    const Particles& p = s.p;
+    NeighborList& nl = s.nl;
+    const ContactParams& c = s.c;
+    const std::size_t np = nl.size();
+    const std::size_t n_all = p.size();
+    const std::size_t n_mobile = p.n_mobile;
+    const LawParams lp = law_params(c, false);
+    ContactStore& hist = nl.contacts;
+    double max_ov = 0, max_wall_ov = 0;
+    constexpr std::ptrdiff_t block = 256;
+    const std::ptrdiff_t n_blocks = (static_cast<std::ptrdiff_t>(n_all) + block - 1) / block;
+    const int nt = threads_for(np);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt) reduction(max : max_ov, max_wall_ov)
+    for (std::ptrdiff_t blk = 0; blk < n_blocks; ++blk) {
+        const std::size_t a0 = static_cast<std::size_t>(blk * block);
+        GammaBlock b{a0,
+                     std::min(n_all, a0 + static_cast<std::size_t>(block)),
+                     nl.row_begin.data(),
+                     nl.first.data(),
+                     nl.second.data(),
+                     nl.rev_slot.data(),
+                     p.x.data()->data(),
+                     p.v.data()->data(),
+                     p.w.data()->data(),
+                     p.r.data(),
+                     &pair_const_.data()->m_eff,
+                     hist.xi.data()->data(),
+                     hist.fn.data(),
+                     hist.active.data(),
+                     slot_.data()->f,
+                     row_.data()->f,
+                     cand_k_.data(),
+                     n_mobile,
+                     lp.kn,
+                     lp.kt,
+                     lp.dt,
+                     FullLever,
+                     max_ov,
+                     max_wall_ov};
+        sphere_gamma_avx2(b);
+        max_ov = b.max_ov;
+        max_wall_ov = b.max_wall_ov;
     }
     s.stats.max_overlap = std::max(s.stats.max_overlap, max_ov);
     s.stats.max_wall_overlap = std::max(s.stats.max_wall_overlap, max_wall_ov);
@@ -298,10 +365,8 @@ void SphereContacts::gather_impl(StepState& s) {
     const double* inv_m = p.inv_m.data();
     const Vec3* inv_i = p.inv_inertia.data();
     const std::uint8_t* species = p.species.data();
-    const Vec3* rf = rf_.data();
-    const Vec3* rt = rt_.data();
-    const Vec3* row_f = row_f_.data();
-    const Vec3* row_t = row_t_.data();
+    const ForceTorque* slot = slot_.data();
+    const ForceTorque* row = row_.data();
     // The wall stores' history, as raw columns. Their flag is 1 while a slot may hold values
     // (set with the values, cleared with them; a checkpoint's put sets it), so a grain away
     // from a wall costs one byte load instead of clearing 7 doubles every step.
@@ -349,65 +414,85 @@ void SphereContacts::gather_impl(StepState& s) {
         return true;
     };
 
+    // Grains in chunks of 256: with AVX2 the contact sums of a chunk are taken first, a
+    // 256-bit record at a time (sphere_sums_avx2: the same order, the same bits).
+    static const bool avx2 = sphere_gamma_avx2_available();
+    const bool simd_sums = avx2 && use_simd();
+    constexpr std::ptrdiff_t chunk = 256;
+    const std::ptrdiff_t n_chunks = (n + chunk - 1) / chunk;
 #pragma omp parallel for schedule(static) reduction(max : max_wall_ov) reduction(+ : bad)        \
     num_threads(threads_for(p.n_mobile))
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-        // pairs in which i is second (partners with smaller ids), then first: id order
-        for (std::uint32_t sl = rev_begin[i]; sl < rev_begin[i + 1]; ++sl) {
-            f -= rf[sl];
-            t += rt[sl];
-        }
-        f += row_f[i];
-        t += row_t[i];
-        const Vec3 xi = x[i];
-        const Vec3 f_old = fo[i];
-        const double ri = r[i];
-        const std::uint8_t sp = species[i];
-        // sphere-plane: the flat base z = plane, normal +z
-        const double db = ri - (xi.z() - plane);
-        if (db > -margin &&
-            wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[sp], base, f_old, f, t))
-            max_wall_ov = std::max(max_wall_ov, db);
-        else
-            base.clear(static_cast<std::size_t>(i));
-        // sphere-tube: the inner cylinder above the rim, the rim circle below it
-        bool touching_tube = false;
-        if (tube.active) {
-            const double rho = std::hypot(xi.x(), xi.y());
-            if (rho > 0) {
-                const Vec3 u(xi.x() / rho, xi.y() / rho, 0.0);
-                const Vec3 vw(0.0, 0.0, tube.velocity);
-                if (xi.z() >= tube.rim_z) {
-                    const double dc = rho + ri - tube.radius;
-                    if (dc > -margin)
-                        touching_tube = wall(i, -u, dc, vw, ftab.mu_tube, tube_st, f_old, f, t);
-                    if (touching_tube) max_wall_ov = std::max(max_wall_ov, dc);
-                } else {
-                    const Vec3 rim(tube.radius * u.x(), tube.radius * u.y(), tube.rim_z);
-                    const Vec3 dv = xi - rim;
-                    const double dist = dv.norm();
-                    if (dist < ri + margin && dist > 0)
-                        touching_tube =
-                            wall(i, dv / dist, ri - dist, vw, ftab.mu_tube, tube_st, f_old, f, t);
-                    if (touching_tube) max_wall_ov = std::max(max_wall_ov, ri - dist);
+    for (std::ptrdiff_t ch = 0; ch < n_chunks; ++ch) {
+        const std::ptrdiff_t i0 = ch * chunk, i1 = std::min(n, i0 + chunk);
+        ForceTorque sums[chunk];
+        if (simd_sums)
+            sphere_sums_avx2(slot->f, row->f, rev_begin, static_cast<std::size_t>(i0),
+                             static_cast<std::size_t>(i1), sums->f);
+        for (std::ptrdiff_t i = i0; i < i1; ++i) {
+            Vec3 f, t;
+            if (simd_sums) {
+                f = sums[i - i0].force();
+                t = sums[i - i0].torque();
+            } else {
+                f.setZero();
+                t.setZero();
+                // pairs in which i is second (partners with smaller ids), then first: id order
+                for (std::uint32_t sl = rev_begin[i]; sl < rev_begin[i + 1]; ++sl) {
+                    f -= slot[sl].force();
+                    t += slot[sl].torque();
+                }
+                f += row[i].force();
+                t += row[i].torque();
+            }
+            const Vec3 xi = x[i];
+            const Vec3 f_old = fo[i];
+            const double ri = r[i];
+            const std::uint8_t sp = species[i];
+            // sphere-plane: the flat base z = plane, normal +z
+            const double db = ri - (xi.z() - plane);
+            if (db > -margin &&
+                wall(i, Vec3::UnitZ(), db, Vec3::Zero(), ftab.mu_base[sp], base, f_old, f, t))
+                max_wall_ov = std::max(max_wall_ov, db);
+            else
+                base.clear(static_cast<std::size_t>(i));
+            // sphere-tube: the inner cylinder above the rim, the rim circle below it
+            bool touching_tube = false;
+            if (tube.active) {
+                const double rho = std::hypot(xi.x(), xi.y());
+                if (rho > 0) {
+                    const Vec3 u(xi.x() / rho, xi.y() / rho, 0.0);
+                    const Vec3 vw(0.0, 0.0, tube.velocity);
+                    if (xi.z() >= tube.rim_z) {
+                        const double dc = rho + ri - tube.radius;
+                        if (dc > -margin)
+                            touching_tube = wall(i, -u, dc, vw, ftab.mu_tube, tube_st, f_old, f, t);
+                        if (touching_tube) max_wall_ov = std::max(max_wall_ov, dc);
+                    } else {
+                        const Vec3 rim(tube.radius * u.x(), tube.radius * u.y(), tube.rim_z);
+                        const Vec3 dv = xi - rim;
+                        const double dist = dv.norm();
+                        if (dist < ri + margin && dist > 0)
+                            touching_tube = wall(i, dv / dist, ri - dist, vw, ftab.mu_tube, tube_st,
+                                                 f_old, f, t);
+                        if (touching_tube) max_wall_ov = std::max(max_wall_ov, ri - dist);
+                    }
                 }
             }
+            if (!touching_tube) tube_st.clear(static_cast<std::size_t>(i));
+            f.z() -= m[i] * grav;
+            fo[i] = f;
+            to[i] = t;
+            // second half kick of velocity Verlet (not when priming the forces)
+            if (kick) {
+                v[i] += (h * inv_m[i]) * f;
+                w[i] += h * t.cwiseProduct(inv_i[i]);
+            }
+            // a - a is +0 for a finite a and NaN for inf or NaN, and NaN survives the sum: the sum
+            // is 0 exactly when all twelve numbers are finite
+            const Vec3 vi = v[i];
+            const Vec3 z = (xi - xi) + (vi - vi) + (f - f) + (t - t);
+            bad += z.x() + z.y() + z.z() == 0.0 ? 0 : 1;
         }
-        if (!touching_tube) tube_st.clear(static_cast<std::size_t>(i));
-        f.z() -= m[i] * grav;
-        fo[i] = f;
-        to[i] = t;
-        // second half kick of velocity Verlet (not when priming the forces)
-        if (kick) {
-            v[i] += (h * inv_m[i]) * f;
-            w[i] += h * t.cwiseProduct(inv_i[i]);
-        }
-        // a - a is +0 for a finite a and NaN for inf or NaN, and NaN survives the sum: the sum
-        // is 0 exactly when all twelve numbers are finite
-        const Vec3 vi = v[i];
-        const Vec3 z = (xi - xi) + (vi - vi) + (f - f) + (t - t);
-        bad += z.x() + z.y() + z.z() == 0.0 ? 0 : 1;
     }
     s.stats.max_wall_overlap = std::max(s.stats.max_wall_overlap, max_wall_ov);
     s.stats.non_finite += bad;
@@ -531,6 +616,15 @@ void SphereContacts::remove_mobile(StepState& s, const std::vector<char>& drop) 
 }
 
 } // namespace
+
+bool sphere_gamma_avx2_available() {
+    return __builtin_cpu_supports("avx2");
+}
+
+bool& use_simd() {
+    static bool on = true;
+    return on;
+}
 
 std::unique_ptr<ContactPipeline> make_sphere_pipeline() {
     return std::make_unique<SphereContacts>();
