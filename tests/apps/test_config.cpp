@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Configuration reading: every mistake is an error that names the key (and line), values are
 // checked for physical sense, overrides apply, and the echoed configuration reproduces the run.
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <set>
@@ -128,6 +129,29 @@ TEST_CASE("bench --job lab runs examples/lab_column.toml", "[apps][config][poly]
             if (k.num) CHECK(k.num(a) == k.num(b));
             if (k.string) CHECK(k.string(a) == k.string(b));
         }
+}
+
+TEST_CASE("the lab calibration's column is the lab-scale design's column", "[apps][config][poly]") {
+    // examples/lab_calibration/column.toml must run what data/lab_voronoi was run with
+    // (examples/lab_voronoi.toml [base]), or the surrogate stage fits another model
+    const sim::Settings s = apps::load_config_file(std::string(PILELAB_SOURCE_DIR) +
+                                                   "/examples/lab_calibration/column.toml")
+                                .settings;
+    CHECK(s.grains.shape == sim::GrainShape::voronoi);
+    CHECK(s.column.packing == sim::PackingSource::voronoi);
+    CHECK(s.grains.diameter_m == 0.002);
+    CHECK(s.grains.sphero_radius_over_d == 0.05);
+    CHECK(s.column.radius_m == 0.023);
+    CHECK(s.column.solid_fraction == 0.8);
+    CHECK(s.base.kind == sim::BaseKind::flat);
+    CHECK(s.contact.restitution == 0.1);
+    CHECK(std::isnan(s.contact.kn_N_m)); // the default K_n, as the design
+    CHECK(std::isnan(s.time.dt_s));
+    CHECK(s.time.t_end_s == 2.0);
+    CHECK(s.seed == 1);
+    REQUIRE(s.grains.species.size() == 2);
+    CHECK(s.grains.species[0].name == "glass");
+    CHECK(s.grains.species[1].name == "sand");
 }
 
 TEST_CASE("the Voronoi example and demo are valid Voronoi configurations", "[apps][config][poly]") {
