@@ -71,9 +71,14 @@ t_end_s = 2.0
 observe_interval_s = 0.005
 snapshot_interval_s = 0.0
 '''
+# Cases that blew up at the default step ("grains interpenetrate", exit 3) run at half of it
+# squared (dt_multiplicity 8: dt / sqrt 2). mu_p 0.8 on mu_w 0.3 did within 10 ms of the release
+# (data/lab_voronoi/README.md); at N = 8 its first 20 ms held (largest overlap 1.75 % of d).
+N8 = {(2.17, 0.8, 0.3, 1)}
 out = [head]
 for block, rows in (("A", A), ("B", B), ("C", C)):
     for (a, mp, mw, seed) in rows:
-        out.append(f'\n[[case]]   # {block}\nalpha = {a:.4g}\nmu_11 = {mp:.3g}\nmu_w = {mw:.3g}\nseed = {seed}\n')
+        extra = '"time.dt_multiplicity" = 8\n' if (a, mp, mw, seed) in N8 else ""
+        out.append(f'\n[[case]]   # {block}\nalpha = {a:.4g}\nmu_11 = {mp:.3g}\nmu_w = {mw:.3g}\nseed = {seed}\n{extra}')
 open("../lab_voronoi.toml", "w").write("".join(out))
 print(f"{len(A)} + {len(B)} + {len(C)} cases; block B min distance {best_d:.3f} (unit cube)")
