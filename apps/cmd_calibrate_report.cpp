@@ -43,21 +43,24 @@ std::string material_of(double f1) {
 }
 
 /// The combined uncertainty of a model-vs-data difference at one point.
-double combined_sd(const pc::DataPoint& d, const pc::CurvePoint& c, int seeds) {
-    double v = d.sigma_Rr * d.sigma_Rr;
+/// v plus the variance of the model's own Rr: the DEM seed scatter / seeds and the
+/// parameters' uncertainty through the surrogate, each where known (`known`: either was).
+double add_model_variance(double v, const pc::CurvePoint& c, int seeds, bool* known = nullptr) {
+    if (known) *known = std::isfinite(c.Rr_dem_sd) || std::isfinite(c.Rr_param_sd);
     if (std::isfinite(c.Rr_dem_sd)) v += c.Rr_dem_sd * c.Rr_dem_sd / seeds;
     if (std::isfinite(c.Rr_param_sd)) v += c.Rr_param_sd * c.Rr_param_sd;
-    return std::sqrt(v);
+    return v;
 }
 
-/// sd of the model's own Rr (without the lab's sigma): the DEM seed scatter / sqrt(seeds) and
-/// the parameters' uncertainty through the surrogate; NaN when neither is known.
+double combined_sd(const pc::DataPoint& d, const pc::CurvePoint& c, int seeds) {
+    return std::sqrt(add_model_variance(d.sigma_Rr * d.sigma_Rr, c, seeds));
+}
+
+/// sd of the model's own Rr (without the lab's sigma); NaN when nothing of it is known.
 double prediction_sd(const pc::CurvePoint& c, int seeds) {
-    double v = 0;
-    bool any = false;
-    if (std::isfinite(c.Rr_dem_sd)) v += c.Rr_dem_sd * c.Rr_dem_sd / seeds, any = true;
-    if (std::isfinite(c.Rr_param_sd)) v += c.Rr_param_sd * c.Rr_param_sd, any = true;
-    return any ? std::sqrt(v) : std::numeric_limits<double>::quiet_NaN();
+    bool known = false;
+    const double v = add_model_variance(0.0, c, seeds, &known);
+    return known ? std::sqrt(v) : std::numeric_limits<double>::quiet_NaN();
 }
 
 double model_value(const pc::CurvePoint& c) {

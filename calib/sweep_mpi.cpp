@@ -75,17 +75,16 @@ MpiSweepResult run_sweep_mpi(const std::vector<SweepCase>& cases, const SweepOpt
     try {
         if (res.rank == 0) {
             // the queue: every unfinished case once (finished ones are skipped here)
-            std::deque<std::size_t> queue;
+            std::vector<std::size_t> todo;
             std::size_t skipped = 0;
             for (std::size_t k = 0; k < cases.size(); ++k) {
                 if (read_finished_run(case_file(o.dir, cases[k].id)))
                     ++skipped;
                 else
-                    queue.push_back(k);
+                    todo.push_back(k);
             }
-            std::vector<std::size_t> order(queue.begin(), queue.end());
-            sort_cases(order, cases, o.order);
-            queue.assign(order.begin(), order.end());
+            sort_cases(todo, cases, o.order);
+            std::deque<std::size_t> queue(todo.begin(), todo.end());
             std::mutex mu;
             SweepProgress prog;
             prog.total = cases.size();
