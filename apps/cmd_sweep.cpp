@@ -404,7 +404,7 @@ void write_manifest(const SweepFile& f, const std::string& dir) {
 }
 
 struct SweepOpts {
-    std::string file, out, status, collect, shard, order = "longest";
+    std::string file, out, status, collect, shard, order = "longest", import_table;
     int parallel = 0, threads_per_case = 1;
     bool quiet = false, list = false, force = false;
 };
@@ -442,8 +442,10 @@ int print_status(const std::string& dir) {
     const auto st = calib::sweep_status(f.cases, dir);
     std::map<calib::CaseState, std::size_t> count;
     double wall = 0, cost_done = 0, cost_left = 0;
+    std::size_t imported = 0;
     for (std::size_t k = 0; k < st.size(); ++k) {
         ++count[st[k].state];
+        imported += st[k].detail == "imported" ? 1 : 0;
         const double c = calib::case_cost(f.cases[k].settings);
         if (st[k].state == calib::CaseState::finished) {
             wall += st[k].wall_s;
@@ -453,7 +455,9 @@ int print_status(const std::string& dir) {
         }
     }
     std::cout << dir << ": " << count[calib::CaseState::finished] << "/" << st.size()
-              << " cases finished, " << count[calib::CaseState::running] << " running, "
+              << " cases finished"
+              << (imported ? " (" + std::to_string(imported) + " imported)" : std::string()) << ", "
+              << count[calib::CaseState::running] << " running, "
               << count[calib::CaseState::interrupted] << " interrupted (will resume), "
               << count[calib::CaseState::failed] << " failed, " << count[calib::CaseState::pending]
               << " pending\n";
@@ -516,6 +520,25 @@ int sweep_main(const SweepOpts& so, const Globals& g) {
         rank = std::atoi(r3);
     make_sweep_dir(dir);
     if (rank == 0) write_manifest(f, dir);
+    if (!so.import_table.empty() && rank == 0) {
+        calib::ImportSummary im;
+        try {
+            im = calib::import_rows(f.cases, dir, so.import_table);
+        } catch (const calib::TableError& e) {
+            throw InputError(std::string("--import: ") + e.what());
+        }
+        if (!so.quiet) {
+            std::fprintf(stderr,
+                         "pilelab sweep: %zu rows of %s imported (%zu new): those cases count "
+                         "as finished (%s/imported.h5)\n",
+                         im.imported, so.import_table.c_str(), im.added, dir.c_str());
+            if (!im.unknown.empty())
+                std::fprintf(stderr,
+                             "pilelab sweep: %zu rows of %s are not cases of this sweep (other "
+                             "settings), ignored, e.g. %s\n",
+                             im.unknown.size(), so.import_table.c_str(), im.unknown[0].c_str());
+        }
+    }
     install_stop_handlers();
     o.stop_requested = [] { return stop_requested(); };
     const bool quiet = so.quiet || rank != 0;
@@ -599,7 +622,9 @@ void add_sweep_command(CLI::App& app, Globals& g) {
         "Each case writes DIR/cases/<id>.h5 (a run file: pilelab info, render); the table\n"
         "DIR/results.csv and DIR/results.h5 is rebuilt from the finished cases. A killed or\n"
         "Ctrl-C'd sweep resumes when the same command runs again (finished cases are skipped,\n"
-        "interrupted ones continue from their checkpoint). Format: calib/README.md.");
+        "interrupted ones continue from their checkpoint). On another machine, --import\n"
+        "TABLE takes the cases already in a results table (a shipped data/*/results.h5)\n"
+        "as finished. Format: calib/README.md.");
     auto so = std::make_shared<SweepOpts>();
     cmd->add_option("sweep", so->file, "sweep file (TOML)");
     cmd->add_option("-o,--output", so->out,
@@ -621,6 +646,11 @@ void add_sweep_command(CLI::App& app, Globals& g) {
     cmd->add_option("--collect", so->collect,
                     "rebuild DIR/results.csv and .h5 from the finished case files (exit 3 if "
                     "cases are missing)");
+    cmd->add_option("--import", so->import_table,
+                    "a results table (.h5 or .csv; the .h5 keeps the time series) of cases "
+                    "finished elsewhere, e.g. the shipped data/*/results.h5 on a new machine: "
+                    "its rows of this sweep's cases count as finished and go into the table "
+                    "(kept in DIR/imported.h5; a case file in DIR takes precedence)");
     cmd->add_flag("--list", so->list, "print the case ids and exit");
     cmd->add_flag("-q,--quiet", so->quiet, "no progress output");
     cmd->add_flag("--force", so->force,
@@ -629,6 +659,9 @@ void add_sweep_command(CLI::App& app, Globals& g) {
     cmd->callback([&g, so] {
         if (!so->status.empty() + !so->collect.empty() + !so->file.empty() > 1)
             throw InputError("sweep: give one of a sweep file, --status DIR or --collect DIR");
+        if (!so->import_table.empty() && so->file.empty())
+            throw InputError("--import needs a sweep file: pilelab sweep FILE -o DIR --import "
+                             "TABLE");
         g.exit_code = sweep_main(*so, g);
     });
 }

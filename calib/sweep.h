@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -76,11 +77,39 @@ struct SweepSummary {
 /// DIR/cases/<id>.h5
 std::string case_file(const std::string& dir, const std::string& id);
 
+/// DIR/imported.h5: rows of cases finished elsewhere (another machine, an earlier folder),
+/// taken from their results table by import_rows. A case with such a row and no finished run
+/// file counts as finished: it is not run, and its row (and time series) goes into the table.
+std::string imported_file(const std::string& dir);
+
+struct ImportSummary {
+    std::size_t imported = 0;         ///< rows now in DIR/imported.h5 for cases of this sweep
+    std::size_t added = 0;            ///< of them, new with this import
+    std::vector<std::string> unknown; ///< case ids of the table that are not cases here
+};
+
+/// Takes the rows of the results table `table` (.csv or .h5; the .h5 keeps the time series
+/// the figures need) whose case_id is a case of `cases` into DIR/imported.h5, merged with
+/// earlier imports (a row of this table replaces an earlier import of the same case). Case ids
+/// name the settings (a hash of them), so an id found there is this case. Throws TableError
+/// for a table that cannot be read or has no case_id column.
+ImportSummary import_rows(const std::vector<SweepCase>& cases, const std::string& dir,
+                          const std::string& table);
+
+/// The case ids with a row in DIR/imported.h5 (empty if there is none).
+std::set<std::string> imported_ids(const std::string& dir);
+
+/// Case `id` has a row in `imported` (imported_ids) and no run file DIR/cases/<id>.h5 (a file
+/// there, finished or not, is this folder's own run of it and takes precedence).
+bool finished_elsewhere(const std::string& dir, const std::string& id,
+                        const std::set<std::string>& imported);
+
 /// Runs the cases of this process and rebuilds the table. Throws std::invalid_argument for
 /// duplicate ids or a bad shard.
 SweepSummary run_sweep(const std::vector<SweepCase>& cases, const SweepOptions& o);
 
-/// Rebuilds DIR/results.csv and DIR/results.h5 from the finished case files (atomically).
+/// Rebuilds DIR/results.csv and DIR/results.h5 from the finished case files (atomically), in
+/// case order; a case without one takes its row from DIR/imported.h5 if it has one there.
 /// Returns the number of rows. A case file that exists but is not a readable finished run, or
 /// whose time series do not match in length, is left out and, if `problems` is given, named
 /// there with the reason ("DIR/cases/ID.h5: ...").
@@ -95,7 +124,7 @@ struct CaseStatus {
     CaseState state = CaseState::pending;
     double t = 0;       ///< simulated time reached by a running/interrupted case (s)
     double wall_s = 0;  ///< wall time of a finished case (s)
-    std::string detail; ///< error of a failed case, host:pid of a running one
+    std::string detail; ///< error of a failed case, host:pid of a running one, "imported"
 };
 
 /// What is on disk for each case (no locking: a consistent view is not needed).

@@ -153,6 +153,59 @@ TEST_CASE("sweep --collect names a damaged case file and leaves it out",
     CHECK(calib::read_table(csv).rows.size() == 3);
 }
 
+TEST_CASE("sweep --import: the cases of a shipped table count as finished on a new machine",
+          "[apps][sweep]") {
+    // the "shipped" table: 2 of the 4 cases (the others' files removed, then collected)
+    const std::string ref = serial_table();
+    copy_of_reference("shipped");
+    const auto full = calib::read_table(ref);
+    REQUIRE(full.rows.size() == 4);
+    for (std::size_t r = 2; r < 4; ++r)
+        fs::remove(dir() + "/shipped/cases/" + full.rows[r].text("case_id") + ".h5");
+    REQUIRE(run("sweep --collect shipped").code == 3); // 2 of 4
+    const std::string shipped = dir() + "/shipped/results.h5";
+    REQUIRE(calib::read_table(shipped).rows.size() == 2);
+
+    // a new folder: only the 2 missing cases run, the table holds all 4 with their series
+    fs::remove_all(dir() + "/imp");
+    const Out a = run("sweep " + tiny + " -o imp --parallel 2 --import " + shipped);
+    INFO(a.text);
+    REQUIRE(a.code == 0);
+    CHECK(a.text.find("2 rows of " + shipped + " imported (2 new)") != std::string::npos);
+    CHECK(a.text.find("2 computed, 2 finished before") != std::string::npos);
+    for (std::size_t r = 0; r < 4; ++r)
+        CHECK(fs::exists(dir() + "/imp/cases/" + full.rows[r].text("case_id") + ".h5") == (r >= 2));
+    CHECK(physics_cells(dir() + "/imp/results.csv") == physics_cells(ref));
+    const auto h5 = calib::read_table(dir() + "/imp/results.h5");
+    CHECK(h5.series.size() == 4); // the imported rows keep their time series
+    CHECK(h5.series.at(full.rows[0].text("case_id")).time_s ==
+          calib::read_table(dir() + "/ref/results.h5")
+              .series.at(full.rows[0].text("case_id"))
+              .time_s);
+    const Out st = run("sweep --status imp");
+    CHECK(st.text.find("4/4 cases finished (2 imported)") != std::string::npos);
+    // the import is kept in the folder: a resume without --import and --collect know it
+    const Out again = run("sweep " + tiny + " -o imp");
+    CHECK(again.code == 0);
+    CHECK(again.text.find("0 computed, 4 finished before") != std::string::npos);
+    const Out c = run("sweep --collect imp");
+    CHECK(c.code == 0);
+    CHECK(physics_cells(dir() + "/imp/results.csv") == physics_cells(ref));
+
+    // rows of other sweeps are named and ignored; bad tables are refused naming --import
+    const std::string other = write_file("other.csv", "case_id,R_inf\nnot-a-case-0000,0.05\n");
+    const Out o = run("sweep " + tiny + " -o imp --import " + other);
+    CHECK(o.code == 0);
+    CHECK(o.text.find("1 rows of " + other + " are not cases of this sweep") != std::string::npos);
+    const Out bad = run("sweep " + tiny + " -o imp --import " + dir() + "/nothing.h5");
+    CHECK(bad.code == 2);
+    CHECK(bad.text.find("--import") != std::string::npos);
+    const std::string noid = write_file("noid.csv", "R_inf,H_inf\n0.05,0.01\n");
+    const Out b2 = run("sweep " + tiny + " -o imp --import " + noid);
+    CHECK(b2.code == 2);
+    CHECK(b2.text.find("no case_id column") != std::string::npos);
+}
+
 TEST_CASE("two MPI ranks give the serial table", "[apps][sweep][mpi]") {
     if (!have_mpirun()) {
         WARN("mpirun not found: the MPI sweep is not tested (install openmpi-bin)");
