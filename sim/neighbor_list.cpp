@@ -87,13 +87,26 @@ void NeighborList::rebuild(Particles& p, bool sort) {
 }
 
 void NeighborList::extract_history(const Particles& p) {
-    hist_.clear();
-    for (std::size_t k = 0; k < first.size(); ++k)
-        if (contacts.active[k]) hist_.add({p.id[first[k]], p.id[second[k]], 0}, contacts, k);
-    hist_.sort(); // rows are ordered by storage index
+    // the records of the touching pairs in canonical order (id_a, id_b): counted by id_a,
+    // then scattered; a row holds all the pairs of its id_a in increasing id_b, so this is
+    // the order a sort would give
+    const std::size_t np = first.size();
+    const std::uint8_t* active = contacts.active.data();
     hist_begin_.assign(p.size() + 1, 0);
-    for (const auto& h : hist_.keys) ++hist_begin_[h.id_a + 1];
+    for (std::size_t k = 0; k < np; ++k)
+        if (active[k]) ++hist_begin_[p.id[first[k]] + 1];
     std::partial_sum(hist_begin_.begin(), hist_begin_.end(), hist_begin_.begin());
+    const std::size_t nh = hist_begin_.back();
+    hist_.keys.resize(nh);
+    hist_.values.resize(nh * history_width);
+    fixed_begin_.assign(hist_begin_.begin(), hist_begin_.end() - 1);
+    for (std::size_t k = 0; k < np; ++k)
+        if (active[k]) {
+            const std::uint32_t ida = p.id[first[k]];
+            const std::uint32_t r = fixed_begin_[ida]++;
+            hist_.keys[r] = {ida, p.id[second[k]], 0};
+            contacts.get(k, hist_.values.data() + std::size_t{r} * history_width);
+        }
 }
 
 void NeighborList::bin(const Particles& p) {
@@ -106,6 +119,10 @@ void NeighborList::bin(const Particles& p) {
                        static_cast<std::int64_t>(std::floor(x.y() * inv)),
                        static_cast<std::int64_t>(std::floor(x.z() * inv)));
     }
+}
+
+void NeighborList::build_hash(const Particles& p) {
+    const std::size_t n = p.size();
     std::uint64_t buckets = 64;
     while (buckets < 2 * n) buckets <<= 1;
     hash_mask_ = buckets - 1;
@@ -133,6 +150,185 @@ void NeighborList::sort_along_cells(Particles& p) {
 }
 
 void NeighborList::build_pairs(const Particles& p) {
+    last_dense_ = dense_allowed_ && build_pairs_dense(p);
+    if (!last_dense_) {
+        build_hash(p);
+        build_pairs_hash(p);
+    }
+}
+
+bool NeighborList::fill_grid(CellGrid& g, const Particles& p, std::size_t g0, std::size_t g1,
+                             int pad) {
+    const std::size_t m = g1 - g0;
+    auto cx = [&](std::size_t i) { return static_cast<std::int64_t>(key_[i] & key_mask); };
+    auto cy = [&](std::size_t i) { return static_cast<std::int64_t>((key_[i] >> 21) & key_mask); };
+    auto cz = [&](std::size_t i) { return static_cast<std::int64_t>((key_[i] >> 42) & key_mask); };
+    // the box in packed (offset) coordinates, which order cells as the keys do
+    std::int64_t lx = key_mask, ly = key_mask, lz = key_mask, hx = 0, hy = 0, hz = 0;
+    for (std::size_t i = g0; i < g1; ++i) {
+        lx = std::min(lx, cx(i));
+        hx = std::max(hx, cx(i));
+        ly = std::min(ly, cy(i));
+        hy = std::max(hy, cy(i));
+        lz = std::min(lz, cz(i));
+        hz = std::max(hz, cz(i));
+    }
+    if (m == 0) lx = ly = lz = hx = hy = hz = 0;
+    g.x0 = lx - pad;
+    g.y0 = ly - pad;
+    g.z0 = lz - pad;
+    g.nx = hx - lx + 1 + 2 * pad;
+    g.ny = hy - ly + 1 + 2 * pad;
+    g.nz = hz - lz + 1 + 2 * pad;
+    // a dense grid only while it has a few cells per grain (a grain thrown far away would
+    // make it huge: the hashed cells then)
+    const std::int64_t max_cells =
+        static_cast<std::int64_t>(std::max<std::size_t>(16 * p.size(), 4096));
+    if (g.nx > max_cells || g.nx * g.ny > max_cells || g.nx * g.ny * g.nz > max_cells) return false;
+    const std::size_t cells = static_cast<std::size_t>(g.nx * g.ny * g.nz);
+    grid_scratch_.resize(m);
+    g.start.assign(cells + 1, 0);
+    for (std::size_t i = g0; i < g1; ++i) {
+        const auto c = static_cast<std::uint32_t>(((cz(i) - g.z0) * g.ny + (cy(i) - g.y0)) * g.nx +
+                                                  (cx(i) - g.x0));
+        grid_scratch_[i - g0] = c;
+        ++g.start[c + 1];
+    }
+    std::partial_sum(g.start.begin(), g.start.end(), g.start.begin());
+    g.cell.resize(m);
+    g.x.resize(m);
+    g.y.resize(m);
+    g.z.resize(m);
+    g.r.resize(m);
+    g.index.resize(m);
+    g.id.resize(m);
+    // stable scatter: within a cell, storage order (results do not depend on it)
+    fixed_begin_.assign(g.start.begin(), g.start.end() - 1);
+    for (std::size_t i = g0; i < g1; ++i) {
+        const std::uint32_t c = grid_scratch_[i - g0];
+        const std::uint32_t s = fixed_begin_[c]++;
+        g.cell[s] = c;
+        g.x[s] = p.x[i].x();
+        g.y[s] = p.x[i].y();
+        g.z[s] = p.x[i].z();
+        g.r[s] = p.r[i];
+        g.index[s] = static_cast<std::uint32_t>(i);
+        g.id[s] = p.id[i];
+    }
+    return true;
+}
+
+bool NeighborList::build_pairs_dense(const Particles& p) {
+    // Mobile grains in a grid padded by one empty cell on every side: each pair of them is
+    // tested once, from the grain whose cell comes first (its own cell after it, then the 13
+    // cells ahead: 5 runs of consecutive cells). Fixed grains in their own grid, searched from
+    // the mobile side over the 27 cells (fixed-fixed pairs are never listed). The distance test
+    // is the hashed search's, symmetric in the two grains, so the set of pairs is the same;
+    // each row is then ordered by partner id, so the list is the same.
+    const std::size_t n = p.size();
+    const std::size_t n_mobile = p.n_mobile;
+    if (!fill_grid(mobile_grid_, p, 0, n_mobile, 1)) return false;
+    if (!fill_grid(fixed_grid_, p, n_mobile, n, 0)) return false;
+    const CellGrid& gm = mobile_grid_;
+    const CellGrid& gf = fixed_grid_;
+    const int nt = threads_for(n_mobile);
+    thread_found_.resize(static_cast<std::size_t>(nt));
+    const double skin = skin_;
+    const std::int64_t nx = gm.nx, nxy = gm.nx * gm.ny;
+
+#pragma omp parallel num_threads(nt)
+    {
+        const int t = omp_get_thread_num();
+        auto [lo, hi] = block(n_mobile, t, nt);
+        auto& out = thread_found_[static_cast<std::size_t>(t)];
+        out.clear();
+        const double* X = gm.x.data();
+        const double* Y = gm.y.data();
+        const double* Z = gm.z.data();
+        const double* R = gm.r.data();
+        const std::uint32_t* ID = gm.id.data();
+        const std::uint32_t* IX = gm.index.data();
+        const std::uint32_t* st = gm.start.data();
+        const double* FX = gf.x.data();
+        const double* FY = gf.y.data();
+        const double* FZ = gf.z.data();
+        const double* FR = gf.r.data();
+        const std::uint32_t* FID = gf.id.data();
+        const std::uint32_t* FIX = gf.index.data();
+        const std::uint32_t* fst = gf.start.data();
+        const bool have_fixed = n > n_mobile;
+        for (std::size_t s = lo; s < hi; ++s) {
+            const double xa = X[s], ya = Y[s], za = Z[s], ra = R[s];
+            const std::uint32_t ida = ID[s], a = IX[s];
+            auto test = [&](std::uint32_t b, std::uint32_t e) {
+                for (std::uint32_t u = b; u < e; ++u) {
+                    const double dx = xa - X[u], dy = ya - Y[u], dz = za - Z[u];
+                    const double cut = ra + R[u] + skin;
+                    if ((dx * dx + dy * dy) + dz * dz >= cut * cut) continue;
+                    if (ida < ID[u])
+                        out.push_back({a, IX[u]});
+                    else
+                        out.push_back({IX[u], a});
+                }
+            };
+            const std::int64_t c = gm.cell[s];
+            test(static_cast<std::uint32_t>(s + 1), st[c + 2]); // own cell after s, +x
+            test(st[c + nx - 1], st[c + nx + 2]);               // +y row
+            for (std::int64_t dy = -1; dy <= 1; ++dy) {         // +z layer
+                const std::int64_t q = c + nxy + dy * nx;
+                test(st[q - 1], st[q + 2]);
+            }
+            if (!have_fixed) continue;
+            // the fixed grains of the 27 cells around (in the fixed grid's coordinates)
+            const std::uint64_t ka = key_[a];
+            const std::int64_t ax = static_cast<std::int64_t>(ka & key_mask) - gf.x0;
+            const std::int64_t ay = static_cast<std::int64_t>((ka >> 21) & key_mask) - gf.y0;
+            const std::int64_t az = static_cast<std::int64_t>((ka >> 42) & key_mask) - gf.z0;
+            const std::int64_t x0 = std::max<std::int64_t>(ax - 1, 0);
+            const std::int64_t x1 = std::min<std::int64_t>(ax + 1, gf.nx - 1);
+            const std::int64_t y0 = std::max<std::int64_t>(ay - 1, 0);
+            const std::int64_t y1 = std::min<std::int64_t>(ay + 1, gf.ny - 1);
+            const std::int64_t z0 = std::max<std::int64_t>(az - 1, 0);
+            const std::int64_t z1 = std::min<std::int64_t>(az + 1, gf.nz - 1);
+            if (x0 > x1 || y0 > y1 || z0 > z1) continue;
+            for (std::int64_t z = z0; z <= z1; ++z)
+                for (std::int64_t y = y0; y <= y1; ++y) {
+                    const std::int64_t row = (z * gf.ny + y) * gf.nx;
+                    for (std::uint32_t u = fst[row + x0]; u < fst[row + x1 + 1]; ++u) {
+                        const double dx = xa - FX[u], dy = ya - FY[u], dz = za - FZ[u];
+                        const double cut = ra + FR[u] + skin;
+                        if ((dx * dx + dy * dy) + dz * dz >= cut * cut) continue;
+                        if (ida < FID[u])
+                            out.push_back({a, FIX[u]});
+                        else
+                            out.push_back({FIX[u], a});
+                    }
+                }
+        }
+    }
+    // rows: counted, scattered (any order), each ordered by partner id
+    row_begin.assign(n + 1, 0);
+    for (const auto& f : thread_found_)
+        for (const auto& [o, b] : f) ++row_begin[o + 1];
+    std::partial_sum(row_begin.begin(), row_begin.end(), row_begin.begin());
+    const std::size_t np = row_begin[n];
+    first.resize(np);
+    second.resize(np);
+    fixed_begin_.assign(row_begin.begin(), row_begin.end() - 1);
+    for (const auto& f : thread_found_)
+        for (const auto& [o, b] : f) second[fixed_begin_[o]++] = b;
+    const int ntr = threads_for(n);
+    const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static) num_threads(ntr)
+    for (std::ptrdiff_t a = 0; a < nn; ++a) {
+        sort_by_id(p, second.data() + row_begin[a], second.data() + row_begin[a + 1]);
+        for (std::uint32_t k = row_begin[a]; k < row_begin[a + 1]; ++k)
+            first[k] = static_cast<std::uint32_t>(a);
+    }
+    return true;
+}
+
+void NeighborList::build_pairs_hash(const Particles& p) {
     // Only mobile grains are scanned: a pair of a mobile and a fixed grain is found from the
     // mobile side and, when the fixed grain has the smaller id, handed to the fixed grain's row
     // (fixed grains never move, and scanning the base from its own side cost 40 % of a rebuild).

@@ -50,6 +50,11 @@ public:
     double skin() const { return skin_; }
     double keep_gap() const { return keep_gap_; }
     std::uint64_t builds() const { return builds_; }
+    /// false forces the hashed cell search that the list falls back to when the grains' box
+    /// holds too many cells for a dense grid (tests compare the two; the lists are equal).
+    void set_dense_grid(bool on) { dense_allowed_ = on; }
+    /// True if the last build searched a dense cell grid (else the hashed cells).
+    bool last_build_dense() const { return last_dense_; }
 
     // Pair arrays (index k = pair). first[k] has the smaller id.
     std::vector<std::uint32_t> first, second;
@@ -69,8 +74,22 @@ public:
 private:
     void extract_history(const Particles& p);
     void sort_along_cells(Particles& p);
+    /// Grains of one kind (mobile or fixed) counting-sorted into a dense box of cells (the
+    /// cells of bin(), floor(x / cell)), positions and radii copied in cell order.
+    struct CellGrid {
+        std::int64_t x0 = 0, y0 = 0, z0 = 0; ///< cell coordinates of grid cell (0, 0, 0)
+        std::int64_t nx = 0, ny = 0, nz = 0;
+        std::vector<std::uint32_t> start;     ///< grains of cell c: [start[c], start[c + 1])
+        std::vector<std::uint32_t> cell;      ///< grid cell of each grain in cell order
+        std::vector<double> x, y, z, r;       ///< grains in cell order
+        std::vector<std::uint32_t> index, id; ///< storage index and stable id, cell order
+    };
+    bool fill_grid(CellGrid& g, const Particles& p, std::size_t g0, std::size_t g1, int pad);
     void bin(const Particles& p);
+    void build_hash(const Particles& p);
     void build_pairs(const Particles& p);
+    bool build_pairs_dense(const Particles& p);
+    void build_pairs_hash(const Particles& p);
     void build_reverse(const Particles& p);
     void apply_history(const Particles& p);
 
@@ -89,6 +108,12 @@ private:
     /// per thread: (fixed owner, mobile partner) pairs found from the mobile side
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> thread_fixed_;
     std::vector<std::uint32_t> fixed_begin_; ///< scratch: write positions of the fixed rows
+    // dense grid search
+    bool dense_allowed_ = true, last_dense_ = false;
+    CellGrid mobile_grid_, fixed_grid_;
+    std::vector<std::uint32_t> grid_scratch_;
+    /// per thread: (owner, partner) storage indices of the pairs found, in search order
+    std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> thread_found_;
 };
 
 } // namespace pilelab::sim

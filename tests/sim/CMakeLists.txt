@@ -5,6 +5,7 @@ pilelab_add_tests(test_sim
     test_determinism.cpp
     test_energy.cpp
     test_impacts.cpp
+    test_neighbor_list.cpp
     test_observables.cpp
     test_poly_bench.cpp
     test_poly_column.cpp
