@@ -113,11 +113,14 @@ void NeighborList::bin(const Particles& p) {
     const std::size_t n = p.size();
     key_.resize(n);
     const double inv = 1.0 / cell_;
-    for (std::size_t i = 0; i < n; ++i) {
+    const std::ptrdiff_t nn = static_cast<std::ptrdiff_t>(n);
+    std::uint64_t* key = key_.data();
+#pragma omp parallel for schedule(static) num_threads(threads_for(n))
+    for (std::ptrdiff_t i = 0; i < nn; ++i) {
         const Vec3& x = p.x[i];
-        key_[i] = pack(static_cast<std::int64_t>(std::floor(x.x() * inv)),
-                       static_cast<std::int64_t>(std::floor(x.y() * inv)),
-                       static_cast<std::int64_t>(std::floor(x.z() * inv)));
+        key[i] = pack(static_cast<std::int64_t>(std::floor(x.x() * inv)),
+                      static_cast<std::int64_t>(std::floor(x.y() * inv)),
+                      static_cast<std::int64_t>(std::floor(x.z() * inv)));
     }
 }
 
@@ -239,7 +242,6 @@ bool NeighborList::build_pairs_dense(const Particles& p) {
 #pragma omp parallel num_threads(nt)
     {
         const int t = omp_get_thread_num();
-        auto [lo, hi] = block(n_mobile, t, nt);
         auto& out = thread_found_[static_cast<std::size_t>(t)];
         out.clear();
         const double* X = gm.x.data();
@@ -257,7 +259,11 @@ bool NeighborList::build_pairs_dense(const Particles& p) {
         const std::uint32_t* FIX = gf.index.data();
         const std::uint32_t* fst = gf.start.data();
         const bool have_fixed = n > n_mobile;
-        for (std::size_t s = lo; s < hi; ++s) {
+        // grains handed out in chunks (those near the base also search the fixed grid); the
+        // order in which pairs are found does not matter, each row is sorted below
+        const std::ptrdiff_t nm = static_cast<std::ptrdiff_t>(n_mobile);
+#pragma omp for schedule(dynamic, 512) nowait
+        for (std::ptrdiff_t s = 0; s < nm; ++s) {
             const double xa = X[s], ya = Y[s], za = Z[s], ra = R[s];
             const std::uint32_t ida = ID[s], a = IX[s];
             auto test = [&](std::uint32_t b, std::uint32_t e) {
@@ -272,7 +278,7 @@ bool NeighborList::build_pairs_dense(const Particles& p) {
                 }
             };
             const std::int64_t c = gm.cell[s];
-            test(static_cast<std::uint32_t>(s + 1), st[c + 2]); // own cell after s, +x
+            test(static_cast<std::uint32_t>(s) + 1, st[c + 2]); // own cell after s, +x
             test(st[c + nx - 1], st[c + nx + 2]);               // +y row
             for (std::int64_t dy = -1; dy <= 1; ++dy) {         // +z layer
                 const std::int64_t q = c + nxy + dy * nx;
