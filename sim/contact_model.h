@@ -83,6 +83,14 @@ constexpr bool is_wall_body(std::uint32_t id) {
     return id >= 0xfffffff0u;
 }
 
+/// Makes room for n elements with a quarter to spare. vector::assign(n, value) reallocates to
+/// exactly n whenever n exceeds the capacity, so a list whose size wanders up and down by a few
+/// pairs got fresh (page-faulting) memory at about every other rebuild; call this first.
+template <class V>
+void reserve_headroom(V& v, std::size_t n) {
+    if (v.capacity() < n) v.reserve(n + n / 4);
+}
+
 /// Per-contact history columns of one owner, indexed by the owner's contact slot.
 struct ContactStore {
     std::vector<Vec3> xi;             ///< tangential displacement (m)
@@ -93,6 +101,10 @@ struct ContactStore {
     std::size_t size() const { return fn.size(); }
     /// n slots without history.
     void assign(std::size_t n) {
+        reserve_headroom(xi, n);
+        reserve_headroom(fn, n);
+        reserve_headroom(mr, n);
+        reserve_headroom(active, n);
         xi.assign(n, Vec3::Zero());
         fn.assign(n, 0.0);
         mr.assign(n, Vec3::Zero());

@@ -190,6 +190,7 @@ bool NeighborList::fill_grid(CellGrid& g, const Particles& p, std::size_t g0, st
     if (g.nx > max_cells || g.nx * g.ny > max_cells || g.nx * g.ny * g.nz > max_cells) return false;
     const std::size_t cells = static_cast<std::size_t>(g.nx * g.ny * g.nz);
     grid_scratch_.resize(m);
+    reserve_headroom(g.start, cells + 1);
     g.start.assign(cells + 1, 0);
     for (std::size_t i = g0; i < g1; ++i) {
         const auto c = static_cast<std::uint32_t>(((cz(i) - g.z0) * g.ny + (cy(i) - g.y0)) * g.nx +
@@ -206,6 +207,7 @@ bool NeighborList::fill_grid(CellGrid& g, const Particles& p, std::size_t g0, st
     g.index.resize(m);
     g.id.resize(m);
     // stable scatter: within a cell, storage order (results do not depend on it)
+    reserve_headroom(fixed_begin_, cells);
     fixed_begin_.assign(g.start.begin(), g.start.end() - 1);
     for (std::size_t i = g0; i < g1; ++i) {
         const std::uint32_t c = grid_scratch_[i - g0];
@@ -425,7 +427,8 @@ void NeighborList::build_reverse(const Particles& p) {
     for (std::uint32_t j : second) ++rev_begin[j + 1];
     std::partial_sum(rev_begin.begin(), rev_begin.end(), rev_begin.begin());
     rev_pair.resize(second.size());
-    std::vector<std::uint32_t> fill(rev_begin.begin(), rev_begin.end() - 1);
+    fixed_begin_.assign(rev_begin.begin(), rev_begin.end() - 1); // write positions (scratch)
+    std::uint32_t* fill = fixed_begin_.data();
     for (std::size_t k = 0; k < second.size(); ++k)
         rev_pair[fill[second[k]]++] = static_cast<std::uint32_t>(k);
     // order each reverse row by the id of the first particle

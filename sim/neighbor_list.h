@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: MIT
-// Broad phase: a cell list (spatial hash of cubic cells, so the cost is O(N) however far grains
-// roll) feeding a Verlet pair list with a skin. The list holds every pair (a, b) with
+// Broad phase: a cell list of cubic cells feeding a Verlet pair list with a skin. The cells are
+// searched as a dense grid (mobile grains counting-sorted into the box of their cells, positions
+// copied in cell order, each pair tested once over a half-shell stencil; the fixed grains in a
+// grid of their own, searched from the mobile side), or, when that box would hold more than 16
+// cells per grain (a grain thrown far away), as a spatial hash of the same cells, so the cost is
+// O(N) however far grains roll. Both give the same list. The list holds every pair (a, b) with
 // |x_a - x_b| < r_a + r_b + skin at build time, owned by the particle with the smaller stable id
 // and sorted by the partner's id. It is rebuilt when any mobile grain has moved more than
 // (skin - keep_gap) / 2, so that every pair closer than keep_gap (surface to surface) is always

@@ -150,6 +150,7 @@ void SphereContacts::narrow(StepState& s) {
     const LawParams lp = law_params(c, false);
     if (list_changed_ || s.params_changed) { // constants per pair, empty slots
         pair_const_.resize(np);
+        reserve_headroom(slot_, np);
         slot_.assign(np, ForceTorque{});
         row_.assign(n_all, ForceTorque{});
         cand_k_.resize(np + 3); // the kernel stores four at a time
