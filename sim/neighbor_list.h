@@ -81,7 +81,7 @@ private:
     /// Grains of one kind (mobile or fixed) counting-sorted into a dense box of cells (the
     /// cells of bin(), floor(x / cell)), positions and radii copied in cell order.
     struct CellGrid {
-        std::int64_t x0 = 0, y0 = 0, z0 = 0; ///< cell coordinates of grid cell (0, 0, 0)
+        std::int64_t x0 = 0, y0 = 0, z0 = 0; ///< packed coordinates of grid cell 0
         std::int64_t nx = 0, ny = 0, nz = 0;
         std::vector<std::uint32_t> start;     ///< grains of cell c: [start[c], start[c + 1])
         std::vector<std::uint32_t> cell;      ///< grid cell of each grain in cell order
@@ -111,7 +111,7 @@ private:
     std::vector<std::vector<std::uint32_t>> thread_pairs_;
     /// per thread: (fixed owner, mobile partner) pairs found from the mobile side
     std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> thread_fixed_;
-    std::vector<std::uint32_t> fixed_begin_; ///< scratch: write positions of the fixed rows
+    std::vector<std::uint32_t> fixed_begin_; ///< scratch: write positions (rows, cells, history)
     // dense grid search
     bool dense_allowed_ = true, last_dense_ = false;
     CellGrid mobile_grid_, fixed_grid_;
