@@ -27,15 +27,6 @@ std::string error_file(const std::string& dir, const std::string& id) {
     return dir + "/cases/" + id + ".error";
 }
 
-} // namespace
-
-bool finished_elsewhere(const std::string& dir, const std::string& id,
-                        const std::set<std::string>& imported) {
-    return imported.count(id) && !fs::exists(case_file(dir, id));
-}
-
-namespace {
-
 std::string host_name() {
     char b[256] = {0};
     ::gethostname(b, sizeof b - 1);
@@ -80,19 +71,27 @@ ResultsTable read_imported(const std::string& dir) {
     return read_table(f);
 }
 
-/// Row index by case id.
-std::map<std::string, std::size_t> rows_by_id(const ResultsTable& t) {
-    std::map<std::string, std::size_t> m;
-    for (std::size_t r = 0; r < t.rows.size(); ++r) m[t.rows[r].text("case_id")] = r;
-    return m;
+/// Appends the names of `from` missing in `to` (file order kept).
+void add_columns(std::vector<std::string>& to, const std::vector<std::string>& from) {
+    for (const auto& col : from)
+        if (std::find(to.begin(), to.end(), col) == to.end()) to.push_back(col);
 }
 
 } // namespace
 
-std::set<std::string> imported_ids(const std::string& dir) {
-    std::set<std::string> ids;
-    for (const auto& row : read_imported(dir).rows) ids.insert(row.text("case_id"));
-    return ids;
+ImportedRows::ImportedRows(const std::string& dir) : dir_(dir), table_(read_imported(dir)) {
+    for (std::size_t r = 0; r < table_.rows.size(); ++r) at_[table_.rows[r].text("case_id")] = r;
+}
+
+const ResultsTable::Row* ImportedRows::row(const std::string& id) const {
+    const auto it = at_.find(id);
+    if (it == at_.end() || fs::exists(case_file(dir_, id))) return nullptr;
+    return &table_.rows[it->second];
+}
+
+const ResultsTable::Series* ImportedRows::series(const std::string& id) const {
+    const auto it = table_.series.find(id);
+    return it == table_.series.end() ? nullptr : &it->second;
 }
 
 ImportSummary import_rows(const std::vector<SweepCase>& cases, const std::string& dir,
@@ -104,19 +103,11 @@ ImportSummary import_rows(const std::vector<SweepCase>& cases, const std::string
     std::set<std::string> here;
     for (const auto& c : cases) here.insert(c.id);
     ResultsTable out = read_imported(dir);
-    if (out.columns.empty()) {
-        out.columns = in.columns;
-        out.text_columns = in.text_columns;
-    }
-    for (const auto& col : in.columns) // the union of both tables' columns, in file order
-        if (std::find(out.columns.begin(), out.columns.end(), col) == out.columns.end())
-            out.columns.push_back(col);
-    for (const auto& col : in.text_columns)
-        if (std::find(out.text_columns.begin(), out.text_columns.end(), col) ==
-            out.text_columns.end())
-            out.text_columns.push_back(col);
+    add_columns(out.columns, in.columns); // the union of both tables' columns, in file order
+    add_columns(out.text_columns, in.text_columns);
     ImportSummary sum;
-    auto at = rows_by_id(out);
+    std::map<std::string, std::size_t> at;
+    for (std::size_t r = 0; r < out.rows.size(); ++r) at[out.rows[r].text("case_id")] = r;
     for (const auto& row : in.rows) {
         const std::string id = row.text("case_id");
         if (!here.count(id)) {
@@ -181,24 +172,21 @@ std::size_t rebuild_table(const std::vector<SweepCase>& cases, const std::string
                           std::vector<std::string>* problems) {
     ResultsTable t;
     int n_species = 1;
-    const ResultsTable imported = read_imported(dir);
-    const auto imported_row = rows_by_id(imported);
+    const ImportedRows imported(dir);
     auto problem = [&](const std::string& file, const std::string& why) {
         if (problems) problems->push_back(why.rfind(file, 0) == 0 ? why : file + ": " + why);
     };
     for (const auto& c : cases) {
         const std::string file = case_file(dir, c.id);
         auto r = read_finished_run(file);
-        if (!r && !fs::exists(file)) {
-            if (auto it = imported_row.find(c.id); it != imported_row.end()) { // run elsewhere
-                t.rows.push_back(imported.rows[it->second]);
-                if (auto s = imported.series.find(c.id); s != imported.series.end())
-                    t.series.emplace(c.id, s->second);
-                n_species = std::max(n_species, static_cast<int>(c.settings.grains.species.size()));
-            }
-            continue; // else not run yet
+        if (const ResultsTable::Row* row = imported.row(c.id)) { // run elsewhere
+            t.rows.push_back(*row);
+            if (const ResultsTable::Series* s = imported.series(c.id)) t.series.emplace(c.id, *s);
+            n_species = std::max(n_species, static_cast<int>(c.settings.grains.species.size()));
+            continue;
         }
         if (!r) {
+            if (!fs::exists(file)) continue; // not run yet
             try { // why a file under the final name is not a finished run
                 const data::RunFileReader rf(file);
                 problem(file, "status " + rf.status() + ", no results (a damaged file)");
@@ -257,15 +245,14 @@ SweepSummary run_sweep(const std::vector<SweepCase>& cases, const SweepOptions& 
     // this process's cases: its shard, without those already finished
     std::vector<std::size_t> todo;
     std::size_t skipped = 0, mine = 0;
-    const std::set<std::string> elsewhere =
-        o.next_case ? std::set<std::string>{} : imported_ids(o.dir);
+    const ImportedRows imported(o.dir);
     for (std::size_t k = 0; k < cases.size(); ++k) {
         if (!o.next_case &&
             static_cast<int>(k % static_cast<std::size_t>(o.shard_count)) != o.shard_index)
             continue;
         ++mine;
-        if (!o.next_case && (finished_elsewhere(o.dir, cases[k].id, elsewhere) ||
-                             read_finished_run(case_file(o.dir, cases[k].id)))) {
+        if (!o.next_case &&
+            (imported.row(cases[k].id) || read_finished_run(case_file(o.dir, cases[k].id)))) {
             ++skipped;
             continue;
         }
@@ -373,8 +360,7 @@ SweepSummary run_sweep(const std::vector<SweepCase>& cases, const SweepOptions& 
 std::vector<CaseStatus> sweep_status(const std::vector<SweepCase>& cases, const std::string& dir) {
     std::vector<CaseStatus> out;
     const std::string host = host_name();
-    const ResultsTable imported = read_imported(dir);
-    const auto imported_row = rows_by_id(imported);
+    const ImportedRows imported(dir);
     for (const auto& c : cases) {
         CaseStatus s;
         s.id = c.id;
@@ -382,9 +368,9 @@ std::vector<CaseStatus> sweep_status(const std::vector<SweepCase>& cases, const 
         if (auto r = read_finished_run(f)) {
             s.state = CaseState::finished;
             s.wall_s = r->wall_s;
-        } else if (auto it = imported_row.find(c.id); it != imported_row.end() && !fs::exists(f)) {
+        } else if (const ResultsTable::Row* row = imported.row(c.id)) {
             s.state = CaseState::finished;
-            s.wall_s = imported.rows[it->second].get("wall_s");
+            s.wall_s = row->get("wall_s");
             if (!std::isfinite(s.wall_s)) s.wall_s = 0;
             s.detail = "imported";
         } else if (fs::exists(lock_file(dir, c.id))) {

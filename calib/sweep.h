@@ -8,8 +8,8 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <optional>
-#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -96,13 +96,21 @@ struct ImportSummary {
 ImportSummary import_rows(const std::vector<SweepCase>& cases, const std::string& dir,
                           const std::string& table);
 
-/// The case ids with a row in DIR/imported.h5 (empty if there is none).
-std::set<std::string> imported_ids(const std::string& dir);
+/// The rows of DIR/imported.h5 (none if there is no such file), looked up by case id.
+class ImportedRows {
+public:
+    explicit ImportedRows(const std::string& dir);
+    /// Case `id`'s imported row, or null if it has none or DIR/cases/<id>.h5 exists (finished
+    /// or not, this folder's own run of the case takes precedence).
+    const ResultsTable::Row* row(const std::string& id) const;
+    /// Its time series, or null.
+    const ResultsTable::Series* series(const std::string& id) const;
 
-/// Case `id` has a row in `imported` (imported_ids) and no run file DIR/cases/<id>.h5 (a file
-/// there, finished or not, is this folder's own run of it and takes precedence).
-bool finished_elsewhere(const std::string& dir, const std::string& id,
-                        const std::set<std::string>& imported);
+private:
+    std::string dir_;
+    ResultsTable table_;
+    std::map<std::string, std::size_t> at_;
+};
 
 /// Runs the cases of this process and rebuilds the table. Throws std::invalid_argument for
 /// duplicate ids or a bad shard.

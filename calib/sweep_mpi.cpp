@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <deque>
 #include <mutex>
-#include <set>
 #include <stdexcept>
 #include <thread>
 
@@ -78,10 +77,9 @@ MpiSweepResult run_sweep_mpi(const std::vector<SweepCase>& cases, const SweepOpt
             // the queue: every unfinished case once (finished ones are skipped here)
             std::vector<std::size_t> todo;
             std::size_t skipped = 0;
-            const std::set<std::string> elsewhere = imported_ids(o.dir);
+            const ImportedRows imported(o.dir);
             for (std::size_t k = 0; k < cases.size(); ++k) {
-                if (finished_elsewhere(o.dir, cases[k].id, elsewhere) ||
-                    read_finished_run(case_file(o.dir, cases[k].id)))
+                if (imported.row(cases[k].id) || read_finished_run(case_file(o.dir, cases[k].id)))
                     ++skipped;
                 else
                     todo.push_back(k);
