@@ -83,12 +83,17 @@ void print_result(const sim::RunResult& r, const std::string& out) {
         s << "  springs     up to " << r.max_springs << " feature springs per grain pair, "
           << r.max_wall_springs << " vertex springs per grain on a wall; "
           << num("%.2f", r.springs_per_contact) << " per touching pair at the end\n";
-        s << "              dt = t_c(N K_n)/" << num("%.1f", 1.0 / r.dt_over_tc_worst)
-          << " for the worst contact (N = " << r.max_springs << ")"
-          << (r.dt_over_tc_worst > 0.2 ? "  (WARNING: above t_c(N K_n)/5: raise "
-                                         "time.dt_multiplicity)"
-                                       : "")
-          << "\n";
+        if (r.adaptive_dt)
+            s << "              dt adaptive: mean " << num("%.3g", r.dt) << " s = t_c/"
+              << num("%.1f", r.t_c / r.dt) << " (/timeseries/dt_s of the run file)\n";
+        else
+            s << "              dt = t_c(N K_n)/" << num("%.1f", 1.0 / r.dt_over_tc_worst)
+              << " for the worst contact (N = " << r.max_springs << ")"
+              << (r.dt_over_tc_worst > 0.2 ? "  (WARNING: above t_c(N K_n)/5: raise "
+                                             "time.dt_multiplicity or set time.dt_rule = "
+                                             "\"adaptive\")"
+                                           : "")
+              << "\n";
     }
     s << "  written     " << out << " (ParaView: " << data::xdmf_path(out) << ")\n";
     std::cout << s.str() << std::flush;
@@ -231,7 +236,12 @@ sim::RunControl control_for(const sim::Settings& s, Progress& prog) {
 int collapse(const Config& cfg, Prepared& P, const std::string& out, const Globals& g, bool quiet,
              Progress& prog) {
     const auto& sc = P.sc;
-    if (!quiet && sc.dt_multiplicity > 1) // [poly]
+    if (!quiet && sc.adaptive_dt) // [poly]
+        std::fprintf(stderr,
+                     "pilelab: sphero-polyhedra: adaptive dt, %.2f of the contacts' stability "
+                     "limit, at most t_c/20 = %.3g s; feature skin %.3g mm, Verlet skin %.3g mm\n",
+                     sc.dt_fraction, sc.contact.dt, 1000 * sc.feature_skin, 1000 * sc.skin);
+    else if (!quiet && sc.dt_multiplicity > 1) // [poly]
         std::fprintf(stderr,
                      "pilelab: sphero-polyhedra: dt sized for N = %g coincident feature springs, "
                      "dt = t_c(N K_n)/%.1f; feature skin %.3g mm, Verlet skin %.3g mm\n",

@@ -349,9 +349,11 @@ const char* snapshot_sets[] = {"/snapshots/time_s", "/snapshots/position_m",
 void write_series(H5File& f, const std::vector<sim::Observation>& s) {
     const std::size_t n = s.size();
     const std::size_t np = n ? s[0].contact_fraction.size() : 0;
-    std::vector<double> t, ke, ker, rf, r99, rc, h, mo, mwo, radii, cf;
+    std::vector<double> t, ke, ker, rf, r99, rc, h, mo, mwo, radii, cf, dts, dtl;
     std::vector<std::uint64_t> ncl, con, spr, mspr, mwspr;
     for (const auto& o : s) {
+        dts.push_back(o.dt);
+        dtl.push_back(o.dt_over_limit);
         spr.push_back(o.springs);
         mspr.push_back(o.max_springs);
         mwspr.push_back(o.max_wall_springs);
@@ -386,6 +388,8 @@ void write_series(H5File& f, const std::vector<sim::Observation>& s) {
     f.write(T + "springs", spr); // [poly] touching feature springs (0 for spheres)
     f.write(T + "max_springs", mspr);
     f.write(T + "max_wall_springs", mwspr);
+    f.write(T + "dt_s", dts);
+    f.write(T + "dt_over_limit", dtl);
 }
 
 std::vector<sim::Observation> read_series(const H5File& f, std::size_t n) {
@@ -423,9 +427,17 @@ std::vector<sim::Observation> read_series(const H5File& f, std::size_t n) {
         mspr = ucol("max_springs");
         mwspr = ucol("max_wall_springs");
     }
+    // older files have no time-step columns (0)
+    std::vector<double> dts(t.size(), 0.0), dtl(t.size(), 0.0);
+    if (f.exists(T + "dt_s")) {
+        dts = col("dt_s");
+        dtl = col("dt_over_limit");
+    }
     std::vector<sim::Observation> s(n);
     for (std::size_t k = 0; k < n; ++k) {
         auto& o = s[k];
+        o.dt = dts[k];
+        o.dt_over_limit = dtl[k];
         o.t = t[k];
         o.ke_mean = ke[k];
         o.ke_rot_mean = ker[k];
@@ -534,6 +546,9 @@ void write_state(H5File& f, const sim::RunState& st) {
     f.attr(C, "max_wall_overlap_m", st.max_wall_overlap);
     f.attr(C, "next_observe", static_cast<std::int64_t>(st.next_observe));
     f.attr(C, "next_snapshot", static_cast<std::int64_t>(st.next_snapshot));
+    f.attr(C, "omega2_bound_per_s2", w.omega2_bound); // [poly] the adaptive step's state
+    f.attr(C, "dt_level", static_cast<std::int64_t>(st.dt_level));
+    f.attr(C, "dt_hold", static_cast<std::int64_t>(st.dt_hold));
     f.attr(C, "snapshots", static_cast<std::int64_t>(st.snapshots));
     f.attr(C, "wall_s", st.wall_s);
     f.attr(C, "H_i_m", st.H_i);
@@ -616,6 +631,11 @@ sim::RunState read_state(const H5File& f) {
     st.max_wall_overlap = size("max_wall_overlap_m");
     st.next_observe = count("next_observe");
     st.next_snapshot = count("next_snapshot");
+    if (f.has_attr(C, "dt_level")) { // [poly] the adaptive step's state (older files: fixed)
+        w.omega2_bound = size("omega2_bound_per_s2");
+        st.dt_level = static_cast<int>(std::min<std::uint64_t>(count("dt_level"), 1u << 20));
+        st.dt_hold = static_cast<int>(std::min<std::uint64_t>(count("dt_hold"), 1u << 20));
+    }
     const std::uint64_t snapshots = count("snapshots");
     if (snapshots > w.steps + 1)
         throw bad("snapshots",

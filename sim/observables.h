@@ -48,6 +48,11 @@ struct Observation {
     std::uint64_t springs = 0;          ///< touching feature springs between mobile grains
     std::uint32_t max_springs = 0;      ///< most springs of one grain pair since the last sample
     std::uint32_t max_wall_springs = 0; ///< most vertex springs of a grain on a wall since then
+    // the time step at the sample (set by run_collapse)
+    double dt = 0; ///< the step (adaptive: the ladder's current rung) (s)
+    /// [poly] dt / (2 / omega), omega the contact network's frequency bound (sim/time_step.h):
+    /// velocity Verlet is stable below 1 (-)
+    double dt_over_limit = 0;
 };
 
 struct ObserverConfig {

@@ -71,7 +71,10 @@ struct StepState {
     bool rebuild_needed = true;
     bool priming = false;       ///< gather without the half kick
     bool params_changed = true; ///< contact parameters changed since the last narrow phase
-    int sort_every = 20;        ///< every n-th list rebuild re-sorts the grains along the cells
+    /// [poly] upper bound of the squared highest frequency of the contact network at the last
+    /// force evaluation (1/s^2; sim/time_step.h); 0 for spheres
+    double omega2_bound = 0;
+    int sort_every = 20; ///< every n-th list rebuild re-sorts the grains along the cells
     std::uint64_t rebuilds_since_sort = 0;
     StepStats stats;
 

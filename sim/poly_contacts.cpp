@@ -111,6 +111,7 @@ void PolyContacts::attach(StepState& w) {
         if (p.shape[i] < 0 || static_cast<std::size_t>(p.shape[i]) >= shapes_->size())
             throw std::invalid_argument("PolyContacts: grain without a valid shape");
     size_wall_history(p);
+    sw_.assign(p.size(), 0.0);
     wf_.assign(*shapes_, p.shape, false);
     wf_.update(p.x, p.q);
     lists_ready_ = false;
@@ -898,10 +899,11 @@ void PolyContacts::gather_impl(StepState& w) {
     auto wall = [&](std::size_t i, const GrainView& g, const WallContact* wc, std::size_t nc,
                     const Vec3& v_wall, double mu, Vec3* xi, double* fnv, std::uint8_t* act,
                     std::uint8_t& on, const Vec3& f_old, Vec3& io_f, Vec3& io_t, double& io_ov,
-                    std::uint32_t& io_n) {
+                    std::uint32_t& io_n, std::uint32_t& io_springs) {
         std::uint32_t touching = 0;
         for (std::size_t r = 0; r < nc; ++r) touching += wc[r].delta > 0 ? 1 : 0;
         io_n = std::max(io_n, touching);
+        io_springs += touching;
         const PairShared pq = Law::shared(sp, p.m[i], std::max<double>(touching, 1.0));
         bool used[poly::max_shape_features] = {};
         std::uint8_t any = 0;
@@ -932,22 +934,40 @@ void PolyContacts::gather_impl(StepState& w) {
         on = any;
     };
 
-#pragma omp parallel for schedule(dynamic, 64) reduction(max : max_wall_ov, max_wn)              \
+    // the stiffness bound of the time step (sim/time_step.h): the largest inverse mass a
+    // contact point of each grain can see, translation and rotation together
+    double* sw = sw_.data();
+#pragma omp parallel for schedule(static) if (n > par_grains)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+        const Vec3& I = p.inertia[i];
+        sw[i] = std::sqrt(p.inv_m[i] + p.r[i] * p.r[i] / I.minCoeff());
+    }
+    const std::uint32_t* first = nl.first.data();
+    const std::uint32_t* second = nl.second.data();
+    double lam_max = 0;
+
+#pragma omp parallel for schedule(dynamic, 64) reduction(max : max_wall_ov, max_wn, lam_max)    \
     reduction(+ : bad) if (n > par_grains)
     for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+        std::uint32_t springs = 0; // touching springs of i, grain pairs and walls
+        double lam = 0;            // sum over its partners j of n_ij sqrt(w_j)
         // pairs in which i is second (partners with smaller ids), then first: id order
         for (std::uint32_t s = rev_begin[i]; s < rev_begin[i + 1]; ++s) {
             const std::uint32_t k = rev_pair[s];
             if (!pact_[k]) continue;
             f -= pf_[k];
             t += tb_[k];
+            springs += ptouch_[k];
+            lam += ptouch_[k] * sw[first[k]];
         }
         for (std::uint32_t k = row_begin[i]; k < row_begin[i + 1]; ++k) {
             if (!pact_[k]) continue;
             f += pf_[k];
             t += ta_[k];
+            springs += ptouch_[k];
+            lam += ptouch_[k] * sw[second[k]];
         }
         const GrainView g = wf_.view(i);
         const std::uint32_t id = p.id[i];
@@ -960,7 +980,7 @@ void PolyContacts::gather_impl(StepState& w) {
         std::size_t nc = poly::base_plane_contacts(g, plane, wmargin, wc, poly::max_shape_features);
         if (nc > 0 || base_on_[id])
             wall(i, g, wc, nc, Vec3::Zero(), ftab.mu_base[sp_i], &wbase_.xi[vb], &wbase_.fn[vb],
-                 &wbase_.active[vb], base_on_[id], f_old, f, t, max_wall_ov, max_wn);
+                 &wbase_.active[vb], base_on_[id], f_old, f, t, max_wall_ov, max_wn, springs);
         // tube: as for spheres the centre decides, at or above the rim the inner cylinder (every
         // vertex), below it the rim circle (one spring in the slot of vertex 0)
         nc = !tube.active            ? 0
@@ -969,8 +989,9 @@ void PolyContacts::gather_impl(StepState& w) {
                                      : poly::rim_contact(g, tube.radius, tube.rim_z, wmargin, wc);
         if (nc > 0 || tube_on_[id])
             wall(i, g, wc, nc, Vec3(0.0, 0.0, tube.velocity), ftab.mu_tube, &wtube_.xi[vb],
-                 &wtube_.fn[vb], &wtube_.active[vb], tube_on_[id], f_old, f, t, max_wall_ov,
-                 max_wn);
+                 &wtube_.fn[vb], &wtube_.active[vb], tube_on_[id], f_old, f, t, max_wall_ov, max_wn,
+                 springs);
+        lam_max = std::max(lam_max, sw[i] * (springs * sw[i] + lam));
         f.z() -= p.m[i] * grav;
         p.f[i] = f;
         p.tq[i] = t;
@@ -989,6 +1010,7 @@ void PolyContacts::gather_impl(StepState& w) {
     w.stats.max_wall_overlap = std::max(w.stats.max_wall_overlap, max_wall_ov);
     w.stats.max_wall_springs = std::max(w.stats.max_wall_springs, max_wn);
     w.stats.non_finite += bad;
+    w.omega2_bound = c.kn * lam_max;
 }
 
 // ------------------------------------------------------------------ measures

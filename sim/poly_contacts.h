@@ -193,6 +193,8 @@ private:
     double umin_ = 0;          ///< min_k U_k at the last rebuild (m)
     double dmax_ = 0;          ///< max_i D_i = |x_i - x_i(last rebuild)| + R_i (m)
     std::vector<double> R_;    ///< rotation chord path since the last rebuild (storage order) (m)
+    /// sqrt(1/m + r^2 / I_min) per grain, storage order (kg^-1/2; sim/time_step.h), each gather
+    std::vector<double> sw_;
 
     // per neighbour-list pair k
     std::vector<std::uint32_t> fbeg_;   ///< feature list of pair k: [fbeg_[k], fbeg_[k+1])

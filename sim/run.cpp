@@ -8,6 +8,8 @@
 
 #include <omp.h>
 
+#include "sim/time_step.h"
+
 namespace pilelab::sim {
 
 WorldState save_state(const World& w) {
@@ -19,6 +21,7 @@ WorldState save_state(const World& w) {
     s.tube = w.tube();
     w.lift_parameters(s.lifting, s.lift_rim0, s.lift_speed, s.lift_t0);
     s.stats = w.stats();
+    s.omega2_bound = w.omega2_bound();
     s.mobile.resize(n);
     for (auto* a : {&s.x, &s.v, &s.w, &s.f, &s.tq, &s.inertia}) a->resize(n);
     s.q.resize(n);
@@ -105,6 +108,7 @@ World restore_world(const WorldState& s, const Scenario& sc) {
     w.set_time(s.t);
     w.set_step_count(s.steps);
     w.restore_contacts(s.contacts, s.stats);
+    w.set_omega2_bound(s.omega2_bound);
     return w;
 }
 
@@ -237,14 +241,26 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
     const double dt = w.dt();
     const double R_i = s.column.radius_m;
     const double d = sc.grains.d_mean;
-    const auto obs_every = std::max<std::uint64_t>(
-        1, static_cast<std::uint64_t>(std::llround(s.output.observe_interval_s / dt)));
+    // fixed step: observations every obs_every steps, snapshots every snap_every steps.
+    // adaptive step (sim/time_step.h): the k-th observation at t = k observe_interval_s, a
+    // snapshot at every snap_every-th observation, and the step before one is cut to land on it
+    const bool adaptive = sc.adaptive_dt;
+    AdaptiveStep stepper{
+        .dt_max = dt, .fraction = sc.dt_fraction, .level = st.dt_level, .hold = st.dt_hold};
+    const double obs_dt = s.output.observe_interval_s;
+    const auto obs_every =
+        adaptive
+            ? 1
+            : std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(obs_dt / dt)));
+    const double snap_unit = adaptive ? obs_dt : dt;
     const std::uint64_t snap_every =
         s.output.snapshot_interval_s > 0
             ? std::max<std::uint64_t>(obs_every, static_cast<std::uint64_t>(std::llround(
-                                                     s.output.snapshot_interval_s / dt)))
+                                                     s.output.snapshot_interval_s / snap_unit)))
             : 0;
     const auto step_end = static_cast<std::uint64_t>(std::llround(s.time.t_end_s / dt));
+    // the adaptive step's current rung (s), and the fraction of the stability limit it uses
+    auto step_now = [&] { return adaptive ? stepper.rung(stepper.level) : dt; };
 
     ObserverConfig oc;
     oc.R_i = R_i;
@@ -271,19 +287,21 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
             RunFailure f;
             f.step = w.step_count();
             f.t = o.t;
-            char buf[400];
+            char buf[480];
             std::snprintf(buf, sizeof buf,
                           "grains interpenetrate by t = %.6g s (an overlap of "
                           "%.3g mm reached the two sphero-radii, %.3g mm, where the contact "
                           "geometry ends); the time step %.3g s is too large for contacts of many "
                           "feature springs or K_n too soft: raise time.dt_multiplicity (dt = t_c / "
-                          "(20 sqrt(N))) or contact.kn_N_m",
-                          o.t, 1e3 * o.max_overlap, 1e3 * core_overlap / 0.95, dt);
+                          "(20 sqrt(N))), set time.dt_rule = \"adaptive\" or raise contact.kn_N_m",
+                          o.t, 1e3 * o.max_overlap, 1e3 * core_overlap / 0.95, step_now());
             f.what = buf;
             sink.fail(f);
             throw RunFailed(f);
         }
         st.series.push_back(o);
+        st.series.back().dt = step_now();
+        st.series.back().dt_over_limit = 0.5 * step_now() * std::sqrt(w.omega2_bound());
         st.max_overlap = std::max(st.max_overlap, o.max_overlap);
         st.max_wall_overlap = std::max(st.max_wall_overlap, o.max_wall_overlap);
         st.max_springs = std::max(st.max_springs, o.max_springs);
@@ -297,7 +315,7 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
             st.t_f = o.t;
             st.t_f_set = true;
         }
-        sink.observe(o);
+        sink.observe(st.series.back());
     };
 
     if (st.series.empty()) { // fresh start at the release
@@ -308,10 +326,11 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
             sink.fail(f);
             throw RunFailed(f);
         }
+        if (adaptive) stepper.settle(w.omega2_bound());
         record(observer.observe(w));
         sink.snapshot(make_snapshot(w, st.snapshots++, sx, sq, sv, sw));
-        st.next_observe = w.step_count() + obs_every;
-        st.next_snapshot = snap_every ? w.step_count() + snap_every : 0;
+        st.next_observe = adaptive ? 1 : w.step_count() + obs_every;
+        st.next_snapshot = snap_every ? (adaptive ? snap_every : w.step_count() + snap_every) : 0;
     }
 
     const double wall0 = omp_get_wtime();
@@ -324,16 +343,39 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
     auto halting = [&] { return s.time.stop_when_halted && st.t_f_set; };
     // a state that had already reached its end (the final checkpoint of a run killed before its
     // file was renamed) finishes at once instead of running on to the next observation
-    if (halting() && w.time() >= st.t_f + s.time.halt_extra_s - 0.5 * dt) done = true;
+    if (halting() && w.time() >= st.t_f + s.time.halt_extra_s - 0.5 * step_now()) done = true;
+    auto save = [&] {
+        st.dt_level = stepper.level;
+        st.dt_hold = stepper.hold;
+        st.world = save_state(w);
+    };
 
-    while (!done && w.step_count() < step_end) {
+    while (!done && (adaptive ? w.time() < s.time.t_end_s : w.step_count() < step_end)) {
         if (ctl.stop_requested && ctl.stop_requested()) {
             st.wall_s = wall_before + (omp_get_wtime() - wall0);
-            st.world = save_state(w);
+            save();
             sink.checkpoint(st);
             return RunStatus::interrupted;
         }
-        w.step();
+        bool observe_now = false, snap_now = false;
+        if (adaptive) { // the ladder's step, cut to land on the next observation or t_end
+            const double t_obs = static_cast<double>(st.next_observe) * obs_dt;
+            const double t_event = std::min(t_obs, s.time.t_end_s);
+            double h = stepper.next(w.omega2_bound());
+            const bool land = t_event - w.time() <= h;
+            if (land) h = t_event - w.time();
+            w.set_dt(h);
+            w.step();
+            if (land) {
+                w.set_time(t_event); // the grid's time, not a sum of steps
+                observe_now = t_event == t_obs;
+                snap_now = observe_now && snap_every && st.next_observe == st.next_snapshot;
+            }
+        } else {
+            w.step();
+            observe_now = w.step_count() == st.next_observe;
+            snap_now = snap_every && w.step_count() == st.next_snapshot;
+        }
         if (w.stats().non_finite) {
             const RunFailure f = non_finite_failure(w);
             sink.fail(f);
@@ -341,13 +383,14 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
         }
         const std::uint64_t k = w.step_count();
         observed_last = snap_last = false;
-        if (k == st.next_observe) {
+        if (observe_now) {
             record(observer.observe(w));
             st.next_observe += obs_every;
             observed_last = true;
-            if (halting() && w.time() >= st.t_f + s.time.halt_extra_s - 0.5 * dt) done = true;
+            if (halting() && w.time() >= st.t_f + s.time.halt_extra_s - 0.5 * step_now())
+                done = true;
         }
-        if (snap_every && k == st.next_snapshot) {
+        if (snap_now) {
             sink.snapshot(make_snapshot(w, st.snapshots++, sx, sq, sv, sw));
             st.next_snapshot += snap_every;
             snap_last = true;
@@ -356,7 +399,7 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
             const double now = omp_get_wtime();
             if (now - last_ckpt >= ctl.checkpoint_interval_wall_s) {
                 st.wall_s = wall_before + (now - wall0);
-                st.world = save_state(w);
+                save();
                 sink.checkpoint(st);
                 last_ckpt = omp_get_wtime();
             }
@@ -384,7 +427,7 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
     if (!observed_last) record(observer.observe(w));
     if (!snap_last) sink.snapshot(make_snapshot(w, st.snapshots++, sx, sq, sv, sw));
     st.wall_s = wall_before + (omp_get_wtime() - wall0);
-    st.world = save_state(w);
+    save();
 
     RunResult r;
     const Observation& last = st.series.back();
@@ -418,15 +461,16 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
     r.springs_per_contact =
         last.contacts ? static_cast<double>(last.springs) / static_cast<double>(last.contacts) : 0;
     r.t_c = sc.t_c;
+    r.adaptive_dt = adaptive;
+    r.dt = adaptive && w.step_count() > 0 ? w.time() / static_cast<double>(w.step_count()) : dt;
     if (w.poly()) {
         // a vertex spring on a wall has m_e = m (twice the pair's), hence sqrt(2) longer t_c
         const double n_pair = std::max<double>(st.max_springs, 1.0);
         const double n_wall = std::max<double>(st.max_wall_springs, 1.0) / 2.0;
-        r.dt_over_tc_worst = dt / (sc.t_c / std::sqrt(std::max(n_pair, n_wall)));
+        r.dt_over_tc_worst = r.dt / (sc.t_c / std::sqrt(std::max(n_pair, n_wall)));
     } else {
         r.dt_over_tc_worst = dt / sc.t_c;
     }
-    r.dt = dt;
     r.kn = sc.contact.kn;
     r.steps = w.step_count();
     r.t_end = w.time();

@@ -39,7 +39,8 @@ struct WorldState {
     /// every contact with history: grain pairs, feature springs, grain-wall and vertex-wall
     /// springs, keyed (id_a, id_b, feature) (sim/contact_model.h)
     ContactRecords contacts;
-    StepStats stats; ///< overlap maxima since the last observation
+    StepStats stats;         ///< overlap maxima since the last observation
+    double omega2_bound = 0; ///< [poly] the contacts' frequency bound at the last force (1/s^2)
     // [poly] sphero-polyhedra: the shapes (null for spheres)
     std::shared_ptr<const poly::ShapeTable> shapes;
     double feature_skin = 0; ///< (m)
@@ -75,7 +76,8 @@ struct RunResult {
     double t_c = 0;                     ///< contact time of one spring, lightest pair (s)
     /// dt / (t_c / sqrt(max_springs)): above 0.2 the worst contact was under-resolved (-)
     double dt_over_tc_worst = 0;
-    double dt = 0, kn = 0;
+    double dt = 0, kn = 0;    ///< dt: the step; adaptive: the mean step t_end / steps (s)
+    bool adaptive_dt = false; ///< [poly] time.dt_rule = adaptive
     std::uint64_t steps = 0;
     double t_end = 0;                     ///< simulated time reached (s)
     double wall_s = 0;                    ///< wall time of the collapse (s)
@@ -93,10 +95,12 @@ struct RunState {
     bool t_f_set = false;
     double max_overlap = 0, max_wall_overlap = 0;        ///< over the run so far (m)
     std::uint32_t max_springs = 0, max_wall_springs = 0; ///< [poly] over the run so far
-    std::uint64_t next_observe = 0, next_snapshot = 0;   ///< step numbers
-    std::uint32_t snapshots = 0;                         ///< snapshots written so far
-    double wall_s = 0;                                   ///< wall time spent so far (s)
-    double H_i = 0, phi_i = 0;                           ///< initial column (m, -)
+    /// step numbers; adaptive step: observation numbers (the k-th at t = k observe_interval_s)
+    std::uint64_t next_observe = 0, next_snapshot = 0;
+    int dt_level = 0, dt_hold = 0; ///< [poly] adaptive step: AdaptiveStep's ladder state
+    std::uint32_t snapshots = 0;   ///< snapshots written so far
+    double wall_s = 0;             ///< wall time spent so far (s)
+    double H_i = 0, phi_i = 0;     ///< initial column (m, -)
 };
 
 /// A snapshot of the mobile grains, in id order.

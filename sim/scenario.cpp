@@ -83,7 +83,24 @@ Scenario resolve_scenario(const Settings& s, const GrainStats& g) {
                               : 1.0;
     const double t_c_n = sc.t_c / std::sqrt(sc.dt_multiplicity);
     sc.dt_max = t_c_n / 5.0;
-    if (std::isnan(s.time.dt_s)) {
+    sc.adaptive_dt = s.time.dt_rule == DtRule::adaptive;
+    if (sc.adaptive_dt) {
+        // the step follows the contacts; dt_s and dt_multiplicity belong to the fixed rule
+        if (!poly)
+            throw SettingsError("time.dt_rule", "adaptive is a rule of Voronoi grains "
+                                                "(grains.shape = \"voronoi\"); spheres use "
+                                                "the fixed step t_c/20 (remove the key)");
+        if (!std::isnan(s.time.dt_s))
+            throw SettingsError("time.dt_s", "time.dt_rule = \"adaptive\" sizes each step "
+                                             "itself: remove time.dt_s, or set time.dt_rule = "
+                                             "\"fixed\" to keep a fixed step");
+        if (!std::isnan(s.time.dt_multiplicity))
+            throw SettingsError("time.dt_multiplicity",
+                                "belongs to time.dt_rule = \"fixed\"; the adaptive step sizes "
+                                "itself on the springs that touch (remove the key)");
+        sc.dt_fraction = adaptive_dt_fraction;
+        c.dt = sc.t_c / 20.0; // the longest step: one spring of the lightest pair
+    } else if (std::isnan(s.time.dt_s)) {
         c.dt = t_c_n / 20.0;
     } else {
         if (s.time.dt_s > sc.dt_max) {

@@ -54,6 +54,10 @@ struct Scenario {
     // [poly] sphero-polyhedra (grains.shape = "voronoi"); t_c above is that of one spring
     double dt_multiplicity = 1; ///< N: dt is sized for N coincident springs, t_c / sqrt(N) (-)
     double feature_skin = 0;    ///< margin of the per-pair feature lists (m)
+    /// time.dt_rule = adaptive: every step a fraction of the contacts' stability limit, at
+    /// most contact.dt (then t_c / 20) (sim/time_step.h)
+    bool adaptive_dt = false;
+    double dt_fraction = 0; ///< of the velocity-Verlet limit 2 / omega (-)
 };
 
 /// Resolves contact parameters and checks the time step (throws SettingsError with the largest
@@ -73,6 +77,9 @@ inline constexpr double poly_kn_kappa = 625.0;
 double auto_kn_poly(double density, double height, double d);
 /// [poly] Default N of time.dt_multiplicity (see sim/README.md, "time step").
 inline constexpr double default_dt_multiplicity = 4.0;
+/// [poly] time.dt_rule = adaptive: the step's fraction of the velocity-Verlet limit 2 / omega
+/// of the contact network's frequency bound (sim/time_step.h; sim/README.md, "Time step").
+inline constexpr double adaptive_dt_fraction = 0.5;
 
 /// The work a run will do, estimated from the settings before anything is allocated.
 struct WorkEstimate {

@@ -198,6 +198,7 @@ std::string canonical(const Settings& s) {
     for (const auto& k : setting_keys()) {
         if (k.cache == CacheKey::always) put(k);
         if (k.cache == CacheKey::if_set && !std::isnan(k.num(m))) put(k);
+        if (k.cache == CacheKey::unless_first && k.get_choice(s) != 0) put(k);
     }
     if (s.grains.shape == GrainShape::voronoi)
         for (const auto& k : setting_keys())

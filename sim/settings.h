@@ -15,6 +15,9 @@ namespace pilelab::sim {
 
 enum class GrainShape { sphere, voronoi };
 enum class BaseKind { flat, rough };
+/// [poly] How the time step is chosen (sim/time_step.h): fixed = t_c / (20 sqrt(N)) all run;
+/// adaptive = a fraction of the velocity-Verlet limit of the contact network, every step.
+enum class DtRule { fixed, adaptive };
 enum class PackingSource { pour, file, voronoi };
 /// How the normal (and tangential) damping is set.
 /// restitution: physics.md 2.2, gamma_n from e with the pair's reduced mass, no tangential damping.
@@ -131,6 +134,7 @@ struct TimeSettings {
     /// [poly] Number N of coincident feature springs the default time step resolves:
     /// dt = t_c / (20 sqrt(N)), and dt above t_c / (5 sqrt(N)) is refused (-). unset = 4.
     double dt_multiplicity = unset;
+    DtRule dt_rule = DtRule::fixed; ///< [poly] fixed or adaptive step (sim/time_step.h)
 };
 
 struct OutputSettings {

@@ -31,9 +31,10 @@ enum class KeyKind {
 /// Whether a key enters canonical() (two runs are the same exactly when these are equal).
 enum class CacheKey {
     always,
-    if_set,  ///< only when not NaN (column.pour_mu: unset keeps the old key of older caches)
-    voronoi, ///< only for grains.shape = voronoi (no effect on spheres)
-    never,   ///< does not change the results (checkpoint interval) or is not a Settings field
+    if_set,       ///< only when not NaN (column.pour_mu: unset keeps the old key of older caches)
+    voronoi,      ///< only for grains.shape = voronoi (no effect on spheres)
+    unless_first, ///< a choice only when not its first option (older caches had that one)
+    never,        ///< does not change the results (checkpoint interval) or is not a Settings field
 };
 
 /// A closed or open interval; numbers outside are refused naming the key.

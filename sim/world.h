@@ -75,6 +75,12 @@ public:
     std::uint64_t step_count() const { return steps_; }
     void set_step_count(std::uint64_t s) { steps_ = s; }
     double dt() const { return s_.c.dt; }
+    /// The step of the next step() (s): the run's adaptive step sets it before each step.
+    void set_dt(double dt) { s_.c.dt = dt; }
+    /// [poly] Upper bound of the squared highest frequency of the contact network at the last
+    /// force evaluation (1/s^2; sim/time_step.h); 0 for spheres. Set back on a resume.
+    double omega2_bound() const { return s_.omega2_bound; }
+    void set_omega2_bound(double w2) { s_.omega2_bound = w2; }
     /// Lift the tube at `speed` from time t_start: rim_z(t) = rim0 + speed (t - t_start).
     void set_tube_lift(double rim0, double speed, double t_start);
 

@@ -54,8 +54,10 @@ sim::RunStatus run(sim::VoronoiColumn& c, const std::string& out, std::uint64_t 
     return sim::run_collapse(c.world, c.sc, st, ctl, writer, r);
 }
 
-sim::VoronoiColumn prepared() {
-    sim::VoronoiColumn c = sim::build_voronoi_column_world(voronoi_settings());
+sim::VoronoiColumn prepared(bool adaptive = false) {
+    sim::Settings s = voronoi_settings();
+    if (adaptive) s.time.dt_rule = sim::DtRule::adaptive;
+    sim::VoronoiColumn c = sim::build_voronoi_column_world(s);
     sim::release_tube(c.world, c.sc);
     return c;
 }
@@ -135,12 +137,16 @@ TEST_CASE("a Voronoi run file holds the shapes as renderers read them", "[data][
 }
 
 TEST_CASE("a resumed Voronoi run equals an uninterrupted one", "[data][poly][resume]") {
-    sim::VoronoiColumn a = prepared();
+    // with the fixed step and with the adaptive one (its ladder and bound travel through the
+    // checkpoint)
+    const bool adaptive = GENERATE(false, true);
+    CAPTURE(adaptive);
+    sim::VoronoiColumn a = prepared(adaptive);
     sim::RunResult ra;
     REQUIRE(run(a, tmp("voronoi_full.h5"), 0, &ra) == sim::RunStatus::finished);
     const sim::WorldState fa = sim::save_state(a.world);
 
-    sim::VoronoiColumn b = prepared();
+    sim::VoronoiColumn b = prepared(adaptive);
     const std::string out = tmp("voronoi_stopped.h5");
     sim::RunResult unused;
     // stopped mid-way (an odd step, between two observations), whatever the run's length
@@ -174,6 +180,8 @@ TEST_CASE("a resumed Voronoi run equals an uninterrupted one", "[data][poly][res
     CHECK(ra.max_overlap_over_d == rb.max_overlap_over_d);
     CHECK(ra.max_springs == rb.max_springs);
     CHECK(ra.contact_fraction == rb.contact_fraction);
+    CHECK(ra.dt == rb.dt);
+    CHECK(ra.t_end == rb.t_end);
     const sim::WorldState fb = sim::save_state(w);
     REQUIRE(fa.x.size() == fb.x.size());
     bool same = true;

@@ -9,6 +9,7 @@ pilelab_add_tests(test_sim
     test_observables.cpp
     test_poly_bench.cpp
     test_poly_column.cpp
+    test_time_step.cpp
     test_poly_contact.cpp
     test_poly_distance.cpp
     test_poly_engine.cpp

@@ -111,6 +111,14 @@ TEST_CASE("a Voronoi collapse is bitwise identical on 1 and 2 threads and for an
     CHECK(a.obs.back().ke_mean > 0);  // it moved
     CHECK(a.result.max_springs > 3);  // contacts with several feature springs occurred
     CHECK(a.result.max_overlap_over_d > 0);
+    // the adaptive step: a step of its own every step, the same on 1 and 2 threads
+    sim::Settings s3 = s;
+    s3.time.dt_rule = sim::DtRule::adaptive;
+    const Outcome f = collapse(1, s3, true), g = collapse(2, s3, true);
+    same(f, g);
+    CHECK(f.result.steps == g.result.steps);
+    CHECK(f.result.steps != a.result.steps);
+    CHECK(f.result.t_end == s.time.t_end_s); // it lands on t_end, not a sum of steps past it
 }
 
 TEST_CASE("a flowing Voronoi column keeps its feature lists and misses no contact", "[sim][poly]") {
