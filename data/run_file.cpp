@@ -17,6 +17,7 @@
 #include "data/version.h"
 #include "sim/poly/polyhedron.h"
 #include "sim/poly_contacts.h"
+#include "sim/time_step.h"
 
 namespace pilelab::data {
 namespace fs = std::filesystem;
@@ -633,8 +634,13 @@ sim::RunState read_state(const H5File& f) {
     st.next_snapshot = count("next_snapshot");
     if (f.has_attr(C, "dt_level")) { // [poly] the adaptive step's state (older files: fixed)
         w.omega2_bound = size("omega2_bound_per_s2");
-        st.dt_level = static_cast<int>(std::min<std::uint64_t>(count("dt_level"), 1u << 20));
-        st.dt_hold = static_cast<int>(std::min<std::uint64_t>(count("dt_hold"), 1u << 20));
+        const std::uint64_t level = count("dt_level"), hold = count("dt_hold");
+        if (level > sim::AdaptiveStep::max_level)
+            throw bad("dt_level", "a rung <= " + std::to_string(sim::AdaptiveStep::max_level));
+        if (hold > sim::AdaptiveStep::hold_steps)
+            throw bad("dt_hold", "a count <= " + std::to_string(sim::AdaptiveStep::hold_steps));
+        st.dt_level = static_cast<int>(level);
+        st.dt_hold = static_cast<int>(hold);
     }
     const std::uint64_t snapshots = count("snapshots");
     if (snapshots > w.steps + 1)

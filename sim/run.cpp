@@ -259,7 +259,7 @@ RunStatus run_collapse(World& w, const Scenario& sc, RunState& st, const RunCont
                                                      s.output.snapshot_interval_s / snap_unit)))
             : 0;
     const auto step_end = static_cast<std::uint64_t>(std::llround(s.time.t_end_s / dt));
-    // the adaptive step's current rung (s), and the fraction of the stability limit it uses
+    // the step now (s): the adaptive ladder's current rung, or the fixed step
     auto step_now = [&] { return adaptive ? stepper.rung(stepper.level) : dt; };
 
     ObserverConfig oc;

@@ -64,7 +64,7 @@ struct AdaptiveStep {
     /// contact). Advances the ladder's state.
     double next(double omega2) {
         if (!allowed(rung(level), omega2)) {
-            while (level < max_level && !allowed(rung(level), omega2)) ++level;
+            settle(omega2);
             hold = 0;
         } else if (level > 0 && allowed(rung(level - 1), omega2)) {
             if (++hold >= hold_steps) {
